@@ -1,0 +1,30 @@
+"""Physical parameters of one static scene, in SI units (MODEL.md section 1).
+
+The config layer converts user units (um, kPa, mN/m) into these once; everything in
+``softdrop_cli.physics`` works from them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class StaticScene:
+    """A 2D droplet on a uniform incompressible elastic layer bonded at its base.
+
+    Attributes (SI):
+        thickness_m: layer thickness h [m].
+        shear_modulus_Pa: mean shear modulus G [Pa].
+        surface_energy_N_m: mean solid surface energy = surface stress Upsilon [N/m].
+        surface_stiffness_k2: dimensionless tangential surface stiffness k^2 (> 0), MODEL.md 3.
+        area_m2: droplet cross-sectional area A [m^2].
+        surface_tension_N_m: liquid surface tension gamma [N/m].
+    """
+
+    thickness_m: float
+    shear_modulus_Pa: float
+    surface_energy_N_m: float
+    surface_stiffness_k2: float
+    area_m2: float
+    surface_tension_N_m: float
