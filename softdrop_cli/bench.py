@@ -1,0 +1,283 @@
+"""Micro-benchmarks: ``python -m softdrop_cli.bench`` (``make bench``).
+
+Structure
+---------
+A small registry of benchmark functions. Each benchmark is a function
+``fn(*, quick: bool) -> list[dict]`` returning rows (one dict per table row,
+same keys in every row), registered with the :func:`register` decorator::
+
+    @register("name")
+    def bench_name(*, quick: bool = False) -> list[dict]:
+        '''One-line title shown above the table.'''
+        ...
+        return rows
+
+:func:`main` runs all benchmarks (or those given with ``--only NAME``) in
+registration order and prints each as an aligned table. ``--quick`` asks
+every benchmark for a smaller, faster run (fewer sizes / repeats).
+
+Timing conventions: ``time.perf_counter``, medians over repeats, and the
+variants being compared are interleaved in the same loop so that a noisy
+shared machine affects all of them alike; where variants are compared the
+headline is a *ratio* (median over repeats of the paired per-repeat ratio),
+absolute times are reported alongside for reference only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import math
+import statistics
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+Row = dict[str, Any]
+BenchFn = Callable[..., list[Row]]
+
+BENCHMARKS: dict[str, BenchFn] = {}
+
+
+def register(name: str) -> Callable[[BenchFn], BenchFn]:
+    """Decorator registering a benchmark ``fn(*, quick: bool) -> list[dict]``."""
+
+    def deco(fn: BenchFn) -> BenchFn:
+        if name in BENCHMARKS:
+            raise ValueError(f"benchmark {name!r} already registered")
+        BENCHMARKS[name] = fn
+        return fn
+
+    return deco
+
+
+# --------------------------------------------------------------------------
+# helpers
+# --------------------------------------------------------------------------
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool) or v is None:
+        return str(v)
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
+        if v == 0.0:
+            return "0"
+        if not math.isfinite(v):
+            return str(v)
+        a = abs(v)
+        if 1e-3 <= a < 1e3:
+            return f"{v:.4g}"
+        if 1e3 <= a < 1e7:
+            return f"{v:.0f}"
+        return f"{v:.3e}"
+    return str(v)
+
+
+def format_table(rows: Sequence[Row]) -> str:
+    """Aligned text table; numbers right-aligned, text left-aligned."""
+    if not rows:
+        return "(no rows)"
+    cols: list[str] = []
+    for r in rows:
+        for k in r:
+            if k not in cols:
+                cols.append(k)
+    cells = [[_fmt(r.get(c, "")) for c in cols] for r in rows]
+    numeric = [
+        all(isinstance(r.get(c), (int, float, np.number)) and not isinstance(r.get(c), bool) for r in rows)
+        for c in cols
+    ]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+
+    def line(vals: Sequence[str]) -> str:
+        return "  ".join(
+            v.rjust(w) if num else v.ljust(w) for v, w, num in zip(vals, widths, numeric)
+        ).rstrip()
+
+    out = [line(cols), line(["-" * w for w in widths])]
+    out += [line(row) for row in cells]
+    return "\n".join(out)
+
+
+def _time_once(fn: Callable[[], Any], inner: int) -> float:
+    """Seconds per call of ``fn``, averaged over ``inner`` back-to-back calls."""
+    t0 = time.perf_counter()
+    for _ in range(inner):
+        fn()
+    return (time.perf_counter() - t0) / inner
+
+
+def interleaved_timings(
+    fns: dict[str, Callable[[], Any]], *, repeats: int, target_s: float
+) -> dict[str, list[float]]:
+    """Per-call times (s) for each function, interleaved within every repeat.
+
+    The number of inner calls per sample is chosen so that one sample lasts
+    about ``target_s`` (same for all variants, from the slowest warm-up), and
+    the order of the variants is rotated from one repeat to the next.
+    """
+    names = list(fns)
+    warm = {k: _time_once(f, 1) for k, f in fns.items()}  # warm-up (+ lazy plans)
+    warm = {k: _time_once(f, 1) for k, f in fns.items()}
+    inner = max(1, int(target_s / max(max(warm.values()), 1e-9)))
+    out: dict[str, list[float]] = {k: [] for k in names}
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for r in range(repeats):
+            order = names[r % len(names):] + names[: r % len(names)]
+            for k in order:
+                out[k].append(_time_once(fns[k], inner))
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+    return out
+
+
+# --------------------------------------------------------------------------
+# benchmark: fft
+# --------------------------------------------------------------------------
+@register("fft")
+def bench_fft(*, quick: bool = False) -> list[Row]:
+    """Real FFT forward+inverse pair: pyFFTW (estimate, measure) vs scipy.fft, threads=1.
+
+    ratio_* = scipy time / pyFFTW time (median of per-repeat paired ratios;
+    > 1 means pyFFTW is faster). t_* in microseconds per forward+inverse
+    pair (medians). plan_measure_s = FFTW_MEASURE planning time (both
+    directions).
+    """
+    from softdrop_cli.numerics.fft import RealFFT
+
+    exps = [12, 14, 16] if quick else [12, 14, 16, 18, 20]
+    repeats = 7 if quick else 21
+    target_s = 0.004 if quick else 0.02
+    rng = np.random.default_rng(0)
+    rows: list[Row] = []
+    for e in exps:
+        n = 2**e
+        x = rng.standard_normal(n)
+        variants = {
+            "scipy": RealFFT(n, backend="scipy", threads=1),
+            "est": RealFFT(n, backend="pyfftw", effort="estimate", threads=1),
+            "meas": RealFFT(n, backend="pyfftw", effort="measure", threads=1),
+        }
+        # build the plans now so planning is not timed (and time MEASURE planning)
+        variants["est"].inverse(variants["est"].forward(x))
+        t0 = time.perf_counter()
+        variants["meas"].inverse(variants["meas"].forward(x))
+        plan_meas = time.perf_counter() - t0
+        # sanity: the backends agree
+        ref = variants["scipy"].forward(x)
+        maxrel = max(
+            float(np.max(np.abs(v.forward(x) - ref)) / np.max(np.abs(ref)))
+            for v in (variants["est"], variants["meas"])
+        )
+        fns = {k: (lambda f=f: f.inverse(f.forward(x))) for k, f in variants.items()}
+        t = interleaved_timings(fns, repeats=repeats, target_s=target_s)
+        ratio_est = [a / b for a, b in zip(t["scipy"], t["est"])]
+        ratio_meas = [a / b for a, b in zip(t["scipy"], t["meas"])]
+        rows.append(
+            {
+                "n": f"2^{e}",
+                "ratio_scipy/est": statistics.median(ratio_est),
+                "ratio_scipy/meas": statistics.median(ratio_meas),
+                "t_scipy_us": 1e6 * statistics.median(t["scipy"]),
+                "t_est_us": 1e6 * statistics.median(t["est"]),
+                "t_meas_us": 1e6 * statistics.median(t["meas"]),
+                "plan_measure_s": plan_meas,
+                "max_rel_diff": maxrel,
+                "repeats": repeats,
+            }
+        )
+    return rows
+
+
+# --------------------------------------------------------------------------
+# benchmark: work-precision of the static solver
+# --------------------------------------------------------------------------
+# RESERVED for the physics engineer: add here a separate function, e.g.
+#
+#     @register("static")
+#     def bench_static(*, quick: bool = False) -> list[Row]:
+#         """Work-precision of the static solver: error vs wall time."""
+#         ...
+#
+# returning one row per resolution / tolerance. Nothing else in this file
+# needs to change: main() picks it up from the registry.
+
+
+# --------------------------------------------------------------------------
+# driver
+# --------------------------------------------------------------------------
+def _header() -> str:
+    import platform
+
+    import scipy
+
+    parts = [f"python {platform.python_version()}", f"numpy {np.__version__}", f"scipy {scipy.__version__}"]
+    try:
+        from softdrop_cli.numerics.fft import backend_info
+
+        info = backend_info()
+        if info.get("pyfftw_version"):
+            parts.append(f"pyfftw {info['pyfftw_version']} (FFTW {info.get('fftw_version', '?')})")
+        else:
+            parts.append("pyfftw unavailable")
+    except Exception:  # header is informational only
+        pass
+    parts.append(f"{platform.machine()}, {_ncpu()} CPUs")
+    return ", ".join(parts)
+
+
+def _ncpu() -> int | str:
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or "?"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m softdrop_cli.bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller, faster runs")
+    parser.add_argument(
+        "--only",
+        metavar="NAME",
+        action="append",
+        help=f"run only this benchmark (repeatable); one of: {', '.join(BENCHMARKS)}",
+    )
+    parser.add_argument("--list", action="store_true", help="list benchmarks and exit")
+    args = parser.parse_args(argv)
+
+    if args.list:
+        for name, fn in BENCHMARKS.items():
+            print(f"{name:12s} {(fn.__doc__ or '').strip().splitlines()[0] if fn.__doc__ else ''}")
+        return 0
+    names = args.only or list(BENCHMARKS)
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        parser.error(f"unknown benchmark(s) {', '.join(unknown)}; allowed: {', '.join(BENCHMARKS)}")
+
+    print(_header())
+    for name in names:
+        fn = BENCHMARKS[name]
+        doc = (fn.__doc__ or "").strip()
+        print()
+        print(f"== {name}: {doc.splitlines()[0] if doc else ''}")
+        t0 = time.perf_counter()
+        rows = fn(quick=args.quick)
+        print(format_table(rows))
+        rest = [ln.strip() for ln in doc.splitlines()[1:] if ln.strip()]
+        if rest:
+            print("   " + "\n   ".join(rest))
+        print(f"   ({time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
