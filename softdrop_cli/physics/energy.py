@@ -1,0 +1,150 @@
+"""Energies of a droplet state per unit length of contact line ([Eelastic_FT], [Edef], [Esurf]).
+
+Nondimensional: energies per length in units of G h^2 (multiply by G h^2 for J/m).
+
+* Elastic, boundary (Clapeyron) form: E_el = 1/2 ∫ (tau_xz u + tau_zz w)|_{z=h} dx, where the
+  traction on the body includes the surface-tension terms, tau_xz = T - kappa s^2 u^ and
+  tau_zz = N - sigma s^2 w^ in Fourier space.  By Parseval
+      E_el = (1/2pi) ∫_0^inf Re[(T^ - kappa s^2 u^) conj(u^) + (N^ - sigma s^2 w^) conj(w^)] ds.
+* Elastic, volume form (the paper's): E_el = 2∬ G (eps_zz^2 + eps_xz^2) dx dz, see
+  ``layer.volume_energy_density``.
+* Both s-integrals are trapezoid sums on the periodic grid's wavenumbers s_k = k ds (exact up to
+  periodic images for these analytic integrands) up to the last kept mode, plus the analytic
+  large-s tail: beyond s ~ 20 the layer is a half-space to e^{-40}, where
+      density = (1/pi) [ |T^|^2/(s (2 + kappa s)^2) + |N^|^2/(s (2 + sigma s)^2) ]
+  and |T^|^2, |N^|^2 are trigonometric polynomials in s R (``loads``); the non-oscillating parts
+  are integrated in closed form, the oscillating ones by their two-term asymptotic expansion.
+* Solid surface: E_s = ∫ sigma [ sqrt((1 + u_x)^2 + w_x^2) - 1 ] dx with the exact square root,
+  trapezoid rule on the grid; the contact lines sit on grid nodes and the integrand there is the
+  mean of its two one-sided limits (the slope jumps there), so the rule stays second order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .loads import ContactLoads
+
+
+def _tail_rational(tension: float, s0: float):
+    """(∫_{s0}^inf ds/(s(2+t s)^2), ∫_{s0}^inf ds/(s^3 (2+t s)^2)) in closed form / series."""
+    y = tension * s0
+    i1 = 0.25 * np.log1p(2.0 / y) - 0.5 / (2.0 + y)
+    # ∫ s^-3 (2 + t s)^-2 ds = t^-2 ∑ (-1)^n (n+1) (2/t)^n s0^-(n+4) / (n+4), for y > 2
+    if y > 4.0:
+        n = np.arange(40)
+        terms = (-1.0) ** n * (n + 1) * (2.0 / y) ** n / (n + 4)
+        i3 = terms.sum() / (tension**2 * s0**4)
+    else:
+        from scipy.integrate import quad
+
+        i3 = quad(lambda s: 1.0 / (s**3 * (2.0 + tension * s) ** 2), s0, np.inf, epsabs=0, epsrel=1e-13)[0]
+    return i1, i3
+
+
+def _osc_tail(g, dg, s0: float, omega: float, kind: str):
+    """Two-term asymptotics of ∫_{s0}^inf {cos, sin}(omega s) g(s) ds for smooth decaying g."""
+    c, s_ = np.cos(omega * s0), np.sin(omega * s0)
+    if kind == "cos":
+        return -s_ * g / omega - c * dg / omega**2
+    return c * g / omega - s_ * dg / omega**2
+
+
+def elastic_tail(loads: ContactLoads, s0: float, sigma: float, kappa: float) -> float:
+    """∫_{s0}^inf of the half-space elastic-energy density (valid for s0 >~ 20, s0 sigma > 4)."""
+    fl, fr, nl, nr = loads.f_left, loads.f_right, loads.n_left, loads.n_right
+    pi_, r = loads.pressure, loads.half_width
+    om = 2.0 * r
+    total = 0.0
+    # tangential: |T^|^2 = fl^2 + fr^2 - 2 fl fr cos(2 s R)
+    i1, _ = _tail_rational(kappa, s0)
+    g = 1.0 / (s0 * (2.0 + kappa * s0) ** 2)
+    dg = -g * (1.0 / s0 + 2.0 * kappa / (2.0 + kappa * s0))
+    total += (fl * fl + fr * fr) * i1 - 2.0 * fl * fr * _osc_tail(g, dg, s0, om, "cos")
+    # normal: |N^|^2 = nl^2 + nr^2 + 2 Pi^2/s^2 + 2 nl nr cos - (2Pi/s)(nl+nr) sin - (2Pi^2/s^2) cos
+    i1, i3 = _tail_rational(sigma, s0)
+    g = 1.0 / (s0 * (2.0 + sigma * s0) ** 2)
+    dg = -g * (1.0 / s0 + 2.0 * sigma / (2.0 + sigma * s0))
+    g1, dg1 = g / s0, dg / s0 - g / s0**2
+    g2, dg2 = g / s0**2, dg / s0**2 - 2.0 * g / s0**3
+    total += (nl * nl + nr * nr) * i1 + 2.0 * pi_**2 * i3
+    total += 2.0 * nl * nr * _osc_tail(g, dg, s0, om, "cos")
+    total -= 2.0 * pi_ * (nl + nr) * _osc_tail(g1, dg1, s0, om, "sin")
+    total -= 2.0 * pi_**2 * _osc_tail(g2, dg2, s0, om, "cos")
+    return total / np.pi
+
+
+def trapezoid_weights(nk: int) -> np.ndarray:
+    """Weights of ∫_0^{s_K + ds/2} f ds ~ ds (f_0/2 + f_1 + ... + f_K) (times ds)."""
+    w = np.ones(nk)
+    w[0] = 0.5
+    return w
+
+
+def elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat, sigma, kappa, loads, n_modes):
+    """Boundary-form elastic energy from the first ``n_modes`` wavenumbers plus analytic tail."""
+    s, t_hat, n_hat, u_hat, w_hat = (a[:n_modes] for a in (s, t_hat, n_hat, u_hat, w_hat))
+    s2 = s * s
+    dens = np.real((t_hat - kappa * s2 * u_hat) * np.conj(u_hat)
+                   + (n_hat - sigma * s2 * w_hat) * np.conj(w_hat)) / (2.0 * np.pi)
+    body = ds * np.dot(trapezoid_weights(n_modes), dens)
+    return body + elastic_tail(loads, s[-1] + 0.5 * ds, sigma, kappa)
+
+
+def elastic_energy_volume(ds, s, density, t_hat0, loads, sigma, kappa, n_modes):
+    """Volume-form elastic energy: trapezoid over s of the closed-form z-integral, plus tail.
+
+    ``density`` holds ``layer.volume_energy_density`` at s_1.. (s_0 = 0 is the simple-shear
+    limit h |T^(0)|^2 / (2 pi G)).  The tail beyond the last mode is the same half-space tail as
+    for the boundary form (the two forms coincide pointwise in s).
+    """
+    d0 = abs(t_hat0) ** 2 / (2.0 * np.pi)
+    body = ds * (0.5 * d0 + np.sum(density[: n_modes - 1]))
+    return body + elastic_tail(loads, s[n_modes - 1] + 0.5 * ds, sigma, kappa)
+
+
+def arc_length_excess(u_x, w_x):
+    """sqrt((1 + u_x)^2 + w_x^2) - 1, written to avoid cancellation for small slopes."""
+    a = 2.0 * u_x + u_x * u_x + w_x * w_x
+    return a / (np.sqrt(1.0 + a) + 1.0)
+
+
+# zeta(-1) = -1/12 and zeta'(-1) = 1/12 - ln(Glaisher's A): Navot's end-point terms for xi log xi
+_ZETA_M1 = -1.0 / 12.0
+_DZETA_M1 = -0.16542114370045092
+
+
+def _endpoint_correction(f_side, f0, a, h):
+    """(trapezoid - integral) on [x0, inf) for f = f0 + f1 xi + a xi log xi + O(xi^2 log xi).
+
+    Euler-Maclaurin with Navot's generalisation: -(h^2/12) f1 + a h^2 (zeta(-1) log h - zeta'(-1)).
+    f1 is fitted from the three grid values next to the node after removing the xi log xi term.
+    """
+    xi = h * np.arange(1, 4)
+    g = f_side - f0 - a * xi * np.log(xi)
+    # interpolate g = f1 xi + f2 xi^2 + f3 xi^3 at xi = h, 2h, 3h
+    f1 = (18.0 * g[0] - 9.0 * g[1] + 2.0 * g[2]) / (6.0 * h)
+    return -(h * h / 12.0) * f1 + a * h * h * (_ZETA_M1 * np.log(h) - _DZETA_M1)
+
+
+def solid_surface_energy(dx, u_x, w_x, sigma, line_nodes, half_jumps, log_coeffs):
+    """[Esurf] solid part, sigma ∫ (dl - dx), trapezoid with singular end-point corrections.
+
+    The contact lines sit on the grid nodes ``line_nodes``; there the slopes jump by twice
+    ``half_jumps`` (du, dw) (left limit = value + jump, right = value - jump) and, on either side,
+    carry a xi log xi term of coefficients ``log_coeffs`` = ((au_left, aw_left), (au_right,
+    aw_right)) per node, xi the distance from the node.  The integral is split at each node into
+    one-sided pieces; each gets the Euler-Maclaurin/Navot end-point correction, which makes the
+    rule third order in dx instead of O(dx^2 log dx).
+    """
+    f = arc_length_excess(u_x, w_x)
+    total = dx * np.sum(f)
+    for j, (du, dw), (left_c, right_c) in zip(line_nodes, half_jumps, log_coeffs):
+        total -= dx * f[j]
+        for sgn, (au, aw), side in ((+1.0, left_c, f[j - 1:j - 4:-1]), (-1.0, right_c, f[j + 1:j + 4])):
+            ux0, wx0 = u_x[j] + sgn * du, w_x[j] + sgn * dw
+            f0 = arc_length_excess(ux0, wx0)
+            dl = np.sqrt((1.0 + ux0) ** 2 + wx0**2)
+            a = ((1.0 + ux0) * au + wx0 * aw) / dl
+            total += 0.5 * dx * f0 - _endpoint_correction(side, f0, a, dx)
+    return sigma * total

@@ -1,0 +1,130 @@
+"""One droplet state (theta_l, theta_r) on a uniform layer: fields and energies on one grid.
+
+This is the innermost evaluation, ``E_total(theta_l, theta_r)``, of [Edef].  Everything is
+nondimensional (lengths / h, stresses / G, energies / (G h^2)); ``statics`` converts.
+
+Discretisation (MODEL.md 4, 6): a periodic domain of width X = n dx with the contact lines
+x = -R, +R on the grid nodes n/2 - m, n/2 + m (dx = R/m, so the grid follows R as the angles
+change); wavenumbers s_k = 2 pi k / X, k = 0..n/2.  The fields are the analytic kink functions of
+``surface`` plus a spectrally summed smooth remainder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import energy, layer, surface
+from .geometry import droplet_arc
+from .loads import ContactLoads
+
+
+@dataclass(frozen=True)
+class Nondim:
+    """The scene in layer units: sigma = Upsilon/(G h), gamma/(G h), A/h^2, k^2."""
+
+    sigma: float
+    k2: float
+    gamma: float
+    area: float
+
+    @property
+    def kappa(self) -> float:
+        return self.k2 * self.sigma
+
+
+@dataclass(frozen=True)
+class Grid:
+    """n points, m grid steps per contact half-width R (dx = R/m)."""
+
+    n: int
+    m: int
+
+    def coarsened(self) -> "Grid":
+        return Grid(self.n // 2, self.m // 2)
+
+
+@dataclass
+class StateFields:
+    """Energies and surface fields of one state on one grid (nondimensional)."""
+
+    theta_left: float
+    theta_right: float
+    loads: ContactLoads
+    arc_length: float
+    grid: Grid
+    dx: float
+    x: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    u_x: np.ndarray
+    w_x: np.ndarray
+    energy_elastic: float
+    energy_elastic_volume: float
+    energy_solid: float
+    energy_liquid: float
+    edge_amplitude: float
+
+    @property
+    def energy_total(self) -> float:
+        return self.energy_elastic + self.energy_solid + self.energy_liquid
+
+    @property
+    def line_nodes(self):
+        return (self.grid.n // 2 - self.grid.m, self.grid.n // 2 + self.grid.m)
+
+
+def kink_models(nd: Nondim, domain_half_width: float):
+    """Kink regularisation p >= q, and large enough that e^{-p X/4} is negligible."""
+    p_min = 60.0 / domain_half_width
+    normal = surface.KinkModel(nd.sigma, max(2.0 / nd.sigma, p_min))
+    tangential = surface.KinkModel(nd.kappa, max(2.0 / nd.kappa, p_min))
+    return normal, tangential
+
+
+def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_factory,
+             volume: bool = False, fields: bool = True) -> StateFields:
+    """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``."""
+    arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
+    r = arc.half_width
+    loads = ContactLoads.from_angles(theta_left, theta_right, nd.gamma, arc.pressure, r)
+    n, m = grid.n, grid.m
+    dx = r / m
+    big_x = n * dx
+    ds = 2.0 * np.pi / big_x
+    nk = n // 2 + 1
+    s = ds * np.arange(nk)
+    t_hat, n_hat = loads.transforms(s)
+    u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa)
+
+    e_el = energy.elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat,
+                                          nd.sigma, nd.kappa, loads, nk)
+    e_vol = np.nan
+    if volume:
+        a, b, c, d = layer.interior_coefficients(s[1:], t_hat[1:], n_hat[1:], nd.sigma, nd.kappa)
+        dens = layer.volume_energy_density(s[1:], a, b, c, d)
+        e_vol = energy.elastic_energy_volume(ds, s, dens, t_hat[0], loads, nd.sigma, nd.kappa, nk)
+
+    normal, tangential = kink_models(nd, 0.5 * big_x)
+    k_u, k_w = surface.kink_spectra(s, loads, normal, tangential)
+    rem_u, rem_w = u_hat - k_u, w_hat - k_w
+    phase = (-1.0) ** np.arange(nk) / dx          # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)
+    spec = np.stack([rem_u, rem_w, 1j * s * rem_u, 1j * s * rem_w]) * phase
+    spec[:, -1] = 0.0                              # Nyquist mode: drop (its real part is ambiguous)
+    fft = fft_factory(n)
+    u_r, w_r, ux_r, wx_r = fft.inverse(spec)
+    x = dx * (np.arange(n) - n // 2)
+    u_k, w_k, ux_k, wx_k = surface.kink_fields(x, loads, normal, tangential)
+    u, w, u_x, w_x = u_r + u_k, w_r + w_k, ux_r + ux_k, wx_r + wx_k
+
+    half_jumps = surface.slope_half_jumps(loads, normal, tangential)
+    line_nodes = (n // 2 - m, n // 2 + m)
+    log_coeffs = surface.slope_log_coefficients(loads, normal, tangential)
+    e_s = energy.solid_surface_energy(dx, u_x, w_x, nd.sigma, line_nodes, half_jumps, log_coeffs)
+    e_liq = nd.gamma * arc.arc_length
+    edge = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
+    if not fields:
+        x = u = w = u_x = w_x = None
+    return StateFields(theta_left, theta_right, loads, arc.arc_length, grid, dx, x, u, w, u_x, w_x,
+                       e_el, e_vol, e_s, e_liq, edge)
