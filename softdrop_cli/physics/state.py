@@ -87,10 +87,12 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
              volume: bool = False, fields: bool = True) -> StateFields:
     """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``."""
     arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
-    r = arc.half_width
-    loads = ContactLoads.from_angles(theta_left, theta_right, nd.gamma, arc.pressure, r)
     n, m = grid.n, grid.m
-    dx = r / m
+    dx = arc.half_width / m
+    # the contact lines must be exactly on the nodes -m, +m (x_j = j dx): use R = m dx, which
+    # differs from the arc's R by at most an ulp
+    r = m * dx
+    loads = ContactLoads.from_angles(theta_left, theta_right, nd.gamma, arc.pressure, r)
     big_x = n * dx
     ds = 2.0 * np.pi / big_x
     nk = n // 2 + 1

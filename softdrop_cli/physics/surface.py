@@ -44,19 +44,35 @@ def _line_kink_hat(s, c, x0, km: KinkModel):
     return (c / km.tension) * np.exp(-1j * s * x0) * (1.0 / r2 - km.q / (r2 * np.sqrt(r2)))
 
 
-def _line_kink_x(x, c, x0, km: KinkModel):
-    """(K(x), K'(x)) with K'(x0) the mean of the one-sided slopes."""
-    xi = x - x0
+_WINDOW = 46.0   # e^{-46} ~ 1e-20: kink functions are evaluated only where p|xi| < _WINDOW
+
+
+def _kink_shapes(x, x0, p):
+    """Unit kink shapes at x0 with regularisation p on the window p|xi| < _WINDOW.
+
+    Returns (sl, e/(2p), |xi| K_1(p|xi|), -sign(xi) e/2, xi K_0(p|xi|)) where sl is the slice of x
+    they cover, e = e^{-p|xi|}; outside the window all are below 1e-20.
+    """
+    lo = max(0, int(np.searchsorted(x, x0 - _WINDOW / p)) - 1)
+    hi = min(x.size, int(np.searchsorted(x, x0 + _WINDOW / p)) + 1)
+    sl = slice(lo, hi)
+    xi = x[sl] - x0
     a = np.abs(xi)
-    pa = km.p * a
+    pa = p * a
     e = np.exp(-pa)
     safe = np.where(pa > 0, pa, 1.0)
     # |xi| K1(p|xi|) -> 1/p as xi -> 0 ;  xi K0(p|xi|) -> 0
-    ak1 = np.where(pa > 0, a * special.k1e(safe) * e, 1.0 / km.p)
+    ak1 = np.where(pa > 0, a * special.k1e(safe) * e, 1.0 / p)
     xk0 = np.where(pa > 0, xi * special.k0e(safe) * e, 0.0)
-    value = (c / km.tension) * (e / (2.0 * km.p) - km.q / (np.pi * km.p) * ak1)
-    slope = (c / km.tension) * (-np.sign(xi) * e / 2.0 + km.q / np.pi * xk0)
-    return value, slope
+    return sl, e / (2.0 * p), ak1, -np.sign(xi) * e / 2.0, xk0
+
+
+def _add_line_kink(value, slope, shapes, c, km: KinkModel):
+    """Add (c/tau)[e/(2p) - q/(pi p)|xi|K1] to value and its slope to slope, in place."""
+    sl, v1, ak1, s1, xk0 = shapes
+    amp = c / km.tension
+    value[sl] += amp * (v1 - km.q / (np.pi * km.p) * ak1)
+    slope[sl] += amp * (s1 + km.q / np.pi * xk0)
 
 
 def _box_kink_hat(s, pressure, r, km: KinkModel):
@@ -93,14 +109,21 @@ def kink_spectra(s, loads: ContactLoads, normal: KinkModel, tangential: KinkMode
 
 
 def kink_fields(x, loads: ContactLoads, normal: KinkModel, tangential: KinkModel):
-    """(u_K, w_K, u_K', w_K') in physical space at positions x."""
+    """(u_K, w_K, u_K', w_K') in physical space on the uniform grid x (increasing).
+
+    At x = x0 the slope is the mean of its one-sided limits (sign(0) = 0): x0 must then be
+    exactly a grid value.
+    """
     r = loads.half_width
-    wl, wl_x = _line_kink_x(x, loads.n_left, -r, normal)
-    wr, wr_x = _line_kink_x(x, loads.n_right, r, normal)
-    wb, wb_x = _box_kink_x(x, loads.pressure, r, normal)
-    ul, ul_x = _line_kink_x(x, loads.f_left, -r, tangential)
-    ur, ur_x = _line_kink_x(x, -loads.f_right, r, tangential)
-    return ul + ur, wl + wr + wb, ul_x + ur_x, wl_x + wr_x + wb_x
+    w, w_x = _box_kink_x(x, loads.pressure, r, normal)
+    u, u_x = np.zeros_like(x), np.zeros_like(x)
+    for x0, c_n, c_t in ((-r, loads.n_left, loads.f_left), (r, loads.n_right, -loads.f_right)):
+        shapes = _kink_shapes(x, x0, normal.p)
+        _add_line_kink(w, w_x, shapes, c_n, normal)
+        if tangential.p != normal.p:
+            shapes = _kink_shapes(x, x0, tangential.p)
+        _add_line_kink(u, u_x, shapes, c_t, tangential)
+    return u, w, u_x, w_x
 
 
 def slope_half_jumps(loads: ContactLoads, normal: KinkModel, tangential: KinkModel):

@@ -1,0 +1,256 @@
+"""Equilibrium of a droplet on a uniform soft layer: minimise E_total(theta_l, theta_r) [Edef].
+
+Public entry points (SI in, SI out):
+
+* ``evaluate_state(scene, theta_left_rad, theta_right_rad)``: energies and surface profile of a
+  prescribed state, no minimising;
+* ``solve_equilibrium(scene)``: the contact angles that minimise the total energy.
+
+Both return a ``StaticState`` record (SciPy ``OptimizeResult`` style: values plus ``status`` and
+``message``), with an ``error_estimate`` dict of absolute errors in the same SI units.
+
+Error estimates are honest a-posteriori ones: every energy is recomputed on the grid with half
+the points (same domain), and the difference scaled by the observed third-order convergence,
+err ~ |E_n - E_{n/2}| / (2^3 - 1); the periodic-image error is bounded by the relative field
+amplitude at the domain edge.  The angle error is the Newton correction the coarse grid's energy
+gradient would make at the fine grid's minimum, scaled the same way, plus the minimiser's last step.
+
+Minimiser: Newton iteration in (theta_l, theta_r) with a finite-difference Hessian built once
+(2e-3 rad stencil) and central-difference gradients (1e-5 rad); the grid follows R so that
+E_total is a smooth function of the angles.  Typically 20-30 energy evaluations.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..numerics.fft import real_fft
+from ..numerics.resolution import Resolution, choose_resolution
+from .geometry import droplet_arc
+from .params import StaticScene
+from .state import Grid, Nondim, StateFields, evaluate
+
+CONVERGENCE_ORDER = 3          # observed order of the energies in dx (tests assert it)
+HESSIAN_STEP = 2e-3            # rad
+GRADIENT_STEP = 1e-5           # rad
+DEFAULT_ANGLE_TOLERANCE = math.radians(1e-6)
+
+
+@dataclass
+class StaticState:
+    """A droplet state and its energies (SI units; per unit length of contact line)."""
+
+    theta_left_rad: float
+    theta_right_rad: float
+    contact_half_width_m: float
+    pressure_Pa: float
+    energy_elastic_J_m: float
+    energy_elastic_volume_J_m: float
+    energy_solid_surface_J_m: float
+    energy_liquid_J_m: float
+    energy_total_J_m: float
+    ridge_height_left_m: float
+    ridge_height_right_m: float
+    error_estimate: dict
+    status: str = "ok"
+    message: str = ""
+    n_evaluations: int = 0
+    grid_points: int = 0
+    domain_width_m: float = float("nan")
+    wall_time_s: float = 0.0
+    _profile: tuple | None = field(default=None, repr=False)
+
+    @property
+    def delta_theta_rad(self) -> float:
+        return self.theta_right_rad - self.theta_left_rad
+
+    def surface_profile(self):
+        """(x_m, u_m, w_m): reference positions and surface displacements on the uniform grid."""
+        if self._profile is None:
+            raise ValueError("no surface profile for this state: " + self.message)
+        return self._profile
+
+
+def nondimensional(scene: StaticScene) -> Nondim:
+    """Scene in layer units; raises ValueError on non-finite or non-positive parameters."""
+    values = {
+        "thickness_m": scene.thickness_m, "shear_modulus_Pa": scene.shear_modulus_Pa,
+        "surface_energy_N_m": scene.surface_energy_N_m,
+        "surface_stiffness_k2": scene.surface_stiffness_k2, "area_m2": scene.area_m2,
+        "surface_tension_N_m": scene.surface_tension_N_m,
+    }
+    for name, v in values.items():
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} = {v!r}: must be finite and > 0")
+    h, g = scene.thickness_m, scene.shear_modulus_Pa
+    return Nondim(sigma=scene.surface_energy_N_m / (g * h), k2=scene.surface_stiffness_k2,
+                  gamma=scene.surface_tension_N_m / (g * h), area=scene.area_m2 / h**2)
+
+
+def _failed(message: str, theta_l=float("nan"), theta_r=float("nan")) -> StaticState:
+    nan = float("nan")
+    return StaticState(theta_l, theta_r, nan, nan, nan, nan, nan, nan, nan, nan, nan,
+                       error_estimate={}, status="failed", message=message)
+
+
+class _Problem:
+    """E_total(theta_l, theta_r) of one scene on a fixed grid, counting evaluations."""
+
+    def __init__(self, scene: StaticScene, tolerance: float, fft_options: dict | None):
+        self.scene = scene
+        self.nd = nondimensional(scene)
+        self.tolerance = tolerance
+        opts = dict(fft_options or {})
+        self.fft_factory = lambda n: real_fft(n, **opts)
+        self.n_evaluations = 0
+        r90 = droplet_arc(math.pi / 2, math.pi / 2, self.nd.area, self.nd.gamma).half_width
+        factor = 1.0
+        for _ in range(4):
+            self.resolution = choose_resolution(self.nd.sigma, self.nd.kappa, r90, tolerance,
+                                                domain_factor=factor)
+            probe = self.fields(math.pi / 2, math.pi / 2)
+            if probe.edge_amplitude < tolerance:
+                break
+            factor *= 2.0
+        self.edge_amplitude = probe.edge_amplitude
+
+    @property
+    def grid(self) -> Grid:
+        return Grid(self.resolution.n, self.resolution.m)
+
+    def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False) -> StateFields:
+        self.n_evaluations += 1
+        return evaluate(self.nd, theta_l, theta_r, grid or self.grid, self.fft_factory,
+                        volume=volume, fields=keep)
+
+    def energy(self, x, grid: Grid | None = None) -> float:
+        return self.fields(x[0], x[1], grid).energy_total
+
+    def gradient(self, x, grid: Grid | None = None, step=GRADIENT_STEP) -> np.ndarray:
+        g = np.empty(2)
+        for i in range(2):
+            e = np.zeros(2)
+            e[i] = step
+            g[i] = (self.energy(x + e, grid) - self.energy(x - e, grid)) / (2.0 * step)
+        return g
+
+    def hessian(self, x, step=HESSIAN_STEP) -> np.ndarray:
+        f0 = self.energy(x)
+        hm = np.empty((2, 2))
+        e = np.eye(2) * step
+        for i in range(2):
+            hm[i, i] = (self.energy(x + e[i]) - 2.0 * f0 + self.energy(x - e[i])) / step**2
+        hm[0, 1] = hm[1, 0] = (self.energy(x + e[0] + e[1]) - self.energy(x + e[0] - e[1])
+                               - self.energy(x - e[0] + e[1]) + self.energy(x - e[0] - e[1])) / (4 * step**2)
+        return hm
+
+
+def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0, 0.0),
+            status="ok", message="") -> StaticState:
+    """Energies, profile and error estimates of a state on the fine and the coarse grid."""
+    scene, nd = problem.scene, problem.nd
+    h = scene.thickness_m
+    e_scale = scene.shear_modulus_Pa * h * h      # J/m per nondimensional energy
+    fine = problem.fields(theta_l, theta_r, volume=True, keep=True)
+    coarse = problem.fields(theta_l, theta_r, problem.grid.coarsened(), volume=True)
+    factor = 2.0**CONVERGENCE_ORDER - 1.0
+    edge = problem.edge_amplitude
+
+    def err(name):
+        a, b = getattr(fine, name), getattr(coarse, name)
+        return (abs(a - b) / factor + edge * abs(a)) * e_scale
+
+    arc = droplet_arc(theta_l, theta_r, scene.area_m2, scene.surface_tension_N_m)
+    jl, jr = fine.line_nodes
+    errors = {
+        "theta_left_rad": angle_errors[0],
+        "theta_right_rad": angle_errors[1],
+        "energy_elastic_J_m": err("energy_elastic"),
+        "energy_elastic_volume_J_m": err("energy_elastic_volume"),
+        "energy_solid_surface_J_m": err("energy_solid"),
+        "energy_liquid_J_m": 4 * np.finfo(float).eps * fine.energy_liquid * e_scale,
+        "energy_total_J_m": err("energy_total"),
+    }
+    errors["delta_theta_rad"] = angle_errors[0] + angle_errors[1]
+    profile = (fine.x * h, fine.u * h, fine.w * h)
+    return StaticState(
+        theta_left_rad=float(theta_l), theta_right_rad=float(theta_r),
+        contact_half_width_m=arc.half_width, pressure_Pa=arc.pressure,
+        energy_elastic_J_m=fine.energy_elastic * e_scale,
+        energy_elastic_volume_J_m=fine.energy_elastic_volume * e_scale,
+        energy_solid_surface_J_m=fine.energy_solid * e_scale,
+        energy_liquid_J_m=fine.energy_liquid * e_scale,
+        energy_total_J_m=fine.energy_total * e_scale,
+        ridge_height_left_m=float(fine.w[jl] * h), ridge_height_right_m=float(fine.w[jr] * h),
+        error_estimate=errors, status=status, message=message,
+        n_evaluations=problem.n_evaluations, grid_points=problem.grid.n,
+        domain_width_m=problem.grid.n * fine.dx * h, _profile=profile)
+
+
+def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
+                   tolerance: float = 1e-8, fft_options: dict | None = None) -> StaticState:
+    """Energies and surface profile of the state (theta_l, theta_r) [Edef], no minimising."""
+    t0 = time.perf_counter()
+    for name, th in (("theta_left_rad", theta_left_rad), ("theta_right_rad", theta_right_rad)):
+        if not (math.isfinite(th) and 0.0 < th < math.pi):
+            return _failed(f"{name} = {th!r}: must lie in (0, pi)")
+    try:
+        problem = _Problem(scene, tolerance, fft_options)
+    except ValueError as exc:
+        return _failed(str(exc))
+    state = _record(problem, theta_left_rad, theta_right_rad)
+    state.wall_time_s = time.perf_counter() - t0
+    return state
+
+
+def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
+                      angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
+                      fft_options: dict | None = None, max_iterations: int = 30) -> StaticState:
+    """Contact angles minimising E_total(theta_l, theta_r) on a uniform layer [Edef].
+
+    Newton iteration from theta_l = theta_r = 90 deg; converged when the step is below
+    ``angle_tolerance_rad`` / 4.  Non-finite or non-positive parameters give status "failed";
+    no convergence within ``max_iterations`` gives "not_converged" (values of the last iterate).
+    """
+    t0 = time.perf_counter()
+    try:
+        problem = _Problem(scene, tolerance, fft_options)
+    except ValueError as exc:
+        return _failed(str(exc))
+    x = np.array([math.pi / 2, math.pi / 2])
+    hess = problem.hessian(x)
+    status, message = "not_converged", f"no convergence in {max_iterations} Newton steps"
+    step = np.full(2, np.inf)
+    for it in range(max_iterations):
+        if not np.all(np.linalg.eigvalsh(hess) > 0):
+            status, message = "failed", "energy Hessian is not positive definite at the start"
+            break
+        g = problem.gradient(x)
+        step = -np.linalg.solve(hess, g)
+        big = np.max(np.abs(step))
+        if big > 0.1:
+            step *= 0.1 / big
+        x = x + step
+        if not (0.0 < x[0] < math.pi and 0.0 < x[1] < math.pi):
+            status, message = "failed", "contact angles left (0, pi) during minimisation"
+            break
+        if np.max(np.abs(step)) < angle_tolerance_rad / 4.0:
+            status, message = "ok", f"converged in {it + 1} Newton steps"
+            break
+        if it == 7:      # slow linear convergence: refresh the Hessian once
+            hess = problem.hessian(x)
+    if status == "failed":
+        out = _failed(message, *x)
+        out.n_evaluations = problem.n_evaluations
+        return out
+    # angle error: the Newton correction the coarse grid would apply at x, scaled to the fine grid
+    g_coarse = problem.gradient(x, problem.grid.coarsened())
+    shift = np.abs(np.linalg.solve(hess, g_coarse)) / (2.0**CONVERGENCE_ORDER - 1.0)
+    angle_err = shift + np.abs(step)
+    state = _record(problem, x[0], x[1], tuple(angle_err), status, message)
+    state.wall_time_s = time.perf_counter() - t0
+    return state
