@@ -6,8 +6,7 @@ Nondimensional (lengths / h).  Length scales of a uniform scene:
 * the elastocapillary lengths of the surface, sigma/2 = Upsilon/(2 G h) (normal) and
   kappa/2 = k^2 Upsilon/(2 G h) (tangential): the wetting ridge's inner scale;
 * the decay length of the fields beyond the droplet, 1/lambda, lambda the imaginary part of the
-  response's nearest complex pole; for a soft layer with strong surface tension the long-wave
-  estimate lambda ~ sin(pi/4) (3/sigma)^{1/4}, capped at the free-layer value ~1.
+  response's nearest complex pole (``decay_rate_estimate``).
 
 The grid spacing follows the observed third-order convergence of the energies (tests assert it):
 relative error ~ C (dx / l)^3 with l the smallest scale, C ~ 0.5 calibrated on the paper's scene;
@@ -21,6 +20,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 # powers of two times 1 or 3: fast sizes for FFTW and scipy alike
 _FAST = sorted({(2**a) * b for a in range(4, 25) for b in (1, 3)})
 
@@ -30,13 +31,20 @@ def fast_size(n: int) -> int:
     for k in _FAST:
         if k >= n:
             return k
-    raise ValueError(f"grid of {n} points is beyond the supported 3*2^24")
+    raise ValueError(f"a grid of {n} points is beyond the largest supported size 3*2^24")
 
 
-def decay_rate_estimate(sigma: float) -> float:
-    """Lower estimate of the spatial decay rate of the surface fields (units 1/h)."""
-    long_wave = math.sin(math.pi / 4.0) * (3.0 / sigma) ** 0.25
-    return 0.7 * min(long_wave, 1.0)
+def decay_rate_estimate(sigma: float, kappa: float) -> float:
+    """Lower estimate of the spatial decay rate of the surface fields (units 1/h).
+
+    Long-wave poles of the response: normal, 1 + sigma s^4/3 = 0 (bending-like), decay
+    sin(pi/4)(3/sigma)^{1/4}; tangential, 1 + kappa s^2 = 0 (simple shear against the surface
+    stiffness), decay 1/sqrt(kappa); capped at the free-layer value ~1, times a 0.7 margin.
+    The domain-width test asserts the observed decay of the energy error against this.
+    """
+    normal = math.sin(math.pi / 4.0) * (3.0 / sigma) ** 0.25
+    tangential = 1.0 / math.sqrt(kappa)
+    return 0.7 * min(normal, tangential, 1.0)
 
 
 @dataclass(frozen=True)
@@ -52,12 +60,31 @@ class Resolution:
         return Resolution(self.n // 2, self.m // 2, self.smallest_scale, self.domain_half_width)
 
 
+def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
+    """Error estimate of ``fine`` from three grids with spacing ratio 2 (elementwise).
+
+    With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
+    the asymptotic regime (same sign, |d1| < |d2|) the error of ``fine`` is |d1|/(2^p - 1), with p
+    clipped to ``order_bounds``.  Outside it (round-off level or pre-asymptotic) the estimate falls
+    back to max(|d1|, |d2|), which is pessimistic.  Returns (error, observed_order or nan).
+    """
+    fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
+    d1, d2 = fine - coarse, coarse - coarser
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = d2 / d1
+        asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
+        p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
+    err = np.where(asymptotic, np.abs(d1) / (2.0**p - 1.0), np.maximum(np.abs(d1), np.abs(d2)))
+    return err, np.where(asymptotic, p, np.nan)
+
+
 ERROR_CONSTANT = 0.5
-MAX_POINTS = 3 * 2**22
+MAX_POINTS = 2**22
 
 
 def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: float,
-                      domain_factor: float = 1.0, refine: int = 1) -> Resolution:
+                      domain_factor: float = 1.0, refine: int = 1,
+                      max_points: int = MAX_POINTS) -> Resolution:
     """Grid with relative energy error ~ tolerance for contact half-width ``half_width``.
 
     ``domain_factor`` and ``refine`` (powers of two) enlarge the domain or refine the spacing when
@@ -67,13 +94,16 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
         raise ValueError("tolerance must lie in (0, 1)")
     scale = min(sigma / 2.0, kappa / 2.0, half_width, 1.0)
     dx_target = scale * (tolerance / ERROR_CONSTANT) ** (1.0 / 3.0) / refine
-    decay = decay_rate_estimate(sigma)
+    decay = decay_rate_estimate(sigma, kappa)
     half_x = domain_factor * (half_width + math.log(1.0 / tolerance) / decay + 2.0)
-    m = max(8, 2 * math.ceil(half_width / dx_target / 2.0))
+    m = max(8, 4 * math.ceil(half_width / dx_target / 4.0))     # /4 keeps two coarsenings exact
     dx = half_width / m
-    n = fast_size(max(2 * math.ceil(half_x / dx), 4 * m))
-    if n > MAX_POINTS:
+    n_needed = max(2 * math.ceil(half_x / dx), 4 * m)
+    if n_needed > max_points:
         raise ValueError(
-            f"the scene needs {n} grid points (> {MAX_POINTS}) for tolerance {tolerance:g}: "
-            "its elastocapillary length is far below the layer thickness; loosen numerics.tolerance")
+            f"the scene needs {n_needed} grid points (limit {max_points}) for tolerance "
+            f"{tolerance:g}: its smallest length scale is {scale:.3g} h (elastocapillary length "
+            f"Upsilon/2G = {sigma / 2:.3g} h, contact half-width {half_width:.3g} h) on a domain of "
+            f"{2 * half_x:.3g} h; loosen numerics.tolerance")
+    n = fast_size(n_needed)
     return Resolution(n, m, scale, n * dx / 2.0)

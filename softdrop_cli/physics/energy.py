@@ -10,7 +10,7 @@ Nondimensional: energies per length in units of G h^2 (multiply by G h^2 for J/m
   ``layer.volume_energy_density``.
 * Both s-integrals are trapezoid sums on the periodic grid's wavenumbers s_k = k ds (exact up to
   periodic images for these analytic integrands) up to the last kept mode, plus the analytic
-  large-s tail: beyond s ~ 20 the layer is a half-space to e^{-40}, where
+  large-s tail of the remaining modes (with its Euler-Maclaurin end term, ``discrete_tail``): beyond s ~ 20 the layer is a half-space to e^{-40}, where
       density = (1/pi) [ |T^|^2/(s (2 + kappa s)^2) + |N^|^2/(s (2 + sigma s)^2) ]
   and |T^|^2, |N^|^2 are trigonometric polynomials in s R (``loads``); the non-oscillating parts
   are integrated in closed form, the oscillating ones by their two-term asymptotic expansion.
@@ -74,6 +74,27 @@ def elastic_tail(loads: ContactLoads, s0: float, sigma: float, kappa: float) -> 
     return total / np.pi
 
 
+def half_space_density(s, loads: ContactLoads, sigma: float, kappa: float):
+    """Elastic-energy density of the half-space with surface tension (exact in s, for s >~ 20)."""
+    s = np.asarray(s, dtype=float)
+    t_hat, n_hat = loads.transforms(s)
+    return (np.abs(t_hat) ** 2 / (s * (2.0 + kappa * s) ** 2)
+            + np.abs(n_hat) ** 2 / (s * (2.0 + sigma * s) ** 2)) / np.pi
+
+
+def discrete_tail(loads: ContactLoads, s_last: float, ds: float, sigma: float, kappa: float) -> float:
+    """sum_{k > K} density(s_k) ds for the modes beyond the last kept one, s_K = ``s_last``.
+
+    The sum of a trapezoid rule is the integral to exponential accuracy only as a whole; cut at
+    s_K it needs the midpoint-rule end term: sum = ∫_{s_K + ds/2}^inf f + (ds^2/24) f'(s_K + ds/2)
+    (Euler-Maclaurin), else the truncation leaves an O(ds^2) dependence on the domain width.
+    """
+    s0 = s_last + 0.5 * ds
+    eps = 1e-3 * s0
+    f = half_space_density(np.array([s0 - eps, s0 + eps]), loads, sigma, kappa)
+    return elastic_tail(loads, s0, sigma, kappa) + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps)
+
+
 def trapezoid_weights(nk: int) -> np.ndarray:
     """Weights of ∫_0^{s_K + ds/2} f ds ~ ds (f_0/2 + f_1 + ... + f_K) (times ds)."""
     w = np.ones(nk)
@@ -88,7 +109,7 @@ def elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat, sigma, kappa, loa
     dens = np.real((t_hat - kappa * s2 * u_hat) * np.conj(u_hat)
                    + (n_hat - sigma * s2 * w_hat) * np.conj(w_hat)) / (2.0 * np.pi)
     body = ds * np.dot(trapezoid_weights(n_modes), dens)
-    return body + elastic_tail(loads, s[-1] + 0.5 * ds, sigma, kappa)
+    return body + discrete_tail(loads, s[-1], ds, sigma, kappa)
 
 
 def elastic_energy_volume(ds, s, density, t_hat0, loads, sigma, kappa, n_modes):
@@ -100,7 +121,7 @@ def elastic_energy_volume(ds, s, density, t_hat0, loads, sigma, kappa, n_modes):
     """
     d0 = abs(t_hat0) ** 2 / (2.0 * np.pi)
     body = ds * (0.5 * d0 + np.sum(density[: n_modes - 1]))
-    return body + elastic_tail(loads, s[n_modes - 1] + 0.5 * ds, sigma, kappa)
+    return body + discrete_tail(loads, s[n_modes - 1], ds, sigma, kappa)
 
 
 def arc_length_excess(u_x, w_x):

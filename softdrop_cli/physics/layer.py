@@ -23,7 +23,22 @@ Two independent forms are implemented, and the tests hold them against each othe
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from scipy import special
+
+
+def _s_minus_series(s):
+    """2 e^{-2s} (sinh 2s - 2s) = 1 - e^{-4s} - 4s e^{-2s} = sum_j c_j s^j (j >= 3), small s.
+
+    c_j = -(-4)^j/j! - 4(-2)^{j-1}/(j-1)!; 24 terms are exact to round-off for s < 0.25.
+    """
+    out = np.zeros_like(s)
+    for j in range(23, 2, -1):
+        c = -((-4.0) ** j) / math.factorial(j) - 4.0 * (-2.0) ** (j - 1) / math.factorial(j - 1)
+        out = out * s + c
+    return out * s**3
 
 
 def surface_compliance(s: np.ndarray):
@@ -39,7 +54,7 @@ def surface_compliance(s: np.ndarray):
     den = 1.0 + e2 * e2 + 2.0 * e2 * (1.0 + 2.0 * sp * sp)
     one_minus = -np.expm1(-4.0 * sp)                     # 1 - e2^2 without cancellation
     c_tt = (one_minus + 4.0 * sp * e2) / (2.0 * sp * den)
-    c_nn = (one_minus - 4.0 * sp * e2) / (2.0 * sp * den)
+    c_nn = np.where(sp < 0.25, _s_minus_series(sp), one_minus - 4.0 * sp * e2) / (2.0 * sp * den)
     c_tn = 1j * (2.0 * sp * e2 / den)
     c_tt = np.where(pos, c_tt, 1.0)                      # u^(0) = T^(0) h / G
     c_nn = np.where(pos, c_nn, 0.0)
@@ -105,16 +120,14 @@ def interior_surface_displacement(s, a, b, c, d):
 
 
 def _exp_moments(big_h):
-    """I_m = ∫_0^H zeta^m e^{-2 zeta} d zeta for m = 0, 1, 2 (stable for all H > 0)."""
-    e2 = np.exp(-2.0 * big_h)
-    small = big_h < 0.05
-    hs = np.where(small, big_h, 0.0)
-    # series for small H (avoid cancellation), closed form otherwise
-    i0 = np.where(small, hs * (1 - hs + 2 * hs**2 / 3 - hs**3 / 3), -0.5 * np.expm1(-2.0 * big_h))
-    i1 = np.where(small, hs**2 / 2 * (1 - 4 * hs / 3 + hs**2), 0.25 * (1.0 - e2 * (1.0 + 2.0 * big_h)))
-    i2 = np.where(small, hs**3 / 3 * (1 - 3 * hs / 2 + 6 * hs**2 / 5),
-                  0.125 * (2.0 - e2 * (2.0 + 4.0 * big_h + 4.0 * big_h**2)))
-    return i0, i1, i2
+    """I_m = ∫_0^H zeta^m e^{-2 zeta} d zeta = m! P(m+1, 2H) / 2^{m+1}, m = 0, 1, 2.
+
+    P is the regularised lower incomplete gamma function (scipy.special.gammainc), accurate for
+    all H > 0 (no cancellation at small H, no overflow at large H).
+    """
+    x = 2.0 * np.asarray(big_h, dtype=float)
+    return (0.5 * special.gammainc(1.0, x), 0.25 * special.gammainc(2.0, x),
+            0.25 * special.gammainc(3.0, x))
 
 
 def volume_energy_density(s, a, b, c, d):

@@ -75,9 +75,12 @@ class StateFields:
         return (self.grid.n // 2 - self.grid.m, self.grid.n // 2 + self.grid.m)
 
 
-def kink_models(nd: Nondim, domain_half_width: float):
-    """Kink regularisation p >= q, and large enough that e^{-p X/4} is negligible."""
-    p_min = 60.0 / domain_half_width
+def kink_models(nd: Nondim, domain_half_width: float, half_width: float):
+    """Kink regularisation p: at least q = 2/tension (so the remainder is smooth on the inner
+    scale), at least 2/h (so the kink functions are compact on the layer scale: a p that moved
+    with the domain would make the discretisation error depend on the domain width), and large
+    enough that e^{-p (X/2 - R)} < 1e-20 at the domain edge."""
+    p_min = max(2.0, 46.0 / (domain_half_width - half_width))
     normal = surface.KinkModel(nd.sigma, max(2.0 / nd.sigma, p_min))
     tangential = surface.KinkModel(nd.kappa, max(2.0 / nd.kappa, p_min))
     return normal, tangential
@@ -108,7 +111,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         dens = layer.volume_energy_density(s[1:], a, b, c, d)
         e_vol = energy.elastic_energy_volume(ds, s, dens, t_hat[0], loads, nd.sigma, nd.kappa, nk)
 
-    normal, tangential = kink_models(nd, 0.5 * big_x)
+    normal, tangential = kink_models(nd, 0.5 * big_x, r)
     k_u, k_w = surface.kink_spectra(s, loads, normal, tangential)
     rem_u, rem_w = u_hat - k_u, w_hat - k_w
     phase = (-1.0) ** np.arange(nk) / dx          # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)

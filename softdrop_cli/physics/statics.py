@@ -9,15 +9,16 @@ Public entry points (SI in, SI out):
 Both return a ``StaticState`` record (SciPy ``OptimizeResult`` style: values plus ``status`` and
 ``message``), with an ``error_estimate`` dict of absolute errors in the same SI units.
 
-Error estimates are honest a-posteriori ones: every energy is recomputed on the grid with half
-the points (same domain), and the difference scaled by the observed third-order convergence,
-err ~ |E_n - E_{n/2}| / (2^3 - 1); the periodic-image error is bounded by the relative field
-amplitude at the domain edge.  The angle error is the Newton correction the coarse grid's energy
-gradient would make at the fine grid's minimum, scaled the same way, plus the minimiser's last step.
+Error estimates are honest a-posteriori ones: every energy is recomputed on grids with half and
+a quarter of the points (same domain), and the fine-grid error is extrapolated with the observed
+order (``numerics.resolution.richardson_error``; the energies converge at third order); the
+periodic-image error is bounded by the relative field amplitude at the domain edge times the
+energy.  The angle error is obtained the same way from the Newton corrections that the coarser
+grids' energy gradients would make at the fine grid's minimum, plus the minimiser's last step.
 
-Minimiser: Newton iteration in (theta_l, theta_r) with a finite-difference Hessian built once
-(2e-3 rad stencil) and central-difference gradients (1e-5 rad); the grid follows R so that
-E_total is a smooth function of the angles.  Typically 20-30 energy evaluations.
+Minimiser: quasi-Newton iteration in (theta_l, theta_r): a finite-difference Hessian (2e-3 rad
+stencil) at the start, BFGS updates from the central-difference gradients (1e-5 rad) after; the
+grid follows R so that E_total is a smooth function of the angles.  About 30 energy evaluations.
 """
 
 from __future__ import annotations
@@ -29,12 +30,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..numerics.fft import real_fft
-from ..numerics.resolution import Resolution, choose_resolution
+from ..numerics.resolution import choose_resolution, richardson_error
 from .geometry import droplet_arc
 from .params import StaticScene
 from .state import Grid, Nondim, StateFields, evaluate
 
-CONVERGENCE_ORDER = 3          # observed order of the energies in dx (tests assert it)
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
 DEFAULT_ANGLE_TOLERANCE = math.radians(1e-6)
@@ -156,13 +156,13 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
     h = scene.thickness_m
     e_scale = scene.shear_modulus_Pa * h * h      # J/m per nondimensional energy
     fine = problem.fields(theta_l, theta_r, volume=True, keep=True)
-    coarse = problem.fields(theta_l, theta_r, problem.grid.coarsened(), volume=True)
-    factor = 2.0**CONVERGENCE_ORDER - 1.0
+    grids = (problem.grid.coarsened(), problem.grid.coarsened().coarsened())
+    coarse, coarser = (problem.fields(theta_l, theta_r, g, volume=True) for g in grids)
     edge = problem.edge_amplitude
 
     def err(name):
-        a, b = getattr(fine, name), getattr(coarse, name)
-        return (abs(a - b) / factor + edge * abs(a)) * e_scale
+        values = [getattr(f, name) for f in (fine, coarse, coarser)]
+        return float(richardson_error(*values)[0] + edge * abs(values[0])) * e_scale
 
     arc = droplet_arc(theta_l, theta_r, scene.area_m2, scene.surface_tension_N_m)
     jl, jr = fine.line_nodes
@@ -225,11 +225,11 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     hess = problem.hessian(x)
     status, message = "not_converged", f"no convergence in {max_iterations} Newton steps"
     step = np.full(2, np.inf)
+    g = problem.gradient(x)
     for it in range(max_iterations):
         if not np.all(np.linalg.eigvalsh(hess) > 0):
-            status, message = "failed", "energy Hessian is not positive definite at the start"
+            status, message = "failed", "energy Hessian is not positive definite"
             break
-        g = problem.gradient(x)
         step = -np.linalg.solve(hess, g)
         big = np.max(np.abs(step))
         if big > 0.1:
@@ -239,18 +239,22 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
             status, message = "failed", "contact angles left (0, pi) during minimisation"
             break
         if np.max(np.abs(step)) < angle_tolerance_rad / 4.0:
-            status, message = "ok", f"converged in {it + 1} Newton steps"
+            status, message = "ok", f"converged in {it + 1} quasi-Newton steps"
             break
-        if it == 7:      # slow linear convergence: refresh the Hessian once
-            hess = problem.hessian(x)
+        g_new = problem.gradient(x)
+        y = g_new - g
+        g = g_new
+        if step @ y > 0:            # BFGS update keeps the Hessian positive definite
+            hs = hess @ step
+            hess = hess + np.outer(y, y) / (y @ step) - np.outer(hs, hs) / (step @ hs)
     if status == "failed":
         out = _failed(message, *x)
         out.n_evaluations = problem.n_evaluations
         return out
-    # angle error: the Newton correction the coarse grid would apply at x, scaled to the fine grid
-    g_coarse = problem.gradient(x, problem.grid.coarsened())
-    shift = np.abs(np.linalg.solve(hess, g_coarse)) / (2.0**CONVERGENCE_ORDER - 1.0)
-    angle_err = shift + np.abs(step)
+    # angle error: the minima the coarser grids would give, extrapolated like the energies
+    grid2 = problem.grid.coarsened()
+    shifts = [np.linalg.solve(hess, problem.gradient(x, g_)) for g_ in (grid2, grid2.coarsened())]
+    angle_err = richardson_error(np.zeros(2), -shifts[0], -shifts[1])[0] + np.abs(step)
     state = _record(problem, x[0], x[1], tuple(angle_err), status, message)
     state.wall_time_s = time.perf_counter() - t0
     return state
