@@ -90,7 +90,8 @@ def _box_kink_x(x, pressure, r, km: KinkModel):
     ep = np.exp(-p * (r + a))
     val_in = (2.0 - ep - em) / (2.0 * p * p)
     val_out = (em - ep) / (2.0 * p * p)
-    slope_in = (np.exp(-p * (r + x)) - np.exp(-p * (r - x))) / (2.0 * p)
+    xc = np.clip(x, -r, r)           # both branches of np.where are evaluated: keep them finite
+    slope_in = (np.exp(-p * (r + xc)) - np.exp(-p * (r - xc))) / (2.0 * p)
     slope_out = np.sign(x) * (ep - em) / (2.0 * p)
     value = np.where(inside, val_in, val_out)
     slope = np.where(inside, slope_in, slope_out)
