@@ -199,15 +199,42 @@ def bench_fft(*, quick: bool = False) -> list[Row]:
 # --------------------------------------------------------------------------
 # benchmark: work-precision of the static solver
 # --------------------------------------------------------------------------
-# RESERVED for the physics engineer: add here a separate function, e.g.
-#
-#     @register("static")
-#     def bench_static(*, quick: bool = False) -> list[Row]:
-#         """Work-precision of the static solver: error vs wall time."""
-#         ...
-#
-# returning one row per resolution / tolerance. Nothing else in this file
-# needs to change: main() picks it up from the registry.
+@register("static")
+def bench_static(*, quick: bool = False) -> list[Row]:
+    """Work-precision of the static solver on the paper's default scene (G = 1 kPa).
+
+    One row per numerics.tolerance: grid points, energy evaluations, wall time per equilibrium
+    solve, the achieved errors of theta and E_total against a tolerance-1e-10 reference and the
+    solver's own error estimates (estimate/achieved should be O(1)).  'time x' is the time
+    relative to the loosest tolerance: speed against error in one run on a noisy machine.
+    """
+    import math
+
+    from .physics.params import StaticScene
+    from .physics.statics import solve_equilibrium
+
+    scene = StaticScene(50e-6, 1000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064)
+    tols = [1e-4, 1e-6, 1e-8] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    ref = solve_equilibrium(scene, tolerance=1e-10)
+    rows, t_first = [], None
+    for tol in tols:
+        times = []
+        for _ in range(1 if quick else 3):
+            t0 = time.perf_counter()
+            st = solve_equilibrium(scene, tolerance=tol)
+            times.append(time.perf_counter() - t0)
+        t = float(np.median(times))
+        t_first = t_first or t
+        err_th = abs(math.degrees(st.theta_left_rad - ref.theta_left_rad))
+        err_e = abs(st.energy_total_J_m - ref.energy_total_J_m)
+        rows.append({
+            "tolerance": tol, "grid_points": st.grid_points, "evaluations": st.n_evaluations,
+            "time_s": t, "time x": t / t_first,
+            "theta_err_deg": err_th,
+            "theta_est_deg": math.degrees(st.error_estimate["theta_left_rad"]),
+            "E_err_J_m": err_e, "E_est_J_m": st.error_estimate["energy_total_J_m"],
+        })
+    return rows
 
 
 # --------------------------------------------------------------------------
