@@ -54,7 +54,9 @@ def test_error_estimates_within_factor_ten_of_true_error(converged, tol):
     st = solve_equilibrium(PAPER, tolerance=tol)
     assert st.status == "ok"
     for key, attr in [("theta_left_rad", "theta_left_rad"), ("energy_total_J_m", "energy_total_J_m"),
-                      ("energy_solid_surface_J_m", "energy_solid_surface_J_m")]:
+                      ("energy_solid_surface_J_m", "energy_solid_surface_J_m"),
+                      ("ridge_height_left_m", "ridge_height_left_m"),
+                      ("contact_half_width_m", "contact_half_width_m")]:
         true = abs(getattr(st, attr) - getattr(converged, attr))
         est = st.error_estimate[key]
         ref_err = converged.error_estimate[key]

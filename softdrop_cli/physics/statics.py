@@ -157,7 +157,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
     e_scale = scene.shear_modulus_Pa * h * h      # J/m per nondimensional energy
     fine = problem.fields(theta_l, theta_r, volume=True, keep=True)
     grids = (problem.grid.coarsened(), problem.grid.coarsened().coarsened())
-    coarse, coarser = (problem.fields(theta_l, theta_r, g, volume=True) for g in grids)
+    coarse, coarser = (problem.fields(theta_l, theta_r, g, volume=True, keep=True) for g in grids)
     edge = problem.edge_amplitude
 
     def err(name):
@@ -176,6 +176,17 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
         "energy_total_J_m": err("energy_total"),
     }
     errors["delta_theta_rad"] = angle_errors[0] + angle_errors[1]
+    for side, idx in (("left", 0), ("right", 1)):
+        heights = [f.w[f.line_nodes[idx]] for f in (fine, coarse, coarser)]
+        errors[f"ridge_height_{side}_m"] = float(richardson_error(*heights)[0]
+                                                 + edge * abs(heights[0])) * h
+    # R and Pi depend on the angles only: propagate the angle errors (first order)
+    d = 1e-7
+    for name, attr in (("contact_half_width_m", "half_width"), ("pressure_Pa", "pressure")):
+        grad = [(getattr(droplet_arc(theta_l + d * (i == 0), theta_r + d * (i == 1), scene.area_m2,
+                                     scene.surface_tension_N_m), attr) - getattr(arc, attr)) / d
+                for i in range(2)]
+        errors[name] = abs(grad[0]) * angle_errors[0] + abs(grad[1]) * angle_errors[1]
     profile = (fine.x * h, fine.u * h, fine.w * h)
     return StaticState(
         theta_left_rad=float(theta_l), theta_right_rad=float(theta_r),
