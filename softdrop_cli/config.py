@@ -45,6 +45,7 @@ __all__ = [
     "Scene",
     "load_scene",
     "parse_scene",
+    "scene_from_data",
     "validate_angle_deg",
     "reference_table_markdown",
 ]
@@ -608,7 +609,16 @@ def parse_scene(text: str, path: str = "<string>") -> Scene:
         if line and 1 <= line <= len(lines):
             quoted = f"\n    {line} | {lines[line - 1]}"
         raise ConfigError(f"{_where(path, line)}TOML syntax error: {msg}{quoted}") from None
+    return scene_from_data(data, path, text)
 
+
+def scene_from_data(data: Mapping[str, Any], path: str = "<string>", text: str = "") -> Scene:
+    """Validate already-parsed scene data (the dict ``tomllib`` gives). Raises ``ConfigError``.
+
+    ``text`` is the file the data came from and is used only to find line numbers for
+    messages (a sweep grid passes its own text, so errors point at the grid file's lines).
+    """
+    path = str(path)
     problems = _Problems(path, text)
     section_names = [s.name for s in SECTIONS]
 
