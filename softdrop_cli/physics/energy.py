@@ -148,9 +148,10 @@ def _endpoint_correction(f_side, f0, a, h):
     return -(h * h / 12.0) * f1 + a * h * h * (_ZETA_M1 * np.log(h) - _DZETA_M1)
 
 
-def solid_surface_energy(dx, u_x, w_x, sigma, line_nodes, half_jumps, log_coeffs):
-    """[Esurf] solid part, sigma ∫ (dl - dx), trapezoid with singular end-point corrections.
+def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coeffs):
+    """[Esurf] solid part, ∫ Upsilon(x) (dl - dx), trapezoid with singular end-point corrections.
 
+    ``tension`` is Upsilon (a number, or an array on the grid for a graded surface energy).
     The contact lines sit on the grid nodes ``line_nodes``; there the slopes jump by twice
     ``half_jumps`` (du, dw) (left limit = value + jump, right = value - jump) and, on either side,
     carry a xi log xi term of coefficients ``log_coeffs`` = ((au_left, aw_left), (au_right,
@@ -158,14 +159,15 @@ def solid_surface_energy(dx, u_x, w_x, sigma, line_nodes, half_jumps, log_coeffs
     one-sided pieces; each gets the Euler-Maclaurin/Navot end-point correction, which makes the
     rule third order in dx instead of O(dx^2 log dx).
     """
-    f = arc_length_excess(u_x, w_x)
-    total = dx * np.sum(f)
+    ups = np.broadcast_to(np.asarray(tension, dtype=float), u_x.shape)
+    f = ups * arc_length_excess(u_x, w_x)
+    total = np.sum(f)
     for j, (du, dw), (left_c, right_c) in zip(line_nodes, half_jumps, log_coeffs):
-        total -= dx * f[j]
+        total -= f[j]
         for sgn, (au, aw), side in ((+1.0, left_c, f[j - 1:j - 4:-1]), (-1.0, right_c, f[j + 1:j + 4])):
             ux0, wx0 = u_x[j] + sgn * du, w_x[j] + sgn * dw
-            f0 = arc_length_excess(ux0, wx0)
+            f0 = ups[j] * arc_length_excess(ux0, wx0)
             dl = np.sqrt((1.0 + ux0) ** 2 + wx0**2)
-            a = ((1.0 + ux0) * au + wx0 * aw) / dl
-            total += 0.5 * dx * f0 - _endpoint_correction(side, f0, a, dx)
-    return sigma * total
+            a = ups[j] * ((1.0 + ux0) * au + wx0 * aw) / dl
+            total += 0.5 * f0 - _endpoint_correction(side, f0, a, dx) / dx
+    return dx * total

@@ -5,8 +5,11 @@ With f^(s) = ∫ f e^{-isx} dx:
 
     T(x) = f_l delta(x + R) - f_r delta(x - R)
         -> T^(s) = f_l e^{isR} - f_r e^{-isR}
-    N(x) = n_l delta(x + R) + n_r delta(x - R) - Pi H(R - |x|)
-        -> N^(s) = n_l e^{isR} + n_r e^{-isR} - 2 Pi sin(sR)/s      (-2 Pi R at s = 0)
+    N(x) = n_l delta(x + R) + n_r delta(x - R) - Pi H(R - |x|) + P1 x H(R - |x|)
+        -> N^(s) = n_l e^{isR} + n_r e^{-isR} - Pi F[H] + P1 F[x H]
+    F[H] = 2 sin(sR)/s (2R at s = 0),  F[x H] = 2i (R cos(sR)/s - sin(sR)/s^2) (0 at s = 0)
+
+(P1 = ``box_slope`` is zero for a droplet; the first-order graded-tension load has one.)
 
 where f_{l,r} = gamma (cos theta_{l,r} - cos theta_Y) with theta_Y = 90 deg, n_{l,r} = gamma sin theta_{l,r}.
 """
@@ -28,6 +31,7 @@ class ContactLoads:
     n_right: float     # normal line force at x = +R
     pressure: float    # Laplace pressure under |x| < R, pushing down
     half_width: float  # R
+    box_slope: float = 0.0   # P1: extra normal load P1 x on |x| < R
 
     @classmethod
     def from_angles(cls, theta_left: float, theta_right: float, surface_tension: float,
@@ -48,8 +52,34 @@ class ContactLoads:
         r = self.half_width
         e_plus = np.exp(1j * s * r)
         e_minus = np.conj(e_plus)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            box = np.where(s > 0.0, 2.0 * np.sin(s * r) / np.where(s > 0, s, 1.0), 2.0 * r)
+        box, xbox = box_moment_transforms(s, r)
         t_hat = self.f_left * e_plus - self.f_right * e_minus
         n_hat = self.n_left * e_plus + self.n_right * e_minus - self.pressure * box
+        if self.box_slope:
+            n_hat = n_hat + self.box_slope * xbox
         return t_hat, n_hat
+
+    def __add__(self, other: "ContactLoads") -> "ContactLoads":
+        if other.half_width != self.half_width:
+            raise ValueError("loads at different contact lines cannot be added")
+        return ContactLoads(self.f_left + other.f_left, self.f_right + other.f_right,
+                            self.n_left + other.n_left, self.n_right + other.n_right,
+                            self.pressure + other.pressure, self.half_width,
+                            self.box_slope + other.box_slope)
+
+    def scaled(self, a: float) -> "ContactLoads":
+        return ContactLoads(a * self.f_left, a * self.f_right, a * self.n_left, a * self.n_right,
+                            a * self.pressure, self.half_width, a * self.box_slope)
+
+
+def box_moment_transforms(s, r):
+    """(F[H(R-|x|)], F[x H(R-|x|)]) at s >= 0, with series near s = 0 (no cancellation)."""
+    s = np.asarray(s, dtype=float)
+    sr = s * r
+    small = sr < 1e-3
+    ss = np.where(small, 1.0, s)
+    box = np.where(small, 2.0 * r * (1.0 - sr**2 / 6.0 + sr**4 / 120.0), 2.0 * np.sin(sr) / ss)
+    # 2i (R cos(sR)/s - sin(sR)/s^2) = -2i R^2 (sR/3 - (sR)^3/30 + ...)
+    xbox = np.where(small, -2j * r * r * (sr / 3.0 - sr**3 / 30.0),
+                    2j * (r * np.cos(sr) / ss - np.sin(sr) / ss**2))
+    return box, xbox

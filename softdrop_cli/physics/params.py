@@ -10,6 +10,24 @@ from dataclasses import dataclass
 
 
 @dataclass(frozen=True)
+class Gradient:
+    """A graded substrate property P(x) = P_mean + amplitude * g~(x) ([Gvar], [Yvar]).
+
+    Attributes (SI):
+        property: "surface_energy" (P = gamma_s, amplitude in N/m) or "shear_modulus"
+            (P = G, amplitude in Pa).
+        amplitude: a, in the graded property's SI unit; |a| < P_mean keeps P positive.
+        length_m: the profile's length scale L [m].
+        profile: "arctan" (the paper's), "tanh" or "linear" (``physics.profiles``).
+    """
+
+    property: str
+    amplitude: float
+    length_m: float
+    profile: str = "arctan"
+
+
+@dataclass(frozen=True)
 class StaticScene:
     """A 2D droplet on a uniform incompressible elastic layer bonded at its base.
 
@@ -20,6 +38,8 @@ class StaticScene:
         surface_stiffness_k2: dimensionless tangential surface stiffness k^2 (> 0), MODEL.md 3.
         area_m2: droplet cross-sectional area A [m^2].
         surface_tension_N_m: liquid surface tension gamma [N/m].
+        gradient: the graded property, or None for a uniform substrate.  The mean values are
+            shear_modulus_Pa and surface_energy_N_m.
     """
 
     thickness_m: float
@@ -28,3 +48,4 @@ class StaticScene:
     surface_stiffness_k2: float
     area_m2: float
     surface_tension_N_m: float
+    gradient: Gradient | None = None

@@ -1,4 +1,4 @@
-"""One droplet state (theta_l, theta_r) on a uniform layer: fields and energies on one grid.
+"""One droplet state (theta_l, theta_r): fields and energies on one grid.
 
 This is the innermost evaluation, ``E_total(theta_l, theta_r)``, of [Edef].  Everything is
 nondimensional (lengths / h, stresses / G, energies / (G h^2)); ``statics`` converts.
@@ -6,7 +6,8 @@ nondimensional (lengths / h, stresses / G, energies / (G h^2)); ``statics`` conv
 Discretisation (MODEL.md 4, 6): a periodic domain of width X = n dx with the contact lines
 x = -R, +R on the grid nodes n/2 - m, n/2 + m (dx = R/m, so the grid follows R as the angles
 change); wavenumbers s_k = 2 pi k / X, k = 0..n/2.  The fields are the analytic kink functions of
-``surface`` plus a spectrally summed smooth remainder.
+``surface`` plus a spectrally summed smooth remainder.  A graded surface energy adds the O(a)
+loads of ``perturbation`` (only when a != 0).
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import energy, layer, surface
+from . import energy, layer
 from .geometry import droplet_arc
 from .loads import ContactLoads
+from .perturbation import graded_tension_loads
+from .surface import SingularParts
 
 
 @dataclass(frozen=True)
@@ -32,6 +35,15 @@ class Nondim:
     @property
     def kappa(self) -> float:
         return self.k2 * self.sigma
+
+
+@dataclass(frozen=True)
+class GradedTension:
+    """Upsilon(x) = sigma + amplitude g~(x) (nondimensional amplitude, in G h); ``profile(x)``
+    returns g~ at positions x (in h)."""
+
+    amplitude: float
+    profile: object
 
 
 @dataclass(frozen=True)
@@ -65,6 +77,9 @@ class StateFields:
     energy_solid: float
     energy_liquid: float
     edge_amplitude: float
+    s: np.ndarray | None = None          # wavenumbers and the surface displacement transforms
+    u_hat: np.ndarray | None = None      # (continuous-transform normalisation)
+    w_hat: np.ndarray | None = None
 
     @property
     def energy_total(self) -> float:
@@ -75,19 +90,18 @@ class StateFields:
         return (self.grid.n // 2 - self.grid.m, self.grid.n // 2 + self.grid.m)
 
 
-def kink_models(nd: Nondim, domain_half_width: float, half_width: float):
-    """Kink regularisation p: at least q = 2/tension (so the remainder is smooth on the inner
-    scale), at least 2/h (so the kink functions are compact on the layer scale: a p that moved
-    with the domain would make the discretisation error depend on the domain width), and large
-    enough that e^{-p (X/2 - R)} < 1e-20 at the domain edge."""
+def kink_widths(nd: Nondim, domain_half_width: float, half_width: float):
+    """Kink regularisation p (normal, tangential): at least q = 2/tension (so the remainder is
+    smooth on the inner scale), at least 2/h (so the kink functions are compact on the layer
+    scale: a p that moved with the domain would make the discretisation error depend on the
+    domain width), and large enough that e^{-p (X/2 - R)} < 1e-20 at the domain edge."""
     p_min = max(2.0, 46.0 / (domain_half_width - half_width))
-    normal = surface.KinkModel(nd.sigma, max(2.0 / nd.sigma, p_min))
-    tangential = surface.KinkModel(nd.kappa, max(2.0 / nd.kappa, p_min))
-    return normal, tangential
+    return max(2.0 / nd.sigma, p_min), max(2.0 / nd.kappa, p_min)
 
 
 def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_factory,
-             volume: bool = False, fields: bool = True) -> StateFields:
+             volume: bool = False, fields: bool = True,
+             graded: GradedTension | None = None) -> StateFields:
     """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``."""
     arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
     n, m = grid.n, grid.m
@@ -100,36 +114,58 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     ds = 2.0 * np.pi / big_x
     nk = n // 2 + 1
     s = ds * np.arange(nk)
+    x = dx * (np.arange(n) - n // 2)
+    fft = fft_factory(n)
+    phase = (-1.0) ** np.arange(nk) / dx          # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)
+    p_n, p_t = kink_widths(nd, 0.5 * big_x, r)
     t_hat, n_hat = loads.transforms(s)
     u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa)
+    parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t)
+
+    weights = nd.sigma
+    if graded is not None and graded.amplitude != 0.0:
+        a = graded.amplitude
+        k_u, k_w = parts.spectra(s)
+        curv = np.stack([-(s * s) * (u_hat - k_u), -(s * s) * (w_hat - k_w)]) * phase
+        curv[:, -1] = 0.0
+        curv_u, curv_w = fft.inverse(curv)
+        g = graded.profile(x)
+        g_lr = graded.profile(np.array([-r, r]))
+        first = graded_tension_loads(x, dx, s, loads, parts, curv_u, curv_w, g, g_lr[0], g_lr[1],
+                                     nd.sigma, nd.k2, fft.forward)
+        loads = loads + first.loads.scaled(a)
+        t_hat, n_hat = loads.transforms(s)
+        t_hat = t_hat + a * first.t_extra
+        n_hat = n_hat + a * first.n_extra
+        u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa)
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
+                                         extra_log_w=tuple(a * b for b in first.log_w),
+                                         extra_log_u=tuple(a * b for b in first.log_u))
+        weights = nd.sigma + a * g
 
     e_el = energy.elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat,
                                           nd.sigma, nd.kappa, loads, nk)
     e_vol = np.nan
     if volume:
-        a, b, c, d = layer.interior_coefficients(s[1:], t_hat[1:], n_hat[1:], nd.sigma, nd.kappa)
-        dens = layer.volume_energy_density(s[1:], a, b, c, d)
+        a_, b_, c_, d_ = layer.interior_coefficients(s[1:], t_hat[1:], n_hat[1:], nd.sigma, nd.kappa)
+        dens = layer.volume_energy_density(s[1:], a_, b_, c_, d_)
         e_vol = energy.elastic_energy_volume(ds, s, dens, t_hat[0], loads, nd.sigma, nd.kappa, nk)
 
-    normal, tangential = kink_models(nd, 0.5 * big_x, r)
-    k_u, k_w = surface.kink_spectra(s, loads, normal, tangential)
+    k_u, k_w = parts.spectra(s)
     rem_u, rem_w = u_hat - k_u, w_hat - k_w
-    phase = (-1.0) ** np.arange(nk) / dx          # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)
     spec = np.stack([rem_u, rem_w, 1j * s * rem_u, 1j * s * rem_w]) * phase
     spec[:, -1] = 0.0                              # Nyquist mode: drop (its real part is ambiguous)
-    fft = fft_factory(n)
     u_r, w_r, ux_r, wx_r = fft.inverse(spec)
-    x = dx * (np.arange(n) - n // 2)
-    u_k, w_k, ux_k, wx_k = surface.kink_fields(x, loads, normal, tangential)
+    u_k, w_k, ux_k, wx_k = parts.fields(x)
     u, w, u_x, w_x = u_r + u_k, w_r + w_k, ux_r + ux_k, wx_r + wx_k
 
-    half_jumps = surface.slope_half_jumps(loads, normal, tangential)
     line_nodes = (n // 2 - m, n // 2 + m)
-    log_coeffs = surface.slope_log_coefficients(loads, normal, tangential)
-    e_s = energy.solid_surface_energy(dx, u_x, w_x, nd.sigma, line_nodes, half_jumps, log_coeffs)
+    e_s = energy.solid_surface_energy(dx, u_x, w_x, weights, line_nodes, parts.half_jumps(),
+                                      parts.log_coefficients())
     e_liq = nd.gamma * arc.arc_length
     edge = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
     if not fields:
         x = u = w = u_x = w_x = None
     return StateFields(theta_left, theta_right, loads, arc.arc_length, grid, dx, x, u, w, u_x, w_x,
-                       e_el, e_vol, e_s, e_liq, edge)
+                       e_el, e_vol, e_s, e_liq, edge, s if fields else None,
+                       u_hat if fields else None, w_hat if fields else None)

@@ -33,7 +33,8 @@ from ..numerics.fft import real_fft
 from ..numerics.resolution import choose_resolution, richardson_error
 from .geometry import droplet_arc
 from .params import StaticScene
-from .state import Grid, Nondim, StateFields, evaluate
+from .profiles import PROFILES, profile_values
+from .state import GradedTension, Grid, Nondim, StateFields, evaluate
 
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
@@ -63,6 +64,7 @@ class StaticState:
     domain_width_m: float = float("nan")
     wall_time_s: float = 0.0
     _profile: tuple | None = field(default=None, repr=False)
+    _hessian: np.ndarray | None = field(default=None, repr=False)   # nondimensional, for warm starts
 
     @property
     def delta_theta_rad(self) -> float:
@@ -97,21 +99,47 @@ def _failed(message: str, theta_l=float("nan"), theta_r=float("nan")) -> StaticS
                        error_estimate={}, status="failed", message=message)
 
 
+def graded_tension(scene: StaticScene) -> GradedTension | None:
+    """The scene's graded surface energy in layer units, or None (uniform, or a = 0: the O(a)
+    work is skipped entirely).  Raises ValueError for inadmissible gradients."""
+    grad = scene.gradient
+    if grad is None or grad.property == "none" or grad.amplitude == 0.0:
+        return None
+    if grad.property not in ("surface_energy", "shear_modulus"):
+        raise ValueError(f"gradient.property = {grad.property!r}: allowed surface_energy, shear_modulus, none")
+    if grad.profile not in PROFILES:
+        raise ValueError(f"gradient.profile = {grad.profile!r}: allowed {', '.join(PROFILES)}")
+    mean = scene.surface_energy_N_m if grad.property == "surface_energy" else scene.shear_modulus_Pa
+    if not (math.isfinite(grad.amplitude) and abs(grad.amplitude) < mean):
+        raise ValueError(f"gradient amplitude {grad.amplitude!r} must satisfy |a| < mean = {mean!r} "
+                         "(the graded property must stay positive)")
+    if not (math.isfinite(grad.length_m) and grad.length_m > 0):
+        raise ValueError(f"gradient.length_m = {grad.length_m!r}: must be finite and > 0")
+    if grad.property == "shear_modulus":
+        raise ValueError("stiffness (shear_modulus) gradients are not available yet: only the "
+                         "surface-energy gradient's O(a) solution is implemented")
+    h, g = scene.thickness_m, scene.shear_modulus_Pa
+    length, name = grad.length_m / h, grad.profile
+    return GradedTension(grad.amplitude / (g * h), lambda x: profile_values(name, x, length)[0])
+
+
 class _Problem:
     """E_total(theta_l, theta_r) of one scene on a fixed grid, counting evaluations."""
 
     def __init__(self, scene: StaticScene, tolerance: float, fft_options: dict | None):
         self.scene = scene
         self.nd = nondimensional(scene)
+        self.graded = graded_tension(scene)
         self.tolerance = tolerance
         opts = dict(fft_options or {})
         self.fft_factory = lambda n: real_fft(n, **opts)
         self.n_evaluations = 0
         r90 = droplet_arc(math.pi / 2, math.pi / 2, self.nd.area, self.nd.gamma).half_width
+        length = scene.gradient.length_m / scene.thickness_m if self.graded else math.inf
         factor = 1.0
         for _ in range(4):
             self.resolution = choose_resolution(self.nd.sigma, self.nd.kappa, r90, tolerance,
-                                                domain_factor=factor)
+                                                domain_factor=factor, profile_length=length)
             probe = self.fields(math.pi / 2, math.pi / 2)
             if probe.edge_amplitude < tolerance:
                 break
@@ -125,7 +153,7 @@ class _Problem:
     def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False) -> StateFields:
         self.n_evaluations += 1
         return evaluate(self.nd, theta_l, theta_r, grid or self.grid, self.fft_factory,
-                        volume=volume, fields=keep)
+                        volume=volume, fields=keep, graded=self.graded)
 
     def energy(self, x, grid: Grid | None = None) -> float:
         return self.fields(x[0], x[1], grid).energy_total
@@ -220,20 +248,22 @@ def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: f
 
 def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
                       angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
-                      fft_options: dict | None = None, max_iterations: int = 30) -> StaticState:
-    """Contact angles minimising E_total(theta_l, theta_r) on a uniform layer [Edef].
+                      fft_options: dict | None = None, max_iterations: int = 30,
+                      initial: tuple | None = None, hessian: np.ndarray | None = None) -> StaticState:
+    """Contact angles minimising E_total(theta_l, theta_r) [Edef], uniform or graded substrate.
 
-    Newton iteration from theta_l = theta_r = 90 deg; converged when the step is below
-    ``angle_tolerance_rad`` / 4.  Non-finite or non-positive parameters give status "failed";
-    no convergence within ``max_iterations`` gives "not_converged" (values of the last iterate).
+    Quasi-Newton iteration from theta_l = theta_r = 90 deg (or ``initial``, with the Hessian of a
+    previous solve, ``state._hessian``, as warm start for sweeps along a); converged when the step
+    is below ``angle_tolerance_rad`` / 4.  Non-finite or non-positive parameters give status
+    "failed"; no convergence within ``max_iterations`` gives "not_converged".
     """
     t0 = time.perf_counter()
     try:
         problem = _Problem(scene, tolerance, fft_options)
     except ValueError as exc:
         return _failed(str(exc))
-    x = np.array([math.pi / 2, math.pi / 2])
-    hess = problem.hessian(x)
+    x = np.array(initial if initial is not None else (math.pi / 2, math.pi / 2), dtype=float)
+    hess = np.array(hessian, dtype=float) if hessian is not None else problem.hessian(x)
     status, message = "not_converged", f"no convergence in {max_iterations} Newton steps"
     step = np.full(2, np.inf)
     g = problem.gradient(x)
@@ -268,4 +298,5 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     angle_err = richardson_error(np.zeros(2), -shifts[0], -shifts[1])[0] + np.abs(step)
     state = _record(problem, x[0], x[1], tuple(angle_err), status, message)
     state.wall_time_s = time.perf_counter() - t0
+    state._hessian = hess
     return state

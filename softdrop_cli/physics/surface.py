@@ -4,17 +4,20 @@ With surface tension a normal line force c at x0 makes the surface slope jump by
 (MODEL.md 4, 6): at large s the half-space response is w^ = c e^{-isx0}/(2|s| + sigma s^2)
 = (c/sigma) e^{-isx0} (1/s^2 - q/|s|^3 + O(s^-4)),  q = 2/sigma  (nondimensional, G = h = 1).
 A plain truncated Fourier sum of such a slope rings (Gibbs) and converges like 1/N.  We subtract
-a *kink function* with exactly these two leading terms and a closed form in x,
+*kink functions* with exactly these two leading terms and closed forms in x,
 
-    K^(s) = (c/sigma) e^{-isx0} [ 1/(s^2 + p^2) - q/(s^2 + p^2)^{3/2} ]
-    K(x)  = (c/sigma) [ e^{-p|xi|}/(2p) - (q/(pi p)) |xi| K_1(p|xi|) ],          xi = x - x0
-    K'(x) = (c/sigma) [ -sign(xi) e^{-p|xi|}/2 + (q/pi) xi K_0(p|xi|) ],
+    K^(s) = e^{-isx0} [ A/(s^2 + p^2) - pi b/(s^2 + p^2)^{3/2} ]
+    K(x)  = A e^{-p|xi|}/(2p) - (b/p) |xi| K_1(p|xi|),                         xi = x - x0
+    K'(x) = -A sign(xi) e^{-p|xi|}/2 + b xi K_0(p|xi|),
+    K''(x) = -A delta(xi) + A (p/2) e^{-p|xi|} + b (K_0(p|xi|) - p|xi| K_1(p|xi|)),
 
-(K_0, K_1 modified Bessel functions; F[xi K_0(p|xi|)] = -i pi s/(s^2+p^2)^{3/2}), so that the
-remainder w^ - K^ = O(s^-4) has a continuous slope and is summed spectrally.  The pressure step
-(a jump in curvature) is treated the same way with the box convolved with e^{-p|x|}/(2p).
-Tangential line forces on u are handled identically with sigma -> kappa = k^2 sigma.
-p >= q is chosen so that the kink functions decay well inside the periodic domain.
+(K_0, K_1 modified Bessel functions; F[xi K_0(p|xi|)] = -i pi s/(s^2+p^2)^{3/2}): the slope jumps
+by -A and carries -b xi log|xi|.  For a line force c on a uniform surface A = c/sigma,
+b = A q/pi; a graded surface tension changes both at first order (``perturbation``).  The
+remainder w^ - K^ = O(s^-4) has a continuous slope and is summed spectrally.  Normal loads that
+are linear on the wetted region, (P0 + P1 x) H(R - |x|) (the Laplace pressure, and its first-order
+correction), make a jump in curvature, treated the same way with the load convolved with
+e^{-p|x|}/(2p) in closed form.  Tangential line forces on u: sigma -> kappa = k^2 sigma.
 """
 
 from __future__ import annotations
@@ -24,34 +27,125 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
-from .loads import ContactLoads
-
-
-@dataclass(frozen=True)
-class KinkModel:
-    """Parameters of the analytic singular part for one displacement component."""
-
-    tension: float   # sigma (normal) or kappa (tangential), nondimensional
-    p: float         # regularisation wavenumber of the kink functions
-
-    @property
-    def q(self) -> float:
-        return 2.0 / self.tension
-
-
-def _line_kink_hat(s, c, x0, km: KinkModel):
-    r2 = s * s + km.p * km.p
-    return (c / km.tension) * np.exp(-1j * s * x0) * (1.0 / r2 - km.q / (r2 * np.sqrt(r2)))
-
+from .loads import ContactLoads, box_moment_transforms
 
 _WINDOW = 46.0   # e^{-46} ~ 1e-20: kink functions are evaluated only where p|xi| < _WINDOW
 
 
-def _kink_shapes(x, x0, p):
-    """Unit kink shapes at x0 with regularisation p on the window p|xi| < _WINDOW.
+@dataclass(frozen=True)
+class LineKink:
+    """One contact-line kink: slope jump -jump, slope ~ -log xi log|xi| next to x0."""
 
-    Returns (sl, e/(2p), |xi| K_1(p|xi|), -sign(xi) e/2, xi K_0(p|xi|)) where sl is the slice of x
-    they cover, e = e^{-p|xi|}; outside the window all are below 1e-20.
+    x0: float
+    jump: float
+    log: float
+
+
+@dataclass(frozen=True)
+class SingularParts:
+    """Analytic singular parts of (u, w): two line kinks each, and the linear box load of w."""
+
+    p_normal: float
+    p_tangential: float
+    w_lines: tuple
+    u_lines: tuple
+    half_width: float
+    box0: float = 0.0     # P0 / sigma
+    box1: float = 0.0     # P1 / sigma
+
+    @classmethod
+    def from_loads(cls, loads: ContactLoads, sigma: float, kappa: float, p_normal: float,
+                   p_tangential: float, extra_log_w=(0.0, 0.0), extra_log_u=(0.0, 0.0)):
+        """Kinks of the response to ``loads`` on a surface of tensions sigma, kappa.
+
+        ``extra_log_*`` add to the xi log xi coefficients b at (-R, +R) (first-order graded
+        tension, where the load itself is log-singular at the contact lines).
+        """
+        r = loads.half_width
+        qn, qt = 2.0 / sigma, 2.0 / kappa
+        w_lines, u_lines = [], []
+        for i, (x0, c_n, c_t) in enumerate(((-r, loads.n_left, loads.f_left),
+                                            (r, loads.n_right, -loads.f_right))):
+            a_n, a_t = c_n / sigma, c_t / kappa
+            w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi + extra_log_w[i]))
+            u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi + extra_log_u[i]))
+        return cls(p_normal, p_tangential, tuple(w_lines), tuple(u_lines), r,
+                   -loads.pressure / sigma, loads.box_slope / sigma)
+
+    # --- spectra -----------------------------------------------------------------------
+    @staticmethod
+    def _line_hat(s, k: LineKink, p):
+        r2 = s * s + p * p
+        return np.exp(-1j * s * k.x0) * (k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2)))
+
+    def spectra(self, s):
+        """(K_u^, K_w^) at wavenumbers s >= 0."""
+        box, xbox = box_moment_transforms(s, self.half_width)
+        k_w = (sum(self._line_hat(s, k, self.p_normal) for k in self.w_lines)
+               + (self.box0 * box + self.box1 * xbox) / (s * s + self.p_normal**2))
+        k_u = sum(self._line_hat(s, k, self.p_tangential) for k in self.u_lines)
+        return k_u, k_w
+
+    # --- physical space ----------------------------------------------------------------
+    def fields(self, x):
+        """(u_K, w_K, u_K', w_K') on the uniform increasing grid x; at x0 the slope is the mean
+        of its one-sided limits (sign(0) = 0), so x0 must be exactly a grid value."""
+        w, w_x = box_kink_fields(x, self.box0, self.box1, self.half_width, self.p_normal)
+        u, u_x = np.zeros_like(x), np.zeros_like(x)
+        for lines, p, val, slope in ((self.w_lines, self.p_normal, w, w_x),
+                                     (self.u_lines, self.p_tangential, u, u_x)):
+            for k in lines:
+                sl, e2p, ak1, s1, xk0, _ = kink_shapes(x, k.x0, p)
+                val[sl] += k.jump * e2p - k.log / p * ak1
+                slope[sl] += k.jump * s1 + k.log * xk0
+        return u, w, u_x, w_x
+
+    def regular_curvatures(self, x):
+        """Line-kink curvatures without their delta parts, (u_K''_reg, w_K''_reg); 0 at the
+        nodes x0 themselves, where the K_0 term is log-singular (callers multiply by a factor
+        that vanishes there)."""
+        out = []
+        for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
+            c = np.zeros_like(x)
+            for k in lines:
+                sl, e2p, _, _, _, k0_reg = kink_shapes(x, k.x0, p)
+                c[sl] += k.jump * p * p * e2p + k.log * k0_reg
+            out.append(c)
+        return tuple(out)
+
+    def regular_curvature_spectra(self, s):
+        """Continuous transforms of the regular line-kink curvatures and of x times them:
+        F[K''_reg] = -s^2 K^ + A e^{-isx0};  F[x f] = i d/ds F[f].  Returns
+        ((u, x u), (w, x w)) spectra."""
+        out = []
+        for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
+            f, xf = 0.0, 0.0
+            for k in lines:
+                r2 = s * s + p * p
+                g = k.jump * p * p / r2 + np.pi * k.log * s * s / (r2 * np.sqrt(r2))
+                dg = (-2.0 * k.jump * p * p * s / r2**2
+                      + np.pi * k.log * (2.0 * s / r2**1.5 - 3.0 * s**3 / r2**2.5))
+                e = np.exp(-1j * s * k.x0)
+                f = f + e * g
+                xf = xf + 1j * e * (-1j * k.x0 * g + dg)
+            out.append((f, xf))
+        return tuple(out)
+
+    def half_jumps(self):
+        """Per node (-R, +R): half the slope jumps (du, dw); left limit = mean + jump."""
+        return [(ku.jump / 2.0, kw.jump / 2.0) for ku, kw in zip(self.u_lines, self.w_lines)]
+
+    def log_coefficients(self):
+        """Per node: ((au_left, aw_left), (au_right, aw_right)), the xi log xi coefficients of
+        the slopes with xi >= 0 the distance from the node (b on the left, -b on the right)."""
+        return [((ku.log, kw.log), (-ku.log, -kw.log)) for ku, kw in zip(self.u_lines, self.w_lines)]
+
+
+def kink_shapes(x, x0, p):
+    """Unit kink shapes at x0 on the window p|xi| < _WINDOW (outside all are < 1e-20).
+
+    Returns (slice, e/(2p), |xi| K_1(p|xi|), -sign(xi) e/2, xi K_0(p|xi|),
+    K_0(p|xi|) - p|xi| K_1(p|xi|) [0 at xi = 0]) with e = e^{-p|xi|}.
     """
     lo = max(0, int(np.searchsorted(x, x0 - _WINDOW / p)) - 1)
     hi = min(x.size, int(np.searchsorted(x, x0 + _WINDOW / p)) + 1)
@@ -60,93 +154,35 @@ def _kink_shapes(x, x0, p):
     a = np.abs(xi)
     pa = p * a
     e = np.exp(-pa)
-    safe = np.where(pa > 0, pa, 1.0)
-    # |xi| K1(p|xi|) -> 1/p as xi -> 0 ;  xi K0(p|xi|) -> 0
-    ak1 = np.where(pa > 0, a * special.k1e(safe) * e, 1.0 / p)
-    xk0 = np.where(pa > 0, xi * special.k0e(safe) * e, 0.0)
-    return sl, e / (2.0 * p), ak1, -np.sign(xi) * e / 2.0, xk0
+    pos = pa > 0
+    safe = np.where(pos, pa, 1.0)
+    k0 = special.k0e(safe) * e
+    k1 = special.k1e(safe) * e
+    ak1 = np.where(pos, a * k1, 1.0 / p)          # |xi| K1(p|xi|) -> 1/p
+    xk0 = np.where(pos, xi * k0, 0.0)
+    k0_reg = np.where(pos, k0 - pa * k1, 0.0)
+    return sl, e / (2.0 * p), ak1, -np.sign(xi) * e / 2.0, xk0, k0_reg
 
 
-def _add_line_kink(value, slope, shapes, c, km: KinkModel):
-    """Add (c/tau)[e/(2p) - q/(pi p)|xi|K1] to value and its slope to slope, in place."""
-    sl, v1, ak1, s1, xk0 = shapes
-    amp = c / km.tension
-    value[sl] += amp * (v1 - km.q / (np.pi * km.p) * ak1)
-    slope[sl] += amp * (s1 + km.q / np.pi * xk0)
-
-
-def _box_kink_hat(s, pressure, r, km: KinkModel):
-    sp = np.where(s > 0, s, 1.0)
-    box = np.where(s > 0, 2.0 * np.sin(s * r) / sp, 2.0 * r)
-    return -(pressure / km.tension) * box / (s * s + km.p * km.p)
-
-
-def _box_kink_x(x, pressure, r, km: KinkModel):
-    """-(Pi/sigma) (H(R-|x|) * e^{-p|x|}/(2p)) and its slope."""
-    p = km.p
+def box_kink_fields(x, box0, box1, r, p):
+    """(box0 + box1 x) H(R - |x|) convolved with e^{-p|x|}/(2p), and its slope."""
     a = np.abs(x)
     inside = a <= r
-    em = np.exp(-p * np.abs(r - a))   # e^{-p|R - |x||}
-    ep = np.exp(-p * (r + a))
-    val_in = (2.0 - ep - em) / (2.0 * p * p)
-    val_out = (em - ep) / (2.0 * p * p)
     xc = np.clip(x, -r, r)           # both branches of np.where are evaluated: keep them finite
-    slope_in = (np.exp(-p * (r + xc)) - np.exp(-p * (r - xc))) / (2.0 * p)
-    slope_out = np.sign(x) * (ep - em) / (2.0 * p)
-    value = np.where(inside, val_in, val_out)
-    slope = np.where(inside, slope_in, slope_out)
-    f = -pressure / km.tension
-    return f * value, f * slope
-
-
-def kink_spectra(s, loads: ContactLoads, normal: KinkModel, tangential: KinkModel):
-    """Spectra (K_u^, K_w^) of the analytic singular parts at wavenumbers s >= 0."""
-    r = loads.half_width
-    k_w = (_line_kink_hat(s, loads.n_left, -r, normal) + _line_kink_hat(s, loads.n_right, r, normal)
-           + _box_kink_hat(s, loads.pressure, r, normal))
-    k_u = (_line_kink_hat(s, loads.f_left, -r, tangential)
-           + _line_kink_hat(s, -loads.f_right, r, tangential))
-    return k_u, k_w
-
-
-def kink_fields(x, loads: ContactLoads, normal: KinkModel, tangential: KinkModel):
-    """(u_K, w_K, u_K', w_K') in physical space on the uniform grid x (increasing).
-
-    At x = x0 the slope is the mean of its one-sided limits (sign(0) = 0): x0 must then be
-    exactly a grid value.
-    """
-    r = loads.half_width
-    w, w_x = _box_kink_x(x, loads.pressure, r, normal)
-    u, u_x = np.zeros_like(x), np.zeros_like(x)
-    for x0, c_n, c_t in ((-r, loads.n_left, loads.f_left), (r, loads.n_right, -loads.f_right)):
-        shapes = _kink_shapes(x, x0, normal.p)
-        _add_line_kink(w, w_x, shapes, c_n, normal)
-        if tangential.p != normal.p:
-            shapes = _kink_shapes(x, x0, tangential.p)
-        _add_line_kink(u, u_x, shapes, c_t, tangential)
-    return u, w, u_x, w_x
-
-
-def slope_half_jumps(loads: ContactLoads, normal: KinkModel, tangential: KinkModel):
-    """Half the slope jumps at x = -R and x = +R: [(du_l, dw_l), (du_r, dw_r)].
-
-    The one-sided slopes at a contact line are mean + jump (left side) and mean - jump (right).
-    """
-    return [(loads.f_left / (2.0 * tangential.tension), loads.n_left / (2.0 * normal.tension)),
-            (-loads.f_right / (2.0 * tangential.tension), loads.n_right / (2.0 * normal.tension))]
-
-
-def slope_log_coefficients(loads: ContactLoads, normal: KinkModel, tangential: KinkModel):
-    """Coefficients of xi log xi in the slopes on each side of each contact line.
-
-    Near x0 the kink slope (c/tau)(q/pi) xi K_0(p|xi|) ~ -(c q/(tau pi)) xi log|xi|: with the
-    distance xi >= 0 from the line this is +c q/(tau pi) xi log xi on the left side and
-    -c q/(tau pi) xi log xi on the right.  Returns, per line (-R, +R),
-    ((au_left, aw_left), (au_right, aw_right)).
-    """
-    out = []
-    for c_t, c_n in ((loads.f_left, loads.n_left), (-loads.f_right, loads.n_right)):
-        au = c_t * tangential.q / (tangential.tension * np.pi)
-        aw = c_n * normal.q / (normal.tension * np.pi)
-        out.append(((au, aw), (-au, -aw)))
-    return out
+    em_in = np.exp(-p * (r - xc))
+    ep_in = np.exp(-p * (r + xc))
+    em_out = np.exp(-p * np.maximum(a - r, 0.0))
+    ep_out = np.exp(-p * (r + a))
+    # B = H * e/(2p): even;  C = (x H) * e/(2p): odd
+    b_in = (2.0 - ep_in - em_in) / (2.0 * p * p)
+    b_out = (em_out - ep_out) / (2.0 * p * p)
+    db_in = (ep_in - em_in) / (2.0 * p)
+    db_out = np.sign(x) * (ep_out - em_out) / (2.0 * p)
+    k = r / p + 1.0 / p**2
+    c_in = xc / p**2 + k * (ep_in - em_in) / (2.0 * p)
+    dc_in = 1.0 / p**2 - k * (ep_in + em_in) / 2.0
+    c_out = np.sign(x) * (em_out * (r / p - 1.0 / p**2) + ep_out * k) / (2.0 * p)
+    dc_out = -(em_out * (r / p - 1.0 / p**2) + ep_out * k) / 2.0
+    value = box0 * np.where(inside, b_in, b_out) + box1 * np.where(inside, c_in, c_out)
+    slope = box0 * np.where(inside, db_in, db_out) + box1 * np.where(inside, dc_in, dc_out)
+    return value, slope

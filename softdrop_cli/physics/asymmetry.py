@@ -1,0 +1,182 @@
+"""Contact-angle asymmetry and the threshold gradient (MODEL.md 7, Fig. "dalpha").
+
+* ``asymmetry_curve``: Delta theta = theta_r - theta_l at equilibrium against the relative
+  variation |a|/mean of the graded property (warm-started solves along a).
+* ``threshold_gradient``: the smallest amplitude a > 0 with |Delta theta(a)| = Delta theta*
+  (``motion.threshold_deg``), found by a safeguarded secant iteration started from the linear
+  response Delta theta ~ a dDelta/da at small a.  It is the *smallest* crossing under the
+  assumption, checked on every sample, that |Delta theta| grows monotonically with a up to the
+  root.  Admissible amplitudes are |a| < mean (the property stays positive); if even
+  a = (1 - 1e-3) mean does not reach the threshold the status is "no_threshold_in_range".
+
+The threshold is reported as the amplitude a (graded property's SI unit), the relative variation
+|a|/mean, and the maximum slope a max|g~'| of the profile (for arctan 2a/(pi L)); the paper's
+axis label "gradient" is not defined, we use the maximum slope and say so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+from .params import Gradient, StaticScene
+from .profiles import max_slope
+from .statics import StaticState, solve_equilibrium
+
+
+def mean_of(scene: StaticScene) -> float:
+    """Mean value of the graded property (N/m or Pa)."""
+    return scene.surface_energy_N_m if scene.gradient.property == "surface_energy" else scene.shear_modulus_Pa
+
+
+def with_amplitude(scene: StaticScene, amplitude: float) -> StaticScene:
+    return dataclasses.replace(scene, gradient=dataclasses.replace(scene.gradient, amplitude=amplitude))
+
+
+@dataclass
+class AsymmetryPoint:
+    relative_variation: float
+    amplitude: float
+    delta_theta_rad: float
+    delta_theta_error_rad: float
+    state: StaticState = field(repr=False)
+
+
+def asymmetry_curve(scene: StaticScene, relative_variations, *, tolerance: float = 1e-8,
+                    fft_options: dict | None = None) -> list[AsymmetryPoint]:
+    """Delta theta at each relative variation a/mean (signed), warm-started along the list."""
+    if scene.gradient is None or scene.gradient.property == "none":
+        raise ValueError("the scene has no [gradient]: nothing to vary")
+    mean = mean_of(scene)
+    points, warm = [], {}
+    for rel in relative_variations:
+        st = solve_equilibrium(with_amplitude(scene, rel * mean), tolerance=tolerance,
+                               fft_options=fft_options, **warm)
+        points.append(AsymmetryPoint(rel, rel * mean, st.delta_theta_rad,
+                                     st.error_estimate.get("delta_theta_rad", math.nan), st))
+        if st.status == "ok":
+            warm = {"initial": (st.theta_left_rad, st.theta_right_rad), "hessian": st._hessian}
+    return points
+
+
+@dataclass
+class ThresholdResult:
+    """Smallest gradient amplitude reaching the motion threshold (SciPy-style record)."""
+
+    status: str                      # "ok" | "no_threshold_in_range" | "failed"
+    message: str
+    property: str
+    threshold_amplitude: float       # SI (N/m or Pa); nan unless status ok
+    threshold_relative_variation: float
+    threshold_max_slope: float       # SI per m (N/m per m or Pa per m)
+    delta_theta_at_threshold_rad: float
+    threshold_deg: float
+    error_estimate: dict
+    samples: list = field(default_factory=list)    # (a, Delta theta) evaluated, for plots/tests
+    n_solves: int = 0
+    wall_time_s: float = 0.0
+
+
+def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolerance: float = 1e-8,
+                       fft_options: dict | None = None, max_solves: int = 25,
+                       amplitude_fraction_max: float = 1.0 - 1e-3) -> ThresholdResult:
+    """Smallest a > 0 with |Delta theta(a)| = threshold (MODEL.md 7)."""
+    t0 = time.perf_counter()
+    grad = scene.gradient
+    nan = math.nan
+    if grad is None or grad.property == "none":
+        return ThresholdResult("failed", "the scene has no [gradient]", "none", nan, nan, nan, nan,
+                               threshold_deg, {})
+    if not (math.isfinite(threshold_deg) and 0.0 < threshold_deg < 90.0):
+        return ThresholdResult("failed", f"threshold_deg = {threshold_deg!r}: must lie in (0, 90)",
+                               grad.property, nan, nan, nan, nan, threshold_deg, {})
+    mean = mean_of(scene)
+    target = math.radians(threshold_deg)
+    a_max = amplitude_fraction_max * mean
+    slope_factor = max_slope(grad.profile, grad.length_m)
+    samples: list[tuple[float, StaticState]] = []
+    warm: dict = {}
+
+    def dtheta(a):
+        nonlocal warm
+        st = solve_equilibrium(with_amplitude(scene, a), tolerance=tolerance, fft_options=fft_options, **warm)
+        if st.status != "ok":
+            raise RuntimeError(f"equilibrium at a = {a:g} failed: {st.message}")
+        warm = {"initial": (st.theta_left_rad, st.theta_right_rad), "hessian": st._hessian}
+        samples.append((a, st))
+        return abs(st.delta_theta_rad) - target, st
+
+    def result(status, message, a=nan, st=None, a_err=nan):
+        dth = st.delta_theta_rad if st else nan
+        errors = {"threshold_amplitude": a_err, "threshold_relative_variation": a_err / mean,
+                  "threshold_max_slope": a_err * slope_factor,
+                  "delta_theta_at_threshold_rad": st.error_estimate.get("delta_theta_rad", nan) if st else nan}
+        return ThresholdResult(status, message, grad.property, a, a / mean, a * slope_factor, dth,
+                               threshold_deg, errors,
+                               [(s_a, s.delta_theta_rad) for s_a, s in samples], len(samples),
+                               time.perf_counter() - t0)
+
+    try:
+        a_lo = 0.01 * mean
+        f_lo, st_lo = dtheta(a_lo)
+        if f_lo >= 0:        # already above threshold at 1 %: bisect down towards 0
+            a_hi, f_hi, st_hi = a_lo, f_lo, st_lo
+            a_lo, f_lo = 0.0, -target
+        else:
+            slope = (f_lo + target) / a_lo                   # |Delta theta| per unit a
+            guess = min(target / slope if slope > 0 else a_max, a_max)
+            f_g, st_g = dtheta(guess)
+            while f_g < 0:                                   # not yet: march up (secant, capped)
+                a_lo, f_lo = guess, f_g
+                if guess >= a_max:
+                    return result("no_threshold_in_range",
+                                  f"|Delta theta| = {math.degrees(f_g + target):.4g} deg < "
+                                  f"{threshold_deg:g} deg at the largest admissible |a| = {a_max:g}",
+                                  st=st_g)
+                slope = (f_g + target) / guess
+                step = -f_g / slope if slope > 0 else guess
+                guess = min(guess + 1.2 * step + 1e-3 * mean, 2.0 * guess, a_max)
+                f_g, st_g = dtheta(guess)
+                if len(samples) >= max_solves:
+                    return result("failed", f"no bracket after {max_solves} equilibria")
+            a_hi, f_hi, st_hi = guess, f_g, st_g
+        # safeguarded secant (regula falsi with Illinois step) on the bracket [a_lo, a_hi]
+        a_tol = 1e-9 * mean
+        best = (a_hi, st_hi, f_hi)
+        side = 0
+        while len(samples) < max_solves:
+            a_new = a_hi - f_hi * (a_hi - a_lo) / (f_hi - f_lo)
+            if not (a_lo < a_new < a_hi):
+                a_new = 0.5 * (a_lo + a_hi)
+            f_new, st_new = dtheta(a_new)
+            if abs(f_new) < abs(best[2]):
+                best = (a_new, st_new, f_new)
+            err_dth = st_new.error_estimate.get("delta_theta_rad", 0.0)
+            if abs(f_new) <= max(err_dth, 1e-12) or (a_hi - a_lo) < a_tol:
+                break
+            if f_new < 0:
+                a_lo, f_lo = a_new, f_new
+                if side == -1:
+                    f_hi *= 0.5
+                side = -1
+            else:
+                a_hi, f_hi = a_new, f_new
+                if side == 1:
+                    f_lo *= 0.5
+                side = 1
+        a_star, st_star, f_star = best
+        # error: |Delta theta| error and residual, through the local slope dDelta/da
+        slope = (f_hi - f_lo) / (a_hi - a_lo) if a_hi > a_lo else nan
+        err_dth = st_star.error_estimate.get("delta_theta_rad", nan)
+        a_err = (abs(f_star) + err_dth) / abs(slope) if slope else nan
+        monotone = all(abs(s1.delta_theta_rad) <= abs(s2.delta_theta_rad) + s2.error_estimate.get("delta_theta_rad", 0)
+                       for (a1, s1), (a2, s2) in zip(sorted(samples, key=lambda p: p[0]),
+                                                     sorted(samples, key=lambda p: p[0])[1:]))
+        msg = f"|Delta theta| = {threshold_deg:g} deg at a = {a_star:.6g} after {len(samples)} equilibria"
+        if not monotone:
+            msg += "; warning: |Delta theta| is not monotone in a on the samples"
+        return result("ok", msg, a_star, st_star, a_err)
+    except RuntimeError as exc:
+        return result("failed", str(exc))
