@@ -1,0 +1,139 @@
+"""Graded substrates (MODEL.md 5, 7; oracles 3, 4, 9): the paper's claims on Delta theta.
+
+Surface-energy gradient gamma_s(x) = mean + a (2/pi) arctan(x/L) on the paper's scene.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from reference_solvers import graded_tension_full
+from softdrop_cli.numerics.fft import real_fft
+from softdrop_cli.physics.asymmetry import asymmetry_curve, threshold_gradient, with_amplitude
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.profiles import profile_values
+from softdrop_cli.physics.state import GradedTension, Grid, Nondim, evaluate
+from softdrop_cli.physics.statics import solve_equilibrium
+
+GAMMA_S = 0.04
+SCENE = StaticScene(50e-6, 1000.0, GAMMA_S, 1.0, 600 * math.pi * 1e-12, 0.064,
+                    Gradient("surface_energy", 0.0, 50e-6, "arctan"))
+TOL = 1e-6          # angles to ~1e-5 deg, a few tenths of a second per equilibrium
+
+
+def dtheta(rel, tol=TOL, scene=SCENE):
+    st = solve_equilibrium(with_amplitude(scene, rel * GAMMA_S), tolerance=tol)
+    assert st.status == "ok", st.message
+    return st
+
+
+def test_zero_amplitude_is_the_uniform_solution_exactly():
+    """a = 0 skips the O(a) work: bitwise the uniform equilibrium, Delta theta = 0."""
+    graded = dtheta(0.0)
+    uniform = solve_equilibrium(dataclasses.replace(SCENE, gradient=None), tolerance=TOL)
+    assert graded.theta_left_rad == uniform.theta_left_rad
+    assert graded.energy_total_J_m == uniform.energy_total_J_m
+    assert abs(graded.delta_theta_rad) <= graded.error_estimate["delta_theta_rad"]
+
+
+def test_asymmetry_is_odd_in_the_amplitude():
+    """Delta theta(-a) = -Delta theta(a): the mirror image of the scene."""
+    plus, minus = dtheta(0.02), dtheta(-0.02)
+    assert plus.delta_theta_rad > 0
+    err = plus.error_estimate["delta_theta_rad"] + minus.error_estimate["delta_theta_rad"]
+    assert abs(plus.delta_theta_rad + minus.delta_theta_rad) <= err
+    assert plus.theta_left_rad == pytest.approx(minus.theta_right_rad, abs=err)
+
+
+def test_asymmetry_is_linear_for_small_amplitude_with_a_converging_slope():
+    """Delta theta / a tends to a constant as a -> 0: Delta theta is odd in a, so
+    Delta theta / a = c1 + c3 a^2 and successive differences at a, 2a, 4a grow by 4; the slope is
+    the same at two tolerances to within the error estimates."""
+    rels = (0.0025, 0.005, 0.01)
+    slopes = [dtheta(r).delta_theta_rad / r for r in rels]
+    d1, d2 = slopes[1] - slopes[0], slopes[2] - slopes[1]
+    assert abs(d2 / d1 - 4.0) < 0.1                       # cubic deviation from linearity
+    assert abs(d1) < 1e-2 * abs(slopes[0])
+    fine = dtheta(0.0025, tol=1e-9)
+    coarse_st = dtheta(0.0025)
+    assert abs(fine.delta_theta_rad - coarse_st.delta_theta_rad) <= 10 * coarse_st.error_estimate["delta_theta_rad"]
+
+
+def test_first_order_fields_against_full_variable_tension_solution():
+    """Oracle 4: the O(1) + O(a) surface displacement against an all-orders solution of the
+    variable-tension problem by another method (plain Fourier-Galerkin fixed point, no kink
+    treatment, no O(a) formulas); the difference falls like a^2."""
+    h, g = SCENE.thickness_m, SCENE.shear_modulus_Pa
+    nd = Nondim(GAMMA_S / (g * h), 1.0, SCENE.surface_tension_N_m / (g * h), SCENE.area_m2 / h**2)
+    prof = lambda x: profile_values("arctan", x, 1.0)[0]
+    th = (math.radians(95.0), math.radians(97.0))
+    n, m = 2**14, 4 * round(2**14 * 0.66 / 80 / 4)
+    diffs, amps = [], [0.01, 0.02, 0.04, 0.08]
+    for a in [0.0] + amps:
+        st = evaluate(nd, *th, Grid(n, m), real_fft, graded=GradedTension(a, prof))
+        s, u_ref, w_ref = graded_tension_full(nd, *th, n * st.dx, 2**15, prof, a)
+        k = int(5.0 / s[1])                               # compare the transforms on s h <= 5
+        diffs.append(np.max(np.abs(w_ref[:k] - st.w_hat[:k])) + np.max(np.abs(u_ref[:k] - st.u_hat[:k])))
+    assert diffs[0] < 1e-10                               # same uniform problem
+    slope = np.polyfit(np.log(amps), np.log(diffs[1:]), 1)[0]
+    assert abs(slope - 2.0) < 0.05, (slope, diffs)
+    assert diffs[-1] < 1e-3 * np.max(np.abs(w_ref[:k]))
+
+
+def test_threshold_reaches_the_target_and_reports_units():
+    res = threshold_gradient(SCENE, 1.8, tolerance=TOL)
+    assert res.status == "ok", res.message
+    assert math.degrees(abs(res.delta_theta_at_threshold_rad)) == pytest.approx(1.8, abs=1e-5)
+    assert res.threshold_relative_variation == pytest.approx(res.threshold_amplitude / GAMMA_S)
+    assert res.threshold_max_slope == pytest.approx(2 * res.threshold_amplitude / (math.pi * 50e-6))
+    assert 0 < res.error_estimate["threshold_amplitude"] < 1e-4 * res.threshold_amplitude
+    # |Delta theta| below the threshold at every smaller sampled amplitude: the smallest crossing
+    below = [abs(d) for a, d in res.samples if a < res.threshold_amplitude * (1 - 1e-6)]
+    assert all(d < math.radians(1.8) for d in below)
+
+
+def test_no_threshold_in_range_is_a_status_not_a_nan():
+    """A gradient spread over L = 50 mm >> R varies by 4e-4 of a across the droplet: even
+    |a| -> mean stays below 1.8 deg."""
+    wide = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, length_m=5e-2))
+    res = threshold_gradient(wide, 1.8, tolerance=1e-4)
+    assert res.status == "no_threshold_in_range", res.message
+    assert "largest admissible" in res.message
+    assert math.isnan(res.threshold_amplitude)
+
+
+@pytest.mark.parametrize("kw", [
+    {"amplitude_rel": 0.99},                              # close to the positivity limit
+    {"length_m": 1e-6}, {"length_m": 5e-3},               # L << R, h and L >> R, h
+    {"thickness_m": 1e-6}, {"thickness_m": 1e-2},         # thin and thick layers
+])
+def test_hard_cases_finite_with_error_estimates(kw):
+    kw = dict(kw)
+    rel = kw.pop("amplitude_rel", 0.05)
+    grad = dataclasses.replace(SCENE.gradient, amplitude=rel * GAMMA_S, **{k: v for k, v in kw.items() if k == "length_m"})
+    scene = dataclasses.replace(SCENE, gradient=grad, **{k: v for k, v in kw.items() if k != "length_m"})
+    st = solve_equilibrium(scene, tolerance=1e-4)
+    if st.status == "failed":
+        assert "grid points" in st.message
+        return
+    assert st.status == "ok", st.message
+    assert math.isfinite(st.delta_theta_rad)
+    assert all(math.isfinite(v) for v in st.error_estimate.values())
+
+
+def test_inadmissible_amplitude_and_stiffness_gradient_give_clear_status():
+    st = solve_equilibrium(with_amplitude(SCENE, 1.0 * GAMMA_S))
+    assert st.status == "failed" and "|a| < mean" in st.message
+    stiff = dataclasses.replace(SCENE, gradient=Gradient("shear_modulus", 100.0, 50e-6))
+    st = solve_equilibrium(stiff)
+    assert st.status == "failed" and "not available" in st.message
+
+
+def test_asymmetry_curve_warm_starts_agree_with_cold_solves():
+    pts = asymmetry_curve(SCENE, [0.0, 0.01, 0.02], tolerance=TOL)
+    cold = dtheta(0.02)
+    assert pts[0].delta_theta_rad == 0.0 or abs(pts[0].delta_theta_rad) < pts[0].delta_theta_error_rad
+    assert pts[2].delta_theta_rad == pytest.approx(cold.delta_theta_rad,
+                                                   abs=pts[2].delta_theta_error_rad + cold.error_estimate["delta_theta_rad"])
