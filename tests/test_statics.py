@@ -118,8 +118,8 @@ def test_unit_neutrality():
     assert b.pressure_Pa == pytest.approx(a.pressure_Pa * mu, rel=1e-12)
     ea, eb = solve_equilibrium(PAPER, tolerance=1e-6), solve_equilibrium(scaled, tolerance=1e-6)
     # round-off in the nondimensional groups (1e-16) passes through finite-difference gradients
-    # and the minimiser's stopping rule (step < 4e-9 rad): 3e-11 rad observed
-    assert eb.theta_left_rad == pytest.approx(ea.theta_left_rad, abs=1e-10)
+    # and the minimiser's stopping rule (last step < 1e-6 deg / 4): equal to that accuracy
+    assert eb.theta_left_rad == pytest.approx(ea.theta_left_rad, abs=math.radians(1e-6))
 
 
 # --- failures and hard cases ------------------------------------------------------------
