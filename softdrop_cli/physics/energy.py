@@ -171,3 +171,55 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
             a = ups[j] * ((1.0 + ux0) * au + wx0 * aw) / dl
             total += 0.5 * f0 - _endpoint_correction(side, f0, a, dx) / dx
     return dx * total
+
+
+# --- travelling droplet on a viscoelastic layer (MODEL.md 8) ------------------------------
+
+def _dynamic_half_space(s, loads: ContactLoads, sigma, kappa, tau, exponent):
+    """Half-space |eps|^2 density with the complex modulus, split into (non-oscillating part,
+    full density), and the complex modulus g(s)/G."""
+    from .layer import complex_modulus
+
+    s = np.asarray(s, dtype=float)
+    g = complex_modulus(s, tau, exponent)
+    zt = np.abs(2.0 * g + kappa * s) ** 2
+    zn = np.abs(2.0 * g + sigma * s) ** 2
+    fl, fr, nl, nr = loads.f_left, loads.f_right, loads.n_left, loads.n_right
+    pi_ = loads.pressure
+    smooth = ((fl * fl + fr * fr) / zt + (nl * nl + nr * nr + 2.0 * pi_**2 / s**2) / zn) / (np.pi * s)
+    t_hat, n_hat = loads.transforms(s)
+    full = (np.abs(t_hat) ** 2 / zt + np.abs(n_hat) ** 2 / zn) / (np.pi * s)
+    return smooth, full, g
+
+
+def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, tau, exponent):
+    """Tails beyond the last mode of the storage energy ∫ Re(g/G) D ds and of the paper's drag
+    ∫ s (s tau)^n sin(n pi/2) D ds (D the |eps|^2 density, half-space form for s >~ 20).
+
+    The non-oscillating parts are integrated by adaptive quadrature to infinity (the drag's
+    integrand decays only like s^{n-2}: its tail is ~ S^{n-1}, it must not be dropped); the
+    oscillating parts by their leading asymptotics; plus the trapezoid end term (ds^2/24) f'.
+    """
+    from scipy.integrate import quad
+
+    s0 = s_last + 0.5 * ds
+    weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
+    out = []
+    eps = 1e-3 * s0
+    for wfun in weights:
+        def smooth_w(s):
+            sm, _, g = _dynamic_half_space(s, loads, sigma, kappa, tau, exponent)
+            return float(wfun(s, g) * sm)
+
+        def osc_w(s):
+            sm, full, g = _dynamic_half_space(np.atleast_1d(s), loads, sigma, kappa, tau, exponent)
+            return wfun(np.atleast_1d(s), g) * (full - sm)
+
+        smooth_part = quad(smooth_w, s0, np.inf, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+        # oscillating part ~ h(s) cos(2Rs + phase): bounded by its first asymptotic term
+        om = 2.0 * loads.half_width
+        # ∫ A cos(om s + phi) ~ -A sin(om s0 + phi)/om = (value a quarter period later)/om
+        osc_part = osc_w(s0 + 0.5 * np.pi / om)[0] / om
+        f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
+        out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))
+    return tuple(out)

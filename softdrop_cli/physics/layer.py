@@ -41,6 +41,16 @@ def _s_minus_series(s):
     return out * s**3
 
 
+def complex_modulus(s, tau: float, exponent: float):
+    """g/G = 1 + (i omega t_v)^n at omega = -s v ([complex_gmod], MODEL.md 8), s >= 0.
+
+    tau = v t_v / h (v > 0, s nondimensional): (-i s tau)^n = (s tau)^n e^{-i n pi/2}; negative s
+    is the complex conjugate (real fields).
+    """
+    s = np.asarray(s, dtype=float)
+    return 1.0 + (s * tau) ** exponent * np.exp(-0.5j * np.pi * exponent)
+
+
 def surface_compliance(s: np.ndarray):
     """Closed-form surface compliance without surface tension, MODEL.md section 4.
 
@@ -62,12 +72,14 @@ def surface_compliance(s: np.ndarray):
     return c_tt, c_tn, c_nn
 
 
-def surface_response(s, t_hat, n_hat, sigma: float, kappa: float):
+def surface_response(s, t_hat, n_hat, sigma: float, kappa: float, modulus=1.0):
     """Surface displacements (u^, w^) at z = h under loads (T^, N^) with surface tension.
 
-    Solves (I + C Lambda)(u^, w^) = C (T^, N^), Lambda = diag(kappa s^2, sigma s^2).
+    Solves (I + C Lambda)(u^, w^) = C (T^, N^), Lambda = diag(kappa s^2, sigma s^2).  The
+    compliance scales as 1/G: ``modulus`` is the (complex, per-wavenumber) modulus in units of the
+    mean G, e.g. 1 + (i omega t_v)^n at omega = -s v for a travelling load ([uwhat_moving]).
     """
-    c_tt, c_tn, c_nn = surface_compliance(s)
+    c_tt, c_tn, c_nn = (c / modulus for c in surface_compliance(s))
     s2 = np.asarray(s, dtype=float) ** 2
     m11 = 1.0 + c_tt * kappa * s2
     m12 = c_tn * sigma * s2

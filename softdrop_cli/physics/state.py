@@ -47,6 +47,15 @@ class GradedTension:
 
 
 @dataclass(frozen=True)
+class Rheology:
+    """Travelling droplet on a power-law viscoelastic layer (MODEL.md 8): tau = v t_v / h with
+    v > 0 the speed along +x, n the exponent of g = G (1 + (i omega t_v)^n)."""
+
+    tau: float
+    exponent: float
+
+
+@dataclass(frozen=True)
 class Grid:
     """n points, m grid steps per contact half-width R (dx = R/m)."""
 
@@ -80,6 +89,8 @@ class StateFields:
     s: np.ndarray | None = None          # wavenumbers and the surface displacement transforms
     u_hat: np.ndarray | None = None      # (continuous-transform normalisation)
     w_hat: np.ndarray | None = None
+    drag_paper: float = 0.0              # travelling load: [Psolid2] / (v G h), see ``evaluate``
+    drag_work: float = 0.0               # rate of work of the applied loads / (v G h)
 
     @property
     def energy_total(self) -> float:
@@ -101,8 +112,18 @@ def kink_widths(nd: Nondim, domain_half_width: float, half_width: float):
 
 def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_factory,
              volume: bool = False, fields: bool = True,
-             graded: GradedTension | None = None) -> StateFields:
-    """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``."""
+             graded: GradedTension | None = None, rheology: Rheology | None = None,
+             shift: float = 0.0) -> StateFields:
+    """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``.
+
+    With ``rheology`` the load travels at speed v along +x over a viscoelastic layer: the layer
+    response uses g(s)/G = 1 + (-i s tau)^n ([uwhat_moving]); ``energy_elastic`` is then the
+    paper's dynamic elastic energy [Eel_moving], ∫ Re(g/G) D ds with D the |eps|^2 density of the
+    volume form, and ``drag_paper`` = ∫ s (s tau)^n sin(n pi/2) D ds is [Psolid2] divided by
+    v G h (the full dissipation ∬ tau:eps_dot is twice it); ``drag_work`` is the rate of work of
+    the applied loads, -(1/pi) ∫ s Im(T^ conj u^ + N^ conj w^) ds, divided by v G h.
+    ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).
+    """
     arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
     n, m = grid.n, grid.m
     dx = arc.half_width / m
@@ -118,8 +139,9 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     fft = fft_factory(n)
     phase = (-1.0) ** np.arange(nk) / dx          # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)
     p_n, p_t = kink_widths(nd, 0.5 * big_x, r)
+    modulus = 1.0 if rheology is None else layer.complex_modulus(s, rheology.tau, rheology.exponent)
     t_hat, n_hat = loads.transforms(s)
-    u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa)
+    u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
     parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t)
 
     weights = nd.sigma
@@ -129,27 +151,42 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         curv = np.stack([-(s * s) * (u_hat - k_u), -(s * s) * (w_hat - k_w)]) * phase
         curv[:, -1] = 0.0
         curv_u, curv_w = fft.inverse(curv)
-        g = graded.profile(x)
-        g_lr = graded.profile(np.array([-r, r]))
+        g = graded.profile(x + shift)
+        g_lr = graded.profile(np.array([-r, r]) + shift)
         first = graded_tension_loads(x, dx, s, loads, parts, curv_u, curv_w, g, g_lr[0], g_lr[1],
                                      nd.sigma, nd.k2, fft.forward)
         loads = loads + first.loads.scaled(a)
         t_hat, n_hat = loads.transforms(s)
         t_hat = t_hat + a * first.t_extra
         n_hat = n_hat + a * first.n_extra
-        u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa)
+        u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
         parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
                                          extra_log_w=tuple(a * b for b in first.log_w),
                                          extra_log_u=tuple(a * b for b in first.log_u))
         weights = nd.sigma + a * g
 
-    e_el = energy.elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat,
-                                          nd.sigma, nd.kappa, loads, nk)
-    e_vol = np.nan
-    if volume:
-        a_, b_, c_, d_ = layer.interior_coefficients(s[1:], t_hat[1:], n_hat[1:], nd.sigma, nd.kappa)
-        dens = layer.volume_energy_density(s[1:], a_, b_, c_, d_)
-        e_vol = energy.elastic_energy_volume(ds, s, dens, t_hat[0], loads, nd.sigma, nd.kappa, nk)
+    drag_paper = drag_work = 0.0
+    if rheology is None:
+        e_el = energy.elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat,
+                                              nd.sigma, nd.kappa, loads, nk)
+        e_vol = np.nan
+        if volume:
+            a_, b_, c_, d_ = layer.interior_coefficients(s[1:], t_hat[1:], n_hat[1:], nd.sigma, nd.kappa)
+            dens = layer.volume_energy_density(s[1:], a_, b_, c_, d_)
+            e_vol = energy.elastic_energy_volume(ds, s, dens, t_hat[0], loads, nd.sigma, nd.kappa, nk)
+    else:
+        gm = modulus[1:]
+        coeffs = layer.interior_coefficients(s[1:], t_hat[1:] / gm, n_hat[1:] / gm,
+                                             nd.sigma / gm, nd.kappa / gm)
+        dens = layer.volume_energy_density(s[1:], *coeffs)
+        storage_tail, drag_tail = energy.dynamic_tails(loads, s[-1], ds, nd.sigma, nd.kappa,
+                                                       rheology.tau, rheology.exponent)
+        d0 = abs(t_hat[0]) ** 2 / (2.0 * np.pi)                   # s = 0: static simple shear
+        e_el = ds * (0.5 * d0 + np.sum(np.real(gm) * dens)) + storage_tail
+        e_vol = e_el
+        drag_paper = ds * np.sum(-s[1:] * np.imag(gm) * dens) + drag_tail
+        work = -np.imag(t_hat * np.conj(u_hat) + n_hat * np.conj(w_hat)) * s / np.pi
+        drag_work = ds * np.sum(work[1:]) + 2.0 * drag_tail
 
     k_u, k_w = parts.spectra(s)
     rem_u, rem_w = u_hat - k_u, w_hat - k_w
@@ -168,4 +205,4 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         x = u = w = u_x = w_x = None
     return StateFields(theta_left, theta_right, loads, arc.arc_length, grid, dx, x, u, w, u_x, w_x,
                        e_el, e_vol, e_s, e_liq, edge, s if fields else None,
-                       u_hat if fields else None, w_hat if fields else None)
+                       u_hat if fields else None, w_hat if fields else None, drag_paper, drag_work)

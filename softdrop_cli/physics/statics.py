@@ -150,10 +150,12 @@ class _Problem:
     def grid(self) -> Grid:
         return Grid(self.resolution.n, self.resolution.m)
 
-    def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False) -> StateFields:
+    def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False,
+               rheology=None, shift=0.0) -> StateFields:
         self.n_evaluations += 1
         return evaluate(self.nd, theta_l, theta_r, grid or self.grid, self.fft_factory,
-                        volume=volume, fields=keep, graded=self.graded)
+                        volume=volume, fields=keep, graded=self.graded, rheology=rheology,
+                        shift=shift)
 
     def energy(self, x, grid: Grid | None = None) -> float:
         return self.fields(x[0], x[1], grid).energy_total

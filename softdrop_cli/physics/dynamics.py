@@ -1,0 +1,168 @@
+"""Droplet motion on a power-law viscoelastic layer (paper section 3, MODEL.md 8).
+
+The droplet keeps the static equilibrium angles (and R, Pi) found at X = 0 and travels at speed
+v; the layer responds with g = G (1 + (i omega t_v)^n), omega = -s v ([complex_gmod],
+[uwhat_moving]).  The velocity balances
+
+    release rate  v F(v),  F = -dE_total/dX     (X the droplet centre relative to the gradient)
+    dissipation   v D(v),  D = c * drag_paper(v)  ([Psolid2] / v; c = 2 for "full" = ∬ tau:eps_dot,
+                                                   c = 1 for "paper")
+
+so v drops out of the balance F(v) = D(v), solved for tau = v t_v / h by Brent's method on
+log tau over v in [1e-6, 1e4] um/s.  F is a central difference in X of the dynamic total energy
+([Eel_moving] + [Esurf]) with the shift applied to the smooth gradient profile g~(x + X) and the
+same v on both sides; the paper's one-sided Delta t = 1e-4 s difference [Erelease] is available
+(``dt_s``) and tested to agree.  The direction of motion is that of decreasing static energy;
+a scene with it along -x is solved as its mirror image.  Below the threshold asymmetry the droplet
+is pinned (v = 0, status "pinned"); no balance in the speed range is status "no_root".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..numerics.resolution import richardson_error
+from .params import StaticScene
+from .state import Rheology
+from .statics import StaticState, _Problem, solve_equilibrium
+
+DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
+SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
+SHIFT_STEP = 1e-3                        # central-difference step in X, units of h
+
+
+@dataclass
+class VelocityResult:
+    """Steady droplet speed (SciPy-style record; SI units)."""
+
+    status: str                       # "moving" | "pinned" | "no_root" | "failed"
+    message: str
+    velocity_m_s: float
+    direction: int                    # +1 / -1 along x (0 if pinned or undefined)
+    energy_release_rate_W_m: float
+    dissipation_W_m: float
+    delta_theta_rad: float
+    dissipation_convention: str
+    error_estimate: dict
+    static: StaticState | None = field(default=None, repr=False)
+    n_evaluations: int = 0
+    wall_time_s: float = 0.0
+
+
+def mirrored(scene: StaticScene) -> StaticScene:
+    """The mirror image x -> -x: the graded part changes sign (g~ is odd)."""
+    grad = scene.gradient
+    return dataclasses.replace(scene, gradient=dataclasses.replace(grad, amplitude=-grad.amplitude))
+
+
+class TravellingDroplet:
+    """Force and drag of the droplet at fixed angles as functions of tau = v t_v / h."""
+
+    def __init__(self, problem: _Problem, theta_l: float, theta_r: float, exponent: float,
+                 factor: float, shift_step: float = SHIFT_STEP):
+        self.problem, self.angles, self.exponent = problem, (theta_l, theta_r), exponent
+        self.factor, self.step = factor, shift_step
+
+    def balance(self, tau: float, grid=None):
+        """(F, D): -dE/dX and the dissipation per unit v, nondimensional (units G h)."""
+        rh = Rheology(tau, self.exponent)
+        plus = self.problem.fields(*self.angles, grid, rheology=rh, shift=self.step)
+        minus = self.problem.fields(*self.angles, grid, rheology=rh, shift=-self.step)
+        force = -(plus.energy_total - minus.energy_total) / (2.0 * self.step)
+        drag = 0.5 * (plus.drag_paper + minus.drag_paper) * self.factor
+        return force, drag
+
+    def force_one_sided(self, tau: float, dx: float) -> float:
+        """The paper's [Erelease]: -(E(X = v dt) - E(0))/(v dt), same v on both sides."""
+        rh = Rheology(tau, self.exponent)
+        e0 = self.problem.fields(*self.angles, rheology=rh).energy_total
+        e1 = self.problem.fields(*self.angles, rheology=rh, shift=dx).energy_total
+        return -(e1 - e0) / dx
+
+
+def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: float,
+                     threshold_deg: float = 1.8, dissipation: str = "full",
+                     tolerance: float = 1e-8, fft_options: dict | None = None,
+                     static: StaticState | None = None) -> VelocityResult:
+    """Steady speed of the droplet (MODEL.md 8) or its pinned / no_root status."""
+    t0 = time.perf_counter()
+    nan = math.nan
+
+    def out(status, message, v=nan, direction=0, release=nan, diss=nan, dth=nan, errors=None,
+            st=None, n=0):
+        return VelocityResult(status, message, v, direction, release, diss, dth, dissipation,
+                              errors or {}, st, n, time.perf_counter() - t0)
+
+    if dissipation not in DISSIPATION_FACTOR:
+        return out("failed", f"dissipation = {dissipation!r}: allowed full, paper")
+    if not (math.isfinite(relaxation_time_s) and relaxation_time_s > 0):
+        return out("failed", f"relaxation_time_s = {relaxation_time_s!r}: must be > 0")
+    if not (math.isfinite(exponent) and 0.0 < exponent < 1.0):
+        return out("failed", f"exponent = {exponent!r}: must lie in (0, 1)")
+    st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options)
+    if st.status != "ok":
+        return out("failed", f"static equilibrium failed: {st.message}", st=st)
+    dth = st.delta_theta_rad
+    if abs(dth) < math.radians(threshold_deg):
+        return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "
+                   f"{threshold_deg:g} deg: the droplet stays pinned", 0.0, 0, 0.0, 0.0, dth,
+                   {"velocity_m_s": 0.0, "delta_theta_rad": st.error_estimate["delta_theta_rad"]}, st)
+    problem = _Problem(scene, tolerance, fft_options)
+    angles = (st.theta_left_rad, st.theta_right_rad)
+    h = scene.thickness_m
+    taus = [v * relaxation_time_s / h for v in SPEED_RANGE_M_S]
+    factor = DISSIPATION_FACTOR[dissipation]
+    probe = TravellingDroplet(problem, *angles, exponent, factor)
+    f_low, _ = probe.balance(taus[0])
+    direction = 1 if f_low > 0 else -1
+    if direction < 0:        # solve the mirror image, which moves along +x
+        problem = _Problem(mirrored(scene), tolerance, fft_options)
+        angles = angles[::-1]
+    drop = TravellingDroplet(problem, *angles, exponent, factor)
+
+    def h_of(log_tau):
+        f, d = drop.balance(math.exp(log_tau))
+        return f - d
+
+    lo, hi = math.log(taus[0]), math.log(taus[1])
+    h_lo, h_hi = h_of(lo), h_of(hi)
+    if not (h_lo > 0 > h_hi):
+        return out("no_root", f"release - dissipation does not change sign for v in "
+                   f"[{SPEED_RANGE_M_S[0] * 1e6:g}, {SPEED_RANGE_M_S[1] * 1e6:g}] um/s "
+                   f"(ends {h_lo:.3g}, {h_hi:.3g})", direction=direction, dth=dth, st=st,
+                   n=problem.n_evaluations)
+    root = brentq(h_of, lo, hi, xtol=1e-12, rtol=1e-12)
+    tau = math.exp(root)
+    v = tau * h / relaxation_time_s
+    force, drag = drop.balance(tau)
+    scale = scene.shear_modulus_Pa * h           # F, D in units of G h; power = v * (G h) * F
+    # error of tau: the balance on coarser grids, extrapolated, through d(F - D)/d log tau
+    grid2 = problem.grid.coarsened()
+    coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
+    err_f = float(richardson_error(force, coarse[0][0], coarse[1][0])[0])
+    err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1])[0])
+    eps = 1e-3
+    dh = (h_of(root + eps) - h_of(root - eps)) / (2 * eps)
+    err_log_tau = (err_f + err_d + problem.edge_amplitude * abs(force)) / abs(dh)
+    errors = {"velocity_m_s": v * err_log_tau,
+              "energy_release_rate_W_m": v * scale * (err_f + abs(force) * err_log_tau),
+              "dissipation_W_m": v * scale * (err_d + abs(drag) * err_log_tau),
+              "delta_theta_rad": st.error_estimate["delta_theta_rad"]}
+    return out("moving", f"release = dissipation at v = {v * 1e6:.6g} um/s ({dissipation} dissipation)",
+               v, direction, v * scale * force, v * scale * drag, dth, errors, st,
+               problem.n_evaluations)
+
+
+def power_law_fit(slopes, velocities):
+    """Fit v = C slope^b over the moving points; returns (b, standard error of b, C)."""
+    x, y = np.log(np.asarray(slopes, float)), np.log(np.asarray(velocities, float))
+    if x.size < 3:
+        raise ValueError("a power-law fit needs at least three moving points")
+    coef, cov = np.polyfit(x, y, 1, cov=True)
+    return float(coef[0]), float(math.sqrt(cov[0, 0])), float(math.exp(coef[1]))
