@@ -166,3 +166,45 @@ def power_law_fit(slopes, velocities):
         raise ValueError("a power-law fit needs at least three moving points")
     coef, cov = np.polyfit(x, y, 1, cov=True)
     return float(coef[0]), float(math.sqrt(cov[0, 0])), float(math.exp(coef[1]))
+
+
+def single_line_force(c: float, sigma: float, kappa: float, tau: float, exponent: float):
+    """A lone normal line force c travelling over the layer (nondimensional, h = G = 1).
+
+    Returns (drag_full, rotation): the full dissipation per unit v, 2∫ s (s tau)^n sin(n pi/2) D ds
+    with D the |eps|^2 density of the interior solution, and the ridge rotation phi, minus the
+    mean of the one-sided slopes at the line, phi = (1/pi)∫ s Im(w^) ds (the surface response).
+    Integrated by adaptive quadrature in log s (MODEL.md 9.6 compares both with Karpitschka et
+    al. 2015).
+    """
+    from scipy.integrate import quad
+
+    from . import layer
+
+    def dens(s):
+        s = np.atleast_1d(s)
+        g = layer.complex_modulus(s, tau, exponent)
+        zero = np.zeros_like(s, dtype=complex)
+        coeffs = layer.interior_coefficients(s, zero, np.full_like(zero, c) / g, sigma / g, kappa / g)
+        return layer.volume_energy_density(s, *coeffs)
+
+    def drag_integrand(t):
+        s = math.exp(t)
+        return float(2.0 * s * (s * tau) ** exponent * math.sin(0.5 * math.pi * exponent) * dens(s)[0]) * s
+
+    def rotation_integrand(t):
+        s = np.array([math.exp(t)])
+        g = layer.complex_modulus(s, tau, exponent)
+        _, w_hat = layer.surface_response(s, 0 * s, np.full(1, c, dtype=complex), sigma, kappa, g)
+        return float(s[0] * np.imag(w_hat[0]) / math.pi) * s[0]
+
+    top = 1e12 / sigma
+    lo, hi = math.log(1e-8), math.log(top)
+    # beyond ``top`` the surface tension dominates, D -> c^2/(pi sigma^2 s^3): the integrands
+    # decay like s^(n-2) and their tail (2 c^2 tau^n sin(n pi/2)/(pi sigma^2)) top^(n-1)/(1-n)
+    # is added in closed form (it is ~1e-4 of the total: never drop it)
+    tail = (2.0 * c * c * tau**exponent * math.sin(0.5 * math.pi * exponent) / (math.pi * sigma**2)
+            * top ** (exponent - 1.0) / (1.0 - exponent))
+    drag = quad(drag_integrand, lo, hi, limit=400, epsabs=0, epsrel=1e-10)[0] + tail
+    rot = quad(rotation_integrand, lo, hi, limit=400, epsabs=0, epsrel=1e-10)[0] + tail / c
+    return drag, rot

@@ -196,17 +196,25 @@ def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, t
     """Tails beyond the last mode of the storage energy ∫ Re(g/G) D ds and of the paper's drag
     ∫ s (s tau)^n sin(n pi/2) D ds (D the |eps|^2 density, half-space form for s >~ 20).
 
-    The non-oscillating parts are integrated by adaptive quadrature to infinity (the drag's
-    integrand decays only like s^{n-2}: its tail is ~ S^{n-1}, it must not be dropped); the
-    oscillating parts by their leading asymptotics; plus the trapezoid end term (ds^2/24) f'.
+    The non-oscillating parts are integrated by adaptive quadrature in log s up to 1e8 times the
+    start and in closed form beyond (the drag's integrand decays only like s^{n-2}: its tail is
+    ~ S^{n-1}, it must not be dropped); the oscillating parts by their leading asymptotics; plus
+    the trapezoid end term (ds^2/24) f'.
     """
     from scipy.integrate import quad
 
     s0 = s_last + 0.5 * ds
     weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
+    # far field, s >= s_far: |2g + tension s| -> tension s, D -> (sum c^2 / tension^2) / (pi s^3);
+    # storage integrand -> A cos(n pi/2) tau^n s^(n-3), drag integrand -> A sin(n pi/2) tau^n s^(n-2)
+    s_far = 1e8 * s0
+    amp = ((loads.f_left**2 + loads.f_right**2) / kappa**2
+           + (loads.n_left**2 + loads.n_right**2) / sigma**2) / np.pi * tau**exponent
+    far = (amp * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
+           amp * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
     out = []
     eps = 1e-3 * s0
-    for wfun in weights:
+    for wfun, far_part in zip(weights, far):
         def smooth_w(s):
             sm, _, g = _dynamic_half_space(s, loads, sigma, kappa, tau, exponent)
             return float(wfun(s, g) * sm)
@@ -215,10 +223,11 @@ def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, t
             sm, full, g = _dynamic_half_space(np.atleast_1d(s), loads, sigma, kappa, tau, exponent)
             return wfun(np.atleast_1d(s), g) * (full - sm)
 
-        smooth_part = quad(smooth_w, s0, np.inf, epsabs=0.0, epsrel=1e-12, limit=200)[0]
-        # oscillating part ~ h(s) cos(2Rs + phase): bounded by its first asymptotic term
-        om = 2.0 * loads.half_width
+        # in t = log s the slowly decaying power laws are smooth and well-behaved for quad
+        smooth_part = quad(lambda t: smooth_w(np.exp(t)) * np.exp(t), np.log(s0), np.log(s_far),
+                           epsabs=0.0, epsrel=1e-12, limit=400)[0] + far_part
         # ∫ A cos(om s + phi) ~ -A sin(om s0 + phi)/om = (value a quarter period later)/om
+        om = 2.0 * loads.half_width
         osc_part = osc_w(s0 + 0.5 * np.pi / om)[0] / om
         f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
         out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))

@@ -52,3 +52,35 @@ def symmetric_droplet_90deg(area):
     """theta_l = theta_r = 90 deg: a half disc, R = rho = sqrt(2A/pi), L = pi rho."""
     rho = math.sqrt(2.0 * area / math.pi)
     return {"radius": rho, "half_width": rho, "arc_length": math.pi * rho}
+
+
+def karpitschka_rotation(line_force, surface_tension, shear_modulus, relaxation_time, speed, exponent):
+    """Ridge rotation of a single line force moving slowly over a thick layer (MODEL.md 9.6,
+    Karpitschka et al. 2015):
+
+        phi = (gamma sin(theta) / (2 Upsilon)) (n / cos(n pi/2)) (2 G t_v v / Upsilon)^n,
+
+    and the full dissipation per unit length is line_force * v * phi.
+    """
+    n = exponent
+    return (line_force / (2.0 * surface_tension) * n / math.cos(0.5 * math.pi * n)
+            * (2.0 * shear_modulus * relaxation_time * speed / surface_tension) ** n)
+
+
+def half_space_line_force_drag(line_force, sigma, tau, exponent):
+    """Exact (any v) full dissipation / v of a line force on an incompressible half-space with
+    surface tension (nondimensional): (2 c^2/pi) sin(n pi/2) tau^n ∫_0^inf s^n / |2 g + sigma s|^2 ds,
+    g = 1 + (s tau)^n e^{-i n pi/2}."""
+    from scipy.integrate import quad
+
+    n = exponent
+
+    def f(t):
+        s = math.exp(t)
+        g = 1.0 + (s * tau) ** n * complex(math.cos(0.5 * math.pi * n), -math.sin(0.5 * math.pi * n))
+        return s**n / abs(2.0 * g + sigma * s) ** 2 * s
+
+    top = 1e14
+    val = quad(f, math.log(1e-10), math.log(top), limit=400, epsabs=0, epsrel=1e-11)[0]
+    val += top ** (n - 1.0) / ((1.0 - n) * sigma**2)     # beyond: |2g + sigma s| -> sigma s
+    return 2.0 * line_force**2 / math.pi * math.sin(0.5 * math.pi * n) * tau**n * val

@@ -1,0 +1,136 @@
+"""Dynamics on a power-law viscoelastic layer (MODEL.md 8; oracles 6, 7, 8)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from softdrop_cli.numerics.fft import real_fft
+from softdrop_cli.physics import reference
+from softdrop_cli.physics.dynamics import (TravellingDroplet, droplet_velocity, power_law_fit,
+                                           single_line_force)
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.state import Grid, Nondim, Rheology, evaluate
+from softdrop_cli.physics.statics import _Problem, solve_equilibrium
+
+H, G, UPS, GAMMA, AREA = 50e-6, 1000.0, 0.04, 0.064, 600 * math.pi * 1e-12
+ND = Nondim(UPS / (G * H), 1.0, GAMMA / (G * H), AREA / H**2)
+THETA = (math.radians(96.0), math.radians(97.0))
+GRID = Grid(2**14, 4 * round(2**14 * 0.66 / 80 / 4))
+N = 2.0 / 3.0
+SCENE = StaticScene(H, G, UPS, 1.0, AREA, GAMMA, Gradient("surface_energy", 0.05 * UPS, 50e-6))
+
+
+def moving(tau, n=N, **kw):
+    return evaluate(ND, *THETA, GRID, real_fft, rheology=Rheology(tau, n), **kw)
+
+
+def test_slow_limit_recovers_static_energy():
+    """v -> 0: the dynamic elastic energy [Eel_moving] tends to the static one (two code paths:
+    volume form with the complex modulus vs the static boundary form), the excess ~ v^n."""
+    static = evaluate(ND, *THETA, GRID, real_fft).energy_elastic
+    rest = moving(1e-30).energy_elastic
+    assert rest == pytest.approx(static, rel=1e-9)
+    taus = np.array([1e-15, 1e-12, 1e-9])
+    excess = np.array([moving(t).energy_elastic - rest for t in taus])
+    assert np.all(excess > 0)
+    slope = np.polyfit(np.log(taus), np.log(excess), 1)[0]
+    assert slope == pytest.approx(N, abs=0.01)
+    assert excess[0] < 1e-9 * static
+
+
+def test_dissipation_positive_over_ten_decades_and_small_v_power_law():
+    """Dissipation >= 0 for every v, and P = v * drag ~ v^(1+n) at small v (oracle 8)."""
+    taus = np.logspace(-14, 2, 17)            # v from 2e-11 to 3e5 um/s with t_v = 0.03 s
+    drags = np.array([moving(t, fields=False).drag_paper for t in taus])
+    assert np.all(drags > 0) and np.all(np.isfinite(drags))
+    small = taus < 1e-9
+    slope = np.polyfit(np.log(taus[small]), np.log(drags[small]), 1)[0]
+    assert slope == pytest.approx(N, abs=2e-3)
+
+
+@pytest.mark.parametrize("tau", [1e-10, 1e-6, 1e-3])
+def test_full_dissipation_equals_surface_work_rate(tau):
+    """Oracle 7: the full dissipation ∬ tau:eps_dot (= 2 x [Psolid2], from the interior strains)
+    equals the rate of work of the applied loads on the surface (from the surface response)."""
+    st = moving(tau, fields=False)
+    assert st.drag_work == pytest.approx(2.0 * st.drag_paper, rel=1e-10)
+
+
+@pytest.mark.parametrize("n", [0.05, 0.5, 0.95])
+def test_exponent_range_ends_are_finite(n):
+    for tau in (1e-12, 1e-3, 1e2):
+        st = moving(tau, n, fields=False)
+        assert math.isfinite(st.energy_elastic) and st.drag_paper > 0
+
+
+def test_thick_layer_single_line_force_small_v_closed_form():
+    """Oracle 6 (Karpitschka et al. 2015): ridge rotation phi = (c/(2 Ups)) (n/cos(n pi/2))
+    (2 G t_v v/Ups)^n and full dissipation = c v phi, for a thick layer (Ups/(G h) = 1e-5) at small
+    v; the relative correction is O((2 G t_v v/Ups)^n) = 2e-5 here."""
+    sigma, tau, c = 1e-5, 1e-12, 1.0
+    drag, rot = single_line_force(c, sigma, sigma, tau, N)
+    phi = reference.karpitschka_rotation(c, sigma, 1.0, tau, 1.0, N)   # G t_v v/Ups = tau/sigma
+    assert rot == pytest.approx(phi, rel=5e-5)
+    assert drag == pytest.approx(c * rot, rel=1e-9)
+
+
+@pytest.mark.parametrize("tau", [1e-9, 1e-6, 1e-4])
+def test_thick_layer_single_line_force_exact_integral(tau):
+    """Beyond small v the closed form fails (11 % at tau = 1e-6) but the exact half-space
+    integral holds: the layer approaches it as h -> infinity."""
+    sigma = 1e-5
+    drag, _ = single_line_force(1.0, sigma, sigma, tau, N)
+    exact = reference.half_space_line_force_drag(1.0, sigma, tau, N)
+    assert drag == pytest.approx(exact, rel=1e-4)
+
+
+def test_release_rate_insensitive_to_the_time_step():
+    """The paper's one-sided [Erelease] with Delta t = 1e-4 s (and 1e-3, 1e-2 s) agrees with the
+    central difference in X at the same v."""
+    st = solve_equilibrium(SCENE, tolerance=1e-6)
+    problem = _Problem(SCENE, 1e-6, None)
+    drop = TravellingDroplet(problem, st.theta_left_rad, st.theta_right_rad, N, 2.0)
+    v = 1e-8                                             # m/s
+    tau = v * 0.03 / H
+    central, _ = drop.balance(tau)
+    for dt in (1e-4, 1e-3, 1e-2):
+        one_sided = drop.force_one_sided(tau, v * dt / H)
+        assert one_sided == pytest.approx(central, rel=1e-3), dt
+
+
+def test_velocity_below_threshold_is_pinned():
+    weak = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=0.005 * UPS))
+    res = droplet_velocity(weak, relaxation_time_s=0.03, exponent=N, tolerance=1e-6)
+    assert res.status == "pinned" and res.velocity_m_s == 0.0
+
+
+def test_velocity_balances_release_and_dissipation_and_conventions():
+    full = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-6)
+    paper = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-6,
+                             dissipation="paper", static=full.static)
+    assert full.status == paper.status == "moving"
+    assert full.energy_release_rate_W_m == pytest.approx(full.dissipation_W_m, rel=1e-8)
+    assert full.direction in (1, -1)
+    # small v: dissipation ~ v^(1+n), release ~ v: halving the dissipation raises v by 2^(1/n)
+    assert paper.velocity_m_s / full.velocity_m_s == pytest.approx(2 ** (1 / N), rel=2e-2)
+    assert 0 < full.error_estimate["velocity_m_s"] < 1e-3 * full.velocity_m_s
+    # the mirror image moves the other way at the same speed
+    mirror = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=-SCENE.gradient.amplitude))
+    back = droplet_velocity(mirror, relaxation_time_s=0.03, exponent=N, tolerance=1e-6)
+    assert back.direction == -full.direction
+    assert back.velocity_m_s == pytest.approx(full.velocity_m_s, rel=1e-6)
+
+
+def test_power_law_exponent_near_one_over_n():
+    """Oracle 8: v ~ (max slope)^b with b -> 1/n = 1.5 (paper: 1.48 for the surface energy)."""
+    slopes, speeds = [], []
+    for rel in (0.03, 0.06, 0.12):
+        sc = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=rel * UPS))
+        res = droplet_velocity(sc, relaxation_time_s=0.03, exponent=N, tolerance=1e-5)
+        assert res.status == "moving"
+        slopes.append(2 * rel * UPS / (math.pi * 50e-6))
+        speeds.append(res.velocity_m_s)
+    b, b_err, _ = power_law_fit(slopes, speeds)
+    assert abs(b - 1.5) < 0.1 and b_err < 0.05
