@@ -24,6 +24,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Mapping
 
+from softdrop_cli.physics.params import Gradient as PhysicsGradient
 from softdrop_cli.physics.params import StaticScene
 
 __all__ = [
@@ -369,20 +370,15 @@ class Scene:
     source_text: str
 
     def static_scene(self) -> StaticScene:
-        """The physics kernel's static parameters (SI).
+        """The physics kernel's static parameters (SI), including the graded property.
 
-        ``StaticScene`` describes a uniform layer only. Rather than silently solving the uniform
-        problem for a graded scene, a scene with an active ``[gradient]`` raises ``ConfigError``
-        until the kernel's ``StaticScene`` grows gradient fields.
+        The kernel refuses what it cannot yet solve (a stiffness gradient) with a clear status.
         """
-        if self.gradient.property != "none":
-            # Hook for the physics engineer: map self.gradient onto StaticScene here.
-            raise ConfigError(
-                f"{_where(self.source_path, _locate(self.source_text, 'gradient', 'property'))}"
-                f"gradient.property = \"{self.gradient.property}\": graded scenes are not "
-                "supported by the static solver yet (StaticScene has no gradient fields)"
-            )
-        s, d = self.substrate, self.droplet
+        s, d, g = self.substrate, self.droplet, self.gradient
+        gradient = None
+        if g.property != "none":
+            gradient = PhysicsGradient(property=g.property, amplitude=g.amplitude_SI,
+                                       length_m=g.length_m, profile=g.profile)
         return StaticScene(
             thickness_m=s.thickness_m,
             shear_modulus_Pa=s.shear_modulus_Pa,
@@ -390,6 +386,7 @@ class Scene:
             surface_stiffness_k2=s.surface_stiffness_k2,
             area_m2=d.area_m2,
             surface_tension_N_m=d.surface_tension_N_m,
+            gradient=gradient,
         )
 
     def resolved_dict(self) -> dict[str, dict[str, Any]]:

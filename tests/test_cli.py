@@ -253,12 +253,14 @@ def test_angle_not_a_number(fake):
     assert fake.calls == []
 
 
-def test_graded_scene_refused_until_kernel_supports_it(fake):
-    # Placeholder behaviour: StaticScene has no gradient fields yet (see Scene.static_scene).
+def test_graded_scene_reaches_the_solver_with_its_gradient_in_si(fake):
     result = invoke("scene", str(ROOT / "configs" / "example_surface_energy_gradient.toml"))
-    assert result.exit_code == 2
-    assert "gradient.property" in result.stderr
-    assert fake.calls == []
+    assert result.exit_code == 0, result.output
+    (name, scene, _), = fake.calls
+    assert scene.gradient.property == "surface_energy"
+    assert scene.gradient.amplitude == pytest.approx(10e-3)      # 10 mN/m
+    assert scene.gradient.length_m == pytest.approx(50e-6)
+    assert scene.gradient.profile == "arctan"
 
 
 def test_not_converged_exit_1(monkeypatch, tmp_path):

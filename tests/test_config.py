@@ -120,11 +120,13 @@ def test_static_scene_is_the_kernel_record():
     assert ss == StaticScene(5e-5, 1000.0, 0.04, 1.0, 1884.9556e-12, 0.064)
 
 
-def test_graded_scene_is_refused_until_the_kernel_takes_gradients():
-    # StaticScene has no gradient fields yet; solving the uniform problem instead would be wrong.
-    s = parse_scene(GOOD, "scene.toml")
-    with pytest.raises(ConfigError, match=r"scene\.toml:12: gradient\.property"):
-        s.static_scene()
+def test_graded_scene_maps_its_gradient_to_the_kernel_in_si():
+    st = parse_scene(GOOD, "scene.toml").static_scene()
+    assert st.gradient.property == "surface_energy"
+    assert st.gradient.amplitude == pytest.approx(0.010)          # 10 mN/m
+    assert st.gradient.length_m == pytest.approx(50e-6)
+    assert parse_scene(GOOD.replace('property = "surface_energy"', 'property = "none"')
+                       .replace("amplitude = 10.0", "amplitude = 0.0")).static_scene().gradient is None
 
 
 def test_resolved_dict_is_user_units_and_json():
