@@ -44,7 +44,8 @@ class FirstOrderLoads:
 
 
 def graded_tension_loads(x, dx, s, loads0: ContactLoads, parts0: SingularParts, curv_u0_rem,
-                         curv_w0_rem, g, g_left, g_right, sigma, k2, forward) -> FirstOrderLoads:
+                         curv_w0_rem, g, g_left, g_right, sigma, k2, forward,
+                         cache: dict | None = None) -> FirstOrderLoads:
     """[BVP1_Y] loads for Upsilon = sigma + a g~(x), per unit a.
 
     ``curv_*0_rem`` are d_xx of the spectral remainders of u_0, w_0 on the grid x; ``g`` is g~ on
@@ -64,7 +65,7 @@ def graded_tension_loads(x, dx, s, loads0: ContactLoads, parts0: SingularParts, 
     t_analytic = k2 * (alpha * fu + beta * xfu)
     n_analytic = alpha * fw + beta * xfw
     # sampled: (g - l) (regular kink curvatures + steps) + g (smooth curvatures)
-    reg_u, reg_w = parts0.regular_curvatures(x)
+    reg_u, reg_w = parts0.regular_curvatures(x, cache)
     box_kink_value = box_kink_fields(x, parts0.box0, parts0.box1, r, parts0.p_normal)[0]
     inside = (np.abs(x) < r).astype(float)
     sampled_w = (g - ell) * (reg_w + pressure_step * inside) + g * (

@@ -145,6 +145,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t)
 
     weights = nd.sigma
+    cache: dict = {}                 # kink shapes shared by the O(1) and the corrected fields
     if graded is not None and graded.amplitude != 0.0:
         a = graded.amplitude
         k_u, k_w = parts.spectra(s)
@@ -154,7 +155,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         g = graded.profile(x + shift)
         g_lr = graded.profile(np.array([-r, r]) + shift)
         first = graded_tension_loads(x, dx, s, loads, parts, curv_u, curv_w, g, g_lr[0], g_lr[1],
-                                     nd.sigma, nd.k2, fft.forward)
+                                     nd.sigma, nd.k2, fft.forward, cache)
         loads = loads + first.loads.scaled(a)
         t_hat, n_hat = loads.transforms(s)
         t_hat = t_hat + a * first.t_extra
@@ -193,7 +194,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     spec = np.stack([rem_u, rem_w, 1j * s * rem_u, 1j * s * rem_w]) * phase
     spec[:, -1] = 0.0                              # Nyquist mode: drop (its real part is ambiguous)
     u_r, w_r, ux_r, wx_r = fft.inverse(spec)
-    u_k, w_k, ux_k, wx_k = parts.fields(x)
+    u_k, w_k, ux_k, wx_k = parts.fields(x, cache)
     u, w, u_x, w_x = u_r + u_k, w_r + w_k, ux_r + ux_k, wx_r + wx_k
 
     line_nodes = (n // 2 - m, n // 2 + m)

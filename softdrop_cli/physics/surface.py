@@ -87,20 +87,21 @@ class SingularParts:
         return k_u, k_w
 
     # --- physical space ----------------------------------------------------------------
-    def fields(self, x):
+    def fields(self, x, cache: dict | None = None):
         """(u_K, w_K, u_K', w_K') on the uniform increasing grid x; at x0 the slope is the mean
-        of its one-sided limits (sign(0) = 0), so x0 must be exactly a grid value."""
+        of its one-sided limits (sign(0) = 0), so x0 must be exactly a grid value.  ``cache``
+        (a dict) shares the Bessel-function shapes between calls on the same grid."""
         w, w_x = box_kink_fields(x, self.box0, self.box1, self.half_width, self.p_normal)
         u, u_x = np.zeros_like(x), np.zeros_like(x)
         for lines, p, val, slope in ((self.w_lines, self.p_normal, w, w_x),
                                      (self.u_lines, self.p_tangential, u, u_x)):
             for k in lines:
-                sl, e2p, ak1, s1, xk0, _ = kink_shapes(x, k.x0, p)
+                sl, e2p, ak1, s1, xk0, _ = _shapes(x, k.x0, p, cache)
                 val[sl] += k.jump * e2p - k.log / p * ak1
                 slope[sl] += k.jump * s1 + k.log * xk0
         return u, w, u_x, w_x
 
-    def regular_curvatures(self, x):
+    def regular_curvatures(self, x, cache: dict | None = None):
         """Line-kink curvatures without their delta parts, (u_K''_reg, w_K''_reg); 0 at the
         nodes x0 themselves, where the K_0 term is log-singular (callers multiply by a factor
         that vanishes there)."""
@@ -108,7 +109,7 @@ class SingularParts:
         for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
             c = np.zeros_like(x)
             for k in lines:
-                sl, e2p, _, _, _, k0_reg = kink_shapes(x, k.x0, p)
+                sl, e2p, _, _, _, k0_reg = _shapes(x, k.x0, p, cache)
                 c[sl] += k.jump * p * p * e2p + k.log * k0_reg
             out.append(c)
         return tuple(out)
@@ -141,6 +142,15 @@ class SingularParts:
         return [((ku.log, kw.log), (-ku.log, -kw.log)) for ku, kw in zip(self.u_lines, self.w_lines)]
 
 
+def _shapes(x, x0, p, cache):
+    if cache is None:
+        return kink_shapes(x, x0, p)
+    key = (x0, p, x.size, x[1] - x[0])
+    if key not in cache:
+        cache[key] = kink_shapes(x, x0, p)
+    return cache[key]
+
+
 def kink_shapes(x, x0, p):
     """Unit kink shapes at x0 on the window p|xi| < _WINDOW (outside all are < 1e-20).
 
@@ -165,7 +175,20 @@ def kink_shapes(x, x0, p):
 
 
 def box_kink_fields(x, box0, box1, r, p):
-    """(box0 + box1 x) H(R - |x|) convolved with e^{-p|x|}/(2p), and its slope."""
+    """(box0 + box1 x) H(R - |x|) convolved with e^{-p|x|}/(2p), and its slope.
+
+    Evaluated on the window |x| < R + _WINDOW/p of the uniform increasing grid x (zero outside,
+    where it is below 1e-20 of its size)."""
+    value, slope = np.zeros_like(x), np.zeros_like(x)
+    if box0 == 0.0 and box1 == 0.0:
+        return value, slope
+    lo = max(0, int(np.searchsorted(x, -r - _WINDOW / p)) - 1)
+    hi = min(x.size, int(np.searchsorted(x, r + _WINDOW / p)) + 1)
+    value[lo:hi], slope[lo:hi] = _box_kink_window(x[lo:hi], box0, box1, r, p)
+    return value, slope
+
+
+def _box_kink_window(x, box0, box1, r, p):
     a = np.abs(x)
     inside = a <= r
     xc = np.clip(x, -r, r)           # both branches of np.where are evaluated: keep them finite
