@@ -183,5 +183,176 @@ def scene(
             typer.echo(f"wrote {out}")
 
 
+# --------------------------------------------------------------------------------------------
+# sweeps
+# --------------------------------------------------------------------------------------------
+
+
+@app.command()
+def sweep(
+    grid_file: str = typer.Argument(..., metavar="GRID.toml", help="Grid file (TOML)."),
+    out: str = typer.Option(..., "--out", metavar="RESULTS.h5", help="HDF5 output file."),
+    workers: int = typer.Option(2, "--workers", metavar="N", help="Worker processes (loky) or "
+                                "LocalCluster workers (dask)."),
+    backend: str = typer.Option("loky", "--backend", metavar="loky|dask",
+                                help="Execution backend."),
+    scheduler: Optional[str] = typer.Option(
+        None, "--scheduler", metavar="ADDRESS",
+        help="dask scheduler address (with --backend dask); without it a LocalCluster on "
+             "127.0.0.1 is started."),
+    resume: bool = typer.Option(False, "--resume", help="Continue the sweep recorded in the "
+                                "journal next to --out; nothing finished is computed again."),
+    force: bool = typer.Option(False, "--force", help="Discard an existing output and journal."),
+    fail_fast: bool = typer.Option(False, "--fail-fast", help="Stop at the first failed point."),
+    max_points: Optional[int] = typer.Option(
+        None, "--max-points", metavar="N",
+        help="Refuse grids with more points (default: sweep.max_points of the grid file, else 100000)."),
+    checkpoint_every: float = typer.Option(
+        60.0, "--checkpoint-every", metavar="S",
+        help="Also write the HDF5 file every S seconds while running (0: after every point)."),
+    progress_every: float = typer.Option(10.0, "--progress-every", metavar="S", hidden=True,
+                                         help="Seconds between plain progress lines."),
+) -> None:
+    """Run a parameter grid (all points validated first) and write the results to HDF5."""
+    import signal
+
+    from softdrop_cli.sweep.grid import load_grid
+    from softdrop_cli.sweep.progress import format_duration, make_progress
+    from softdrop_cli.sweep.runner import (
+        BACKENDS,
+        SweepError,
+        SweepInputError,
+        check_sweep_output,
+        run_sweep,
+    )
+
+    # --- options, grid and output path: everything checked before any work
+    problems = []
+    if workers < 1:
+        problems.append(f"--workers {workers}: must be >= 1")
+    if backend not in BACKENDS:
+        problems.append(f"--backend {backend}: must be one of {', '.join(BACKENDS)}")
+    if scheduler is not None and backend != "dask":
+        problems.append("--scheduler needs --backend dask")
+    if max_points is not None and max_points < 1:
+        problems.append(f"--max-points {max_points}: must be >= 1")
+    if not checkpoint_every >= 0:
+        problems.append(f"--checkpoint-every {checkpoint_every}: must be >= 0")
+    if problems:
+        _fail("\n".join(problems), EXIT_BAD_INPUT)
+    try:
+        grid = load_grid(grid_file, max_points=max_points)
+        check_sweep_output(out, resume=resume, force=force)
+    except (ConfigError, SweepInputError) as exc:
+        _fail(str(exc), EXIT_BAD_INPUT)
+    typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}')
+
+    def _terminate(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        report = run_sweep(grid, out, workers=workers, backend=backend, scheduler=scheduler,
+                           resume=resume, force=force, fail_fast=fail_fast,
+                           checkpoint_s=checkpoint_every,
+                           progress=make_progress(interval_s=progress_every))
+    except SweepInputError as exc:
+        _fail(str(exc), EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        _fail(f"interrupted; the finished points are in {out}.journal and {out} (partial); "
+              "continue with --resume", 130)
+    except SweepError as exc:
+        _fail(f"{exc}; the finished points are in {out}.journal, continue with --resume",
+              EXIT_FAILURE)
+    except Exception as exc:  # noqa: BLE001 - disk full, HDF5 errors, ...
+        _fail(f"sweep failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+    counts = ", ".join(f"{n} {name}" for name, n in report.counts.items() if n)
+    done = report.n_points - report.counts.get("pending", 0)
+    typer.echo(f"{done}/{report.n_points} points: {counts}; computed {report.n_computed} in "
+               f"{format_duration(report.wall_time_s)}"
+               + (f" ({report.n_resumed} from the journal)" if report.n_resumed else ""))
+    typer.echo(f"wrote {report.out} (journal {report.journal.name})")
+    if report.stopped_early:
+        _fail("stopped at the first failed point (--fail-fast); fix it, then continue with "
+              "--resume or start over with --force", EXIT_FAILURE)
+    if report.n_failed:
+        _fail(f"{report.n_failed} point(s) failed; see softdrop show {report.out}", EXIT_FAILURE)
+
+
+@app.command()
+def show(
+    file: str = typer.Argument(..., metavar="RESULTS.h5", help="Sweep file."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Summary of a sweep file: grid, statuses, timing, provenance."""
+    from pathlib import Path
+
+    from softdrop_cli.sweep.progress import format_duration
+    from softdrop_cli.sweep.store import read_summary
+
+    if not Path(file).is_file():
+        _fail(f"{file}: no such file", EXIT_BAD_INPUT)
+    try:
+        summary = read_summary(file)
+    except (OSError, ValueError, KeyError) as exc:
+        _fail(f"{file}: cannot read as a softdrop sweep file: {exc}", EXIT_BAD_INPUT)
+    if as_json:
+        typer.echo(json.dumps(_nan_to_none(summary), indent=2, default=str, allow_nan=False))
+        return
+    a, t = summary["attrs"], summary["timing"]
+    pending = summary["status_counts"].get("pending", 0)
+    state = "complete" if not pending else f"INCOMPLETE ({pending} of {a['n_points']} pending)"
+    lines = [f'{file}: sweep "{a["sweep_name"]}" (kind {a["sweep_kind"]}), {state}']
+    shape = " x ".join(str(ax["size"]) for ax in summary["axes"]) or "no axes"
+    lines.append(f"  grid      {a['grid_file']}: {shape} = {a['n_points']} points, "
+                 f"hash {str(a['grid_hash'])[:12]}")
+    for ax in summary["axes"]:
+        unit = "" if ax["units"] == "1" else f" {ax['units']}"
+        lines.append(f"  axis      {ax['name']:<22} {ax['size']:>4} values in "
+                     f"[{ax['min']:g}, {ax['max']:g}]{unit}  ({ax['key']})")
+    counts = ", ".join(f"{n} {name}" for name, n in summary["status_counts"].items() if n)
+    lines.append(f"  status    {counts}")
+    per = (f"per point mean {format_duration(t['point_wall_time_mean_s'])}, median "
+           f"{format_duration(t['point_wall_time_median_s'])}, max "
+           f"{format_duration(t['point_wall_time_max_s'])}" if t["points_timed"] else "no points timed")
+    lines.append(f"  timing    {format_duration(t['sweep_wall_time_s'])} wall, {a['workers']} "
+                 f"{a['backend']} workers; {per}; "
+                 f"{format_duration(t['point_wall_time_total_s'])} in all points")
+    lines.append(f"  run       started {a['started_utc']}, finished {a['finished_utc'] or '-'}, "
+                 f"host {a['host']}")
+    lines.append(f"  software  softdrop {a['softdrop_version']}, numpy {a['numpy_version']}, "
+                 f"scipy {a['scipy_version']}, h5py {a['h5py_version']} (HDF5 "
+                 f"{a['hdf5_version']}), pyfftw {a['pyfftw_version']} (FFTW {a['fftw_version']})")
+    lines.append(f"  fft       {a['fft_backend']}, effort {a['fft_effort']}, "
+                 f"threads {a['fft_threads']}")
+    names = summary["datasets"]
+    results = [n for n in names if n not in ("status", "message", "wall_time_s")
+               and not n.endswith("_error")]
+    with_error = sum(1 for n in names if n.endswith("_error"))
+    lines.append(f"  results   {', '.join(results)}"
+                 + (f" ({with_error} with <name>_error)" if with_error else ""))
+    if summary["failures"]:
+        lines.append(f"  failed points ({summary['n_failures']}"
+                     + (f", first {len(summary['failures'])}" if summary["n_failures"] >
+                        len(summary["failures"]) else "") + "):")
+        for f in summary["failures"]:
+            where = ", ".join(f"{k} = {v:g}" for k, v in f["point"].items())
+            lines.append(f"    #{f['index']} ({where}): {f['status']}: {f['message']}")
+    typer.echo("\n".join(lines))
+
+
+def _nan_to_none(obj: Any) -> Any:
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _nan_to_none(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_nan_to_none(v) for v in obj]
+    return obj
+
+
 if __name__ == "__main__":  # pragma: no cover
     app()

@@ -1,0 +1,522 @@
+"""Grid files: a scene file whose numeric values may be lists or ranges, plus a [sweep] section.
+
+::
+
+    [sweep]
+    kind = "scene"                # "scene" | "asymmetry" | "threshold" | "velocity"
+    name = "modulus-area"         # default: the file name without .toml
+    max_points = 100000           # refuse larger grids (--max-points overrides)
+
+    [substrate]
+    shear_modulus_kPa = [0.5, 1, 2]                                    # a list ...
+    surface_energy_mN_m = { start = 20, stop = 60, num = 5 }           # ... or a range table
+    thickness_um = { start = 10, stop = 100, num = 4, spacing = "log" }
+
+    [gradient]
+    property = "surface_energy"
+    relative_variation = [0.1, 0.2]   # instead of amplitude: amplitude = rv * mean (exactly one)
+
+The grid is the full factorial product of the axes, in file order (C order: the last axis
+varies fastest). Every point is validated by the scene validator of :mod:`softdrop_cli.config`
+(messages point at the grid file's lines) before any work starts.
+
+Hashes: a point's hash is the SHA-256 of the canonical JSON (sorted keys, shortest round-trip
+floats) of its kind and its validated scene (SI records, defaults filled in); the grid hash
+covers the kind, the axes and all point hashes. They are stable across runs, processes and
+machines, and change when any resolved input (a default included) changes.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from softdrop_cli import config
+from softdrop_cli.config import (
+    GRADED_PROPERTIES,
+    PARAMETERS,
+    SECTIONS,
+    ConfigError,
+    Scene,
+    scene_from_data,
+)
+from softdrop_cli.sweep.kinds import KINDS, PLANNED_KINDS, kind_problem
+
+__all__ = ["Axis", "Grid", "load_grid", "parse_grid", "canonical_json", "DEFAULT_MAX_POINTS"]
+
+DEFAULT_MAX_POINTS = 100_000
+MAX_PROBLEMS = 20  # distinct per-point problems shown before validation stops
+RANGE_KEYS = ("start", "stop", "num", "spacing")
+SPACINGS = ("linear", "log")
+
+_PARAM = {(p.section, p.key): p for p in PARAMETERS}
+_SECTION_NAMES = [s.name for s in SECTIONS]
+# grid-only key: gradient amplitude as a fraction of the mean of the graded property
+RELATIVE_VARIATION = ("gradient", "relative_variation")
+_RV_RANGE = config.Range(-1.0, 1.0)
+_SWEEP_KEYS = ("kind", "name", "max_points")
+
+
+def canonical_json(obj: Any) -> str:
+    """Sorted keys, no whitespace, shortest round-trip floats; NaN refused."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _sha256(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept key: its values (user units) in file order."""
+
+    section: str
+    key: str
+    values: tuple[Any, ...]
+    units: str
+    long_name: str
+
+    @property
+    def name(self) -> str:
+        """Dataset / dimension name in the HDF5 file: the bare key (unique across sections)."""
+        return self.key
+
+    @property
+    def full_key(self) -> str:
+        return f"{self.section}.{self.key}"
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+
+@dataclass
+class Grid:
+    """A validated grid. Points are built on demand (:meth:`point`); hashes are kept."""
+
+    path: str
+    text: str
+    kind: str
+    name: str
+    max_points: int
+    axes: tuple[Axis, ...]
+    base: dict[str, dict[str, Any]]      # scalar raw values (user units) of the non-axis keys
+    hashes: list[str] = field(default_factory=list)
+    grid_hash: str = ""
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(a) for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        return math.prod(self.shape)
+
+    def index_of(self) -> dict[str, int]:
+        return {h: i for i, h in enumerate(self.hashes)}
+
+    def multi_index(self, i: int) -> tuple[int, ...]:
+        return tuple(int(k) for k in np.unravel_index(i, self.shape)) if self.axes else ()
+
+    def point_data(self, i: int) -> dict[str, dict[str, Any]]:
+        """The raw scene data of point ``i`` (as if read from a scene file)."""
+        return _point_data(self.base, self.axes, [a.values[k] for a, k in
+                                                  zip(self.axes, self.multi_index(i))])
+
+    def point(self, i: int) -> dict[str, Any]:
+        """The picklable, JSON-able point dict handed to ``run_point``."""
+        scene = scene_from_data(self.point_data(i), self.path, self.text)
+        return {
+            "kind": self.kind,
+            "index": i,
+            "hash": self.hashes[i] if self.hashes else _point_hash(self.kind, scene),
+            "grid_file": self.path,
+            "scene": scene.resolved_dict(),
+        }
+
+    def describe(self) -> str:
+        """``3 x 4 = 12 points over shear_modulus_kPa (3), area_um2 (4)``."""
+        if not self.axes:
+            return "1 point (no axes)"
+        dims = " x ".join(str(len(a)) for a in self.axes)
+        over = ", ".join(f"{a.full_key} ({len(a)})" for a in self.axes)
+        total = f"{self.size} point" + ("s" if self.size != 1 else "")
+        return (f"{dims} = {total} over {over}" if len(self.axes) > 1 else f"{total} over {over}")
+
+    def resolved_config(self) -> dict[str, Any]:
+        """The resolved grid (user units, defaults filled in), axes as lists; JSON-able."""
+        scene = scene_from_data(self.point_data(0), self.path, self.text).resolved_dict()
+        for a in self.axes:
+            if (a.section, a.key) != RELATIVE_VARIATION:
+                scene[a.section][a.key] = list(a.values)
+        rv = self.base.get("gradient", {}).get("relative_variation")
+        if rv is not None or any((a.section, a.key) == RELATIVE_VARIATION for a in self.axes):
+            axis = next((a for a in self.axes if (a.section, a.key) == RELATIVE_VARIATION), None)
+            mean_key = GRADED_PROPERTIES[scene["gradient"]["property"]]
+            scene["gradient"]["relative_variation"] = list(axis.values) if axis else rv
+            scene["gradient"]["amplitude"] = f"relative_variation * substrate.{mean_key}"
+        return {
+            "sweep": {"kind": self.kind, "name": self.name, "max_points": self.max_points},
+            "axes": [{"key": a.full_key, "name": a.name, "units": a.units, "size": len(a)}
+                     for a in self.axes],
+            "scene": scene,
+            "n_points": self.size,
+            "grid_hash": self.grid_hash,
+        }
+
+
+def _point_hash(kind: str, scene: Scene) -> str:
+    """Hash of the kind and the validated scene's SI records (every value, defaults included)."""
+    records = {s.name: vars(getattr(scene, s.name)) for s in SECTIONS}
+    return _sha256(canonical_json({"kind": kind, "scene_si": records}))
+
+
+def _point_data(base: dict[str, dict[str, Any]], axes: tuple[Axis, ...],
+                values: list[Any]) -> dict[str, dict[str, Any]]:
+    data = {sec: (dict(content) if isinstance(content, dict) else content)
+            for sec, content in base.items()}
+    for axis, v in zip(axes, values):
+        data.setdefault(axis.section, {})[axis.key] = v
+    grad = data.get("gradient")
+    if isinstance(grad, dict) and "relative_variation" in grad:
+        rv = grad.pop("relative_variation")
+        mean_key = GRADED_PROPERTIES.get(grad.get("property", "none"))
+        mean = data.get("substrate", {}).get(mean_key) if mean_key else None
+        if isinstance(mean, (int, float)) and not isinstance(mean, bool):
+            grad["amplitude"] = float(rv) * float(mean)
+    return data
+
+
+# --------------------------------------------------------------------------------------------
+# Parsing and validation
+# --------------------------------------------------------------------------------------------
+
+
+class _Problems:
+    def __init__(self, path: str, text: str):
+        self.path, self.text = path, text
+        self.items: list[tuple[int, str]] = []
+        self.bad_keys: set[str] = set()  # keys whose own problem is reported (filter echoes)
+
+    def add(self, section: str | None, key: str | None, message: str) -> None:
+        line = config._locate(self.text, section, key)
+        self.items.append((line or 10**9, config._where(self.path, line) + message))
+        if section and key:
+            self.bad_keys.add(f"{section}.{key}")
+
+    def extend_from(self, exc: ConfigError) -> None:
+        for msg in exc.problems:
+            if any(re.search(rf"\b{re.escape(k)}\b", msg) for k in self.bad_keys):
+                continue  # e.g. "x is missing" for an axis already reported as bad
+            m = re.match(rf"{re.escape(self.path)}:(\d+):", msg)
+            self.items.append((int(m.group(1)) if m else 10**9, msg))
+
+    def raise_if_any(self) -> None:
+        if self.items:
+            seen: dict[str, None] = {}
+            for _, msg in sorted(self.items, key=lambda t: t[0]):
+                seen.setdefault(msg)
+            raise ConfigError(list(seen))
+
+
+def _unit_symbol(p: config.Param, prop: str) -> str:
+    unit = config._amplitude_unit(prop) if p.unit is None else p.unit
+    return unit.symbol or "1"
+
+
+def _is_number(v: Any, kind: type) -> bool:
+    if isinstance(v, bool):
+        return False
+    if kind is int:
+        return isinstance(v, int)
+    return isinstance(v, (int, float))
+
+
+def _expand_range(name: str, table: dict[str, Any], kind: type, section: str, key: str,
+                  problems: _Problems) -> list[Any] | None:
+    shown = f"{name} = {{...}}"
+    bad = False
+    for k in table:
+        if k not in RANGE_KEYS:
+            close = difflib.get_close_matches(k, RANGE_KEYS, n=1)
+            problems.add(section, key, f"{shown}: unknown key '{k}' in a range table"
+                         + (f"; did you mean '{close[0]}'?" if close else "")
+                         + " (a range table has start, stop, num and optionally spacing)")
+            bad = True
+    if kind is not float:
+        problems.add(section, key, f"{shown}: a range table needs a number-valued key; "
+                                   f"{name} takes {config._KIND_NAMES[kind]}, give a list")
+        return None
+    for k in ("start", "stop", "num"):
+        if k not in table:
+            problems.add(section, key, f"{shown}: range key '{k}' is missing "
+                                       "(a range table has start, stop, num and optionally spacing)")
+            bad = True
+    if bad:
+        return None
+    start, stop, num = table["start"], table["stop"], table["num"]
+    spacing = table.get("spacing", "linear")
+    for k, v in (("start", start), ("stop", stop)):
+        if not _is_number(v, float) or not math.isfinite(v):
+            problems.add(section, key, f"{name}.{k} = {config._fmt(v)} has the wrong type: "
+                                       f"expected a finite number, got {config._type_name(v)}")
+            bad = True
+    if not (isinstance(num, int) and not isinstance(num, bool)):
+        problems.add(section, key, f"{name}.num = {config._fmt(num)} has the wrong type: "
+                                   f"expected an integer >= 1, got {config._type_name(num)}")
+        bad = True
+    elif num < 1:
+        problems.add(section, key, f"{name}.num = {num} is out of range: must be an integer >= 1 "
+                                   "(an axis needs at least one value)")
+        bad = True
+    if spacing not in SPACINGS:
+        problems.add(section, key, f"{name}.spacing = {config._fmt(spacing)} is not allowed: "
+                                   'must be one of "linear", "log"')
+        bad = True
+    if bad:
+        return None
+    if num > 1 and start == stop:
+        problems.add(section, key, f"{name}: start = stop = {config._fmt(start)} with num = {num} "
+                                   "repeats one value; use num = 1 or a list")
+        return None
+    if spacing == "log":
+        if not (start > 0 and stop > 0):
+            problems.add(section, key, f'{name}: spacing = "log" needs start > 0 and stop > 0 '
+                                       f"(got start = {config._fmt(start)}, "
+                                       f"stop = {config._fmt(stop)})")
+            return None
+        values = np.geomspace(float(start), float(stop), num)
+    else:
+        values = np.linspace(float(start), float(stop), num)
+    values[0], values[-1] = float(start), float(stop) if num > 1 else float(start)
+    return [float(v) for v in values]
+
+
+def _axis_values(section: str, key: str, raw: Any, kind: type, problems: _Problems
+                 ) -> list[Any] | None:
+    name = f"{section}.{key}"
+    if isinstance(raw, dict):
+        return _expand_range(name, raw, kind, section, key, problems)
+    if not raw:
+        problems.add(section, key, f"{name} = [] is an empty axis: give at least one value")
+        return None
+    bad = [i for i, v in enumerate(raw, start=1) if not _is_number(v, kind)]
+    if bad:
+        v = raw[bad[0] - 1]
+        problems.add(section, key, f"{name} = [...]: value {bad[0]} ({config._fmt(v)}) has the "
+                                   f"wrong type: expected {config._KIND_NAMES[kind]}, "
+                                   f"got {config._type_name(v)}")
+        return None
+    values = [float(v) if kind is float else int(v) for v in raw]
+    repeated = sorted({v for v in values if values.count(v) > 1})
+    if repeated:
+        problems.add(section, key, f"{name} = [...]: values repeat ({', '.join(map(config._num, repeated))}); "
+                                   "each value of an axis must appear once")
+        return None
+    return values
+
+
+def _parse_sweep_section(raw: Any, path: str, problems: _Problems) -> tuple[Any, Any, Any]:
+    stem = Path(path).stem if path not in ("", "<string>") else "sweep"
+    if raw is None:
+        problems.items.append((0, f"{path}: section [sweep] is missing (required; it needs kind = "
+                                  + " | ".join(f'"{k}"' for k in PLANNED_KINDS) + ")"))
+        return None, stem, DEFAULT_MAX_POINTS
+    if not isinstance(raw, dict):
+        problems.add(None, "sweep", f"sweep = {config._fmt(raw)} has the wrong type: expected a "
+                                    f"table [sweep], got {config._type_name(raw)}")
+        return None, stem, DEFAULT_MAX_POINTS
+    for k in raw:
+        if k not in _SWEEP_KEYS:
+            close = difflib.get_close_matches(k, _SWEEP_KEYS, n=1)
+            problems.add("sweep", k, f"unknown key sweep.{k}"
+                         + (f"; did you mean sweep.{close[0]}?" if close else "")
+                         + " ([sweep] takes kind, name, max_points)")
+    kind = raw.get("kind")
+    if kind is None:
+        problems.add("sweep", None, "sweep.kind is missing: required, one of "
+                     + ", ".join(f'"{k}"' for k in PLANNED_KINDS))
+    elif not isinstance(kind, str):
+        problems.add("sweep", "kind", f"sweep.kind = {config._fmt(kind)} has the wrong type: "
+                                      f"expected a string, got {config._type_name(kind)}")
+        kind = None
+    else:
+        why = kind_problem(kind)
+        if why is not None:
+            if kind in PLANNED_KINDS:
+                why += " (available: " + ", ".join(f'"{k}"' for k in KINDS) + ")"
+            problems.add("sweep", "kind", why)
+            kind = None
+    name = raw.get("name", stem)
+    if not isinstance(name, str) or not name.strip():
+        problems.add("sweep", "name", f"sweep.name = {config._fmt(name)} is not allowed: "
+                                      "must be a non-empty string")
+    max_points = raw.get("max_points", DEFAULT_MAX_POINTS)
+    if not (isinstance(max_points, int) and not isinstance(max_points, bool)) or max_points < 1:
+        problems.add("sweep", "max_points", f"sweep.max_points = {config._fmt(max_points)} is not "
+                                            "allowed: must be an integer >= 1")
+        max_points = DEFAULT_MAX_POINTS
+    return kind, name, max_points
+
+
+def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = None) -> Grid:
+    """Parse and fully validate a grid file's text (every point). Raises ``ConfigError``.
+
+    ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``.
+    """
+    path = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = re.search(r"line (\d+)", msg)
+        line = int(m.group(1)) if m else None
+        lines = text.splitlines()
+        quoted = f"\n    {line} | {lines[line - 1]}" if line and 1 <= line <= len(lines) else ""
+        raise ConfigError(f"{config._where(path, line)}TOML syntax error: {msg}{quoted}") from None
+
+    problems = _Problems(path, text)
+    kind, name, file_max = _parse_sweep_section(data.pop("sweep", None), path, problems)
+    limit = max_points if max_points is not None else file_max
+
+    # --- split axes from scalars
+    prop = data.get("gradient", {}).get("property", "none") if isinstance(
+        data.get("gradient"), dict) else "none"
+    prop = prop if isinstance(prop, str) and prop in GRADED_PROPERTIES else "none"
+    axes: list[Axis] = []
+    base: dict[str, Any] = {}
+    for section, content in data.items():
+        if section not in _SECTION_NAMES or not isinstance(content, dict):
+            base[section] = content  # the scene validator reports it
+            continue
+        base[section] = {}
+        for key, raw in content.items():
+            p = _PARAM.get((section, key))
+            if (section, key) == RELATIVE_VARIATION:
+                kind_, unit, long_name = float, "1", "gradient amplitude / mean of the graded property"
+            elif p is not None:
+                kind_, unit, long_name = p.kind, _unit_symbol(p, prop), p.description
+            else:
+                base[section][key] = raw  # unknown key: the scene validator reports it
+                continue
+            if not isinstance(raw, (list, dict)):
+                base[section][key] = raw
+                continue
+            if kind_ is str:
+                problems.add(section, key, f"{section}.{key} = {config._fmt(raw)} cannot be swept: "
+                                           "only numeric keys take a list or a range table "
+                                           f"({section}.{key} is a string)")
+                continue
+            values = _axis_values(section, key, raw, kind_, problems)
+            if values is not None:
+                axes.append(Axis(section, key, tuple(values), unit, long_name))
+
+    # --- gradient: exactly one of amplitude and relative_variation
+    grad = data.get("gradient") if isinstance(data.get("gradient"), dict) else {}
+    has_amp, has_rv = "amplitude" in grad, "relative_variation" in grad
+    if has_rv:
+        if GRADED_PROPERTIES.get(prop) is None:
+            problems.add("gradient", "relative_variation",
+                         "gradient.relative_variation is not allowed with gradient.property = "
+                         '"none" (set gradient.property to "surface_energy" or "shear_modulus")')
+        elif has_amp:
+            problems.add("gradient", "relative_variation",
+                         "gradient.amplitude and gradient.relative_variation are both given: "
+                         "give exactly one of them")
+        rv_axis = next((a for a in axes if (a.section, a.key) == RELATIVE_VARIATION), None)
+        rv_values = rv_axis.values if rv_axis else (
+            [grad["relative_variation"]] if not isinstance(grad["relative_variation"], (list, dict))
+            else [])
+        for v in rv_values:
+            shown = f"gradient.relative_variation = {config._fmt(v)}"
+            if not _is_number(v, float):
+                problems.add("gradient", "relative_variation",
+                             f"{shown} has the wrong type: expected a number, "
+                             f"got {config._type_name(v)}")
+                break
+            if not _RV_RANGE.contains(v):
+                problems.add("gradient", "relative_variation",
+                             f"{shown} is out of range: must be in (-1, 1) "
+                             "(the graded property must stay positive)")
+                break
+    elif GRADED_PROPERTIES.get(prop) is not None and not has_amp:
+        problems.add("gradient", None,
+                     f'gradient.amplitude is missing: with gradient.property = "{prop}" give '
+                     "exactly one of gradient.amplitude or gradient.relative_variation")
+        problems.bad_keys.add("gradient.amplitude")
+
+    axes_t = tuple(axes)
+    size = math.prod(len(a) for a in axes_t)
+    if size > limit:
+        dims = " x ".join(str(len(a)) for a in axes_t)
+        problems.add("sweep", None, f"the grid has {size} points ({dims}), more than the limit of "
+                                    f"{limit} (set [sweep] max_points or --max-points to allow it)")
+        problems.raise_if_any()
+
+    grid = Grid(path=path, text=text, kind=kind or "", name=name if isinstance(name, str) else "",
+                max_points=limit, axes=axes_t, base=base)
+
+    # --- every point through the scene validator (and the kind's own check)
+    structural = bool(problems.items)
+    check = KINDS[kind].check if kind in KINDS else None
+    n_points = 1 if structural else size
+    hashes: list[str] = []
+    distinct: set[str] = set()
+    iterator: Iterator[tuple[Any, ...]] = (
+        iter([tuple(a.values[0] for a in axes_t)]) if structural
+        else itertools.product(*(a.values for a in axes_t)))
+    for values in itertools.islice(iterator, n_points):
+        try:
+            scene = scene_from_data(_point_data(base, axes_t, list(values)), path, text)
+            if check is not None:
+                check(scene)
+        except ConfigError as exc:
+            new = [m for m in exc.problems if m not in distinct]
+            distinct.update(new)
+            if new:
+                problems.extend_from(ConfigError(new))
+            if len(distinct) >= MAX_PROBLEMS:
+                problems.items.append((10**9, f"{path}: (more problems may follow; "
+                                              f"stopped after {MAX_PROBLEMS})"))
+                break
+            continue
+        if not structural:
+            hashes.append(_point_hash(kind or "", scene))
+    problems.raise_if_any()
+
+    grid.hashes = hashes
+    grid.grid_hash = _sha256(canonical_json({
+        "format": 1,
+        "kind": grid.kind,
+        "axes": [[a.full_key, list(a.values)] for a in axes_t],
+        "points": _sha256("".join(hashes)),
+    }))
+    return grid
+
+
+def load_grid(path: str | Path, *, max_points: int | None = None) -> Grid:
+    """Read and validate a grid file. Raises ``ConfigError`` (also for unreadable files)."""
+    shown = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"{shown}: no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{shown}: is a directory, not a grid file") from None
+    except OSError as exc:
+        raise ConfigError(f"{shown}: cannot read: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise ConfigError(f"{shown}:{line}: not valid UTF-8 text (TOML files must be UTF-8)") from None
+    return parse_grid(text, shown, max_points=max_points)

@@ -1,0 +1,188 @@
+"""Sweep kinds: what one grid point computes, and the declarative tables that describe it.
+
+A *kind* is registered once, here, with :func:`register_kind`; everything else (validation, the
+runner, the journal, the HDF5 layout, ``softdrop show``) reads the registry and the tables, so a
+new kind needs no change anywhere else::
+
+    register_kind(Kind(
+        name="threshold",
+        description="threshold gradient amplitude at which the droplet starts to move",
+        run=_run_threshold,                       # point dict -> result dict (see below)
+        fields=(ResultVar("threshold_amplitude", "mN/m", "threshold gradient amplitude"), ...),
+        check=None,                               # optional: scene -> None, raise ConfigError
+    ))
+
+``run(point)`` takes the point dict built by :mod:`softdrop_cli.sweep.grid` (``point["scene"]``
+holds the resolved scene in user units; :func:`point_scene` turns it into a validated
+:class:`~softdrop_cli.config.Scene`) and returns a flat dict: one float per field of ``fields``
+(NaN where the quantity is undefined), ``"error_estimate"`` (dict, field name -> absolute error
+in the field's unit, NaN if none), ``"status"`` (a name in :data:`STATUSES`) and ``"message"``.
+It may raise: the runner records the point as ``failed`` with the exception's message.
+
+Kinds named in :data:`PLANNED_KINDS` but not registered are refused at validation with
+"sweep kind 'threshold' is not available yet".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from softdrop_cli.config import ConfigError, Scene, scene_from_data
+from softdrop_cli.store import RESULT_FIELDS, state_to_user
+
+__all__ = [
+    "Status",
+    "STATUSES",
+    "STATUS_CODE",
+    "ResultVar",
+    "Kind",
+    "KINDS",
+    "PLANNED_KINDS",
+    "register_kind",
+    "get_kind",
+    "kind_problem",
+    "status_code",
+    "point_scene",
+]
+
+
+# --------------------------------------------------------------------------------------------
+# Per-point status codes (stored as int8 in the HDF5 file; the table goes in its attributes)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Status:
+    code: int
+    name: str
+    meaning: str
+    failure: bool  # counts as a failed point: the sweep exits 1
+
+
+STATUSES: tuple[Status, ...] = (
+    Status(0, "pending", "not computed (only in a file of an unfinished sweep)", False),
+    Status(1, "ok", "computed", False),
+    Status(2, "failed", "the point raised, its worker died twice, or the solver failed", True),
+    Status(3, "not_converged", "the solver did not converge (values of its last iterate)", True),
+    Status(4, "pinned", "the droplet stays pinned (asymmetry below the motion threshold)", False),
+    Status(5, "no_threshold_in_range", "no threshold gradient in the searched range", False),
+)
+STATUS_CODE: dict[str, int] = {s.name: s.code for s in STATUSES}
+_BY_CODE: dict[int, Status] = {s.code: s for s in STATUSES}
+
+
+def status_code(name: str) -> int:
+    """Code of a status name; ``KeyError`` for a name that is not in the table."""
+    return STATUS_CODE[name]
+
+
+def status_of(code: int) -> Status:
+    return _BY_CODE[int(code)]
+
+
+# --------------------------------------------------------------------------------------------
+# Kinds
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ResultVar:
+    """One result quantity of a kind: dataset name (= key in the result dict), units, long name.
+
+    ``error``: the kind reports an absolute error estimate for it (dataset ``<name>_error``).
+    """
+
+    name: str
+    units: str
+    long_name: str
+    error: bool = True
+
+
+@dataclass(frozen=True)
+class Kind:
+    name: str
+    description: str
+    run: Callable[[dict[str, Any]], dict[str, Any]]
+    fields: tuple[ResultVar, ...]
+    check: Callable[[Scene], None] | None = None  # refuse scenes the kind cannot take
+
+
+# Names the [sweep] kind key accepts; the ones not in KINDS are "not available yet".
+PLANNED_KINDS: tuple[str, ...] = ("scene", "asymmetry", "threshold", "velocity")
+KINDS: dict[str, Kind] = {}
+
+
+def register_kind(kind: Kind) -> Kind:
+    if kind.name in KINDS:
+        raise ValueError(f"sweep kind {kind.name!r} is already registered")
+    reserved = {"status", "message", "wall_time_s", "error_estimate"}
+    names = [f.name for f in kind.fields]
+    clash = reserved.intersection(names) | {n for n in names if names.count(n) > 1}
+    if clash:
+        raise ValueError(f"sweep kind {kind.name!r}: bad or repeated field names {sorted(clash)}")
+    KINDS[kind.name] = kind
+    return kind
+
+
+def kind_problem(name: Any) -> str | None:
+    """Why ``name`` cannot be run, or None if it can."""
+    if name in KINDS:
+        return None
+    if name in PLANNED_KINDS:
+        return f"sweep kind '{name}' is not available yet"
+    allowed = ", ".join(f'"{k}"' for k in PLANNED_KINDS)
+    return f"sweep.kind = {name!r} is not allowed: must be one of {allowed}"
+
+
+def get_kind(name: str) -> Kind:
+    problem = kind_problem(name)
+    if problem is not None:
+        raise ConfigError(problem)
+    return KINDS[name]
+
+
+def point_scene(point: dict[str, Any]) -> Scene:
+    """The validated scene of a point (user-unit dict -> SI records, exactly as the grid did)."""
+    return scene_from_data(point["scene"], point.get("grid_file", "<grid>"), "")
+
+
+def _nan_if_none(x: float | None) -> float:
+    return math.nan if x is None else float(x)
+
+
+# --------------------------------------------------------------------------------------------
+# kind "scene": the static equilibrium of each point (as `softdrop scene`)
+# --------------------------------------------------------------------------------------------
+
+
+def _run_scene(point: dict[str, Any]) -> dict[str, Any]:
+    from softdrop_cli.physics.statics import solve_equilibrium
+
+    scene = point_scene(point)
+    state = solve_equilibrium(scene.static_scene(), tolerance=scene.numerics.tolerance,
+                              fft_options=scene.numerics.fft_options())
+    values, errors = state_to_user(state)
+    out: dict[str, Any] = {key: _nan_if_none(v) for key, v in values.items()}
+    out["n_evaluations"] = float(state.n_evaluations)
+    out["error_estimate"] = {key: _nan_if_none(e) for key, e in errors.items()}
+    out["status"] = str(state.status)
+    out["message"] = str(state.message)
+    return out
+
+
+def _check_scene(scene: Scene) -> None:
+    scene.static_scene()  # raises ConfigError for what the static solver cannot take
+
+
+register_kind(Kind(
+    name="scene",
+    description="static equilibrium of each scene (as softdrop scene)",
+    run=_run_scene,
+    # units and long names come from the colleague's table used by `softdrop scene`
+    fields=tuple(ResultVar(f.user_key, f.unit, f.long_name) for f in RESULT_FIELDS) + (
+        ResultVar("n_evaluations", "1", "energy evaluations by the static solver", error=False),
+    ),
+    check=_check_scene,
+))

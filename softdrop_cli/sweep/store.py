@@ -1,0 +1,235 @@
+"""The HDF5 file of a sweep (h5py; readable with ``xarray.open_dataset(..., engine="h5netcdf")``).
+
+Layout (``N`` = number of axes, the grid's shape ``(n_1, ..., n_N)`` in file order)::
+
+    /                         attrs: softdrop_format = "softdrop-sweep/1", sweep_name, sweep_kind,
+                              grid_file, grid_text (raw TOML), grid_hash, config_resolved_json,
+                              n_points, n_done, n_failed, status_counts_json, complete (0/1),
+                              started_utc, finished_utc, wall_time_s, workers, backend,
+                              scheduler, host, fft_backend, fft_effort, fft_threads, versions
+                              (softdrop, python, numpy, scipy, h5py, hdf5, pyfftw, fftw, joblib),
+                              status_codes_json
+    /<kind>/                  one group per sweep kind (e.g. /scene)
+        <axis key>            1-D coordinate per axis (user units), a dimension scale;
+                              attrs units, long_name, toml_key
+        <field>               N-D float64 result per field of the kind's table; attrs units,
+                              long_name
+        <field>_error         N-D absolute error estimate (same units); NaN = no estimate
+        status                N-D int8: the code table is in the attrs status_codes_json,
+                              flag_values and flag_meanings
+        message               N-D string: the solver's message or the exception
+        wall_time_s           N-D seconds per point (in its worker)
+
+Result values are NaN only where a computed quantity is undefined (a failed point) or, in the
+file of an unfinished sweep (``complete = 0``), where ``status == 0`` (pending). The file is
+written under a temporary name and renamed into place: a reader never sees a half-written file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import softdrop_cli
+from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind
+
+__all__ = ["SWEEP_FORMAT", "write_sweep_file", "read_summary", "versions", "temp_prefix"]
+
+SWEEP_FORMAT = "softdrop-sweep/1"
+
+
+def temp_prefix(out: Path) -> str:
+    return f".{out.name}."
+
+
+def versions() -> dict[str, str]:
+    import h5py
+    import joblib
+    import scipy
+
+    from softdrop_cli.numerics.fft import backend_info
+
+    info = backend_info()
+    return {
+        "softdrop_version": softdrop_cli.__version__,
+        "python_version": platform.python_version(),
+        "numpy_version": np.__version__,
+        "scipy_version": scipy.__version__,
+        "h5py_version": h5py.version.version,
+        "hdf5_version": h5py.version.hdf5_version,
+        "pyfftw_version": str(info.get("pyfftw_version") or "unavailable"),
+        "fftw_version": str(info.get("fftw_version") or "unavailable"),
+        "joblib_version": joblib.__version__,
+    }
+
+
+def _status_attrs() -> dict[str, Any]:
+    return {
+        "status_codes_json": json.dumps({s.name: {"code": s.code, "meaning": s.meaning,
+                                                  "failure": s.failure} for s in STATUSES}),
+        "flag_values": np.array([s.code for s in STATUSES], dtype=np.int8),
+        "flag_meanings": " ".join(s.name for s in STATUSES),
+    }
+
+
+def write_sweep_file(path: str | os.PathLike, *, grid: Any, kind: Kind,
+                     results: dict[int, dict[str, Any]], meta: dict[str, Any]) -> Path:
+    """Write (or atomically replace) the sweep file from the finished points' records.
+
+    ``results`` maps the flat point index to its journal record; ``meta`` holds the run's root
+    attributes (started_utc, finished_utc, workers, backend, ...).
+    """
+    import h5py
+
+    out = Path(path)
+    shape = grid.shape
+    n = grid.size
+    values = {f.name: np.full(n, np.nan) for f in kind.fields}
+    errors = {f.name: np.full(n, np.nan) for f in kind.fields if f.error}
+    status = np.zeros(n, dtype=np.int8)
+    message = np.full(n, "", dtype=object)
+    wall = np.full(n, np.nan)
+    counts = {s.name: 0 for s in STATUSES}
+    for i, rec in results.items():
+        for f in kind.fields:
+            values[f.name][i] = rec["values"].get(f.name, math.nan)
+            if f.error:
+                errors[f.name][i] = rec["error_estimate"].get(f.name, math.nan)
+        status[i] = STATUS_CODE[rec["status"]]
+        message[i] = rec["message"]
+        wall[i] = rec["wall_time_s"]
+        counts[rec["status"]] += 1
+    counts["pending"] = n - len(results)
+    n_failed = sum(counts[s.name] for s in STATUSES if s.failure)
+
+    fd, tmp_name = tempfile.mkstemp(prefix=temp_prefix(out), suffix=".tmp", dir=out.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    try:
+        with h5py.File(tmp, "w") as h5:
+            a = h5.attrs
+            a["softdrop_format"] = SWEEP_FORMAT
+            a["sweep_name"] = grid.name
+            a["sweep_kind"] = kind.name
+            a["grid_file"] = str(grid.path)
+            a["grid_text"] = grid.text
+            a["grid_hash"] = grid.grid_hash
+            a["config_resolved_json"] = json.dumps(grid.resolved_config(), indent=2)
+            a["n_points"] = n
+            a["n_done"] = len(results)
+            a["n_failed"] = n_failed
+            a["status_counts_json"] = json.dumps(counts)
+            a["complete"] = int(len(results) == n)
+            for key, value in meta.items():
+                a[key] = "" if value is None else value
+            a["host"] = platform.node()
+            for key, value in versions().items():
+                a[key] = value
+            a["status_codes_json"] = _status_attrs()["status_codes_json"]
+
+            grp = h5.create_group(kind.name)
+            grp.attrs["description"] = kind.description
+            scales = []
+            for axis in grid.axes:
+                ds = grp.create_dataset(axis.name, data=np.asarray(axis.values))
+                ds.attrs["units"] = axis.units
+                ds.attrs["long_name"] = axis.long_name
+                ds.attrs["toml_key"] = axis.full_key
+                ds.make_scale(axis.name)
+                scales.append(ds)
+
+            def put(name: str, data: np.ndarray, attrs: dict[str, Any], **kw: Any) -> None:
+                ds = grp.create_dataset(name, data=data.reshape(shape), **kw)
+                for key, value in attrs.items():
+                    ds.attrs[key] = value
+                for dim, scale in enumerate(scales):
+                    ds.dims[dim].attach_scale(scale)
+
+            for f in kind.fields:
+                put(f.name, values[f.name], {"units": f.units, "long_name": f.long_name})
+                if f.error:
+                    put(f"{f.name}_error", errors[f.name],
+                        {"units": f.units, "long_name": f"absolute error estimate of {f.long_name}"})
+            put("status", status, {"long_name": "point status (see flag_meanings)",
+                                   **_status_attrs()})
+            put("message", message.astype(object), {"long_name": "solver message or exception"},
+                dtype=h5py.string_dtype("utf-8"))
+            put("wall_time_s", wall, {"units": "s", "long_name": "wall time of the point in its worker"})
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return out
+
+
+def read_summary(path: str | os.PathLike, max_failures: int = 10) -> dict[str, Any]:
+    """What ``softdrop show`` prints: grid, statuses, timing, provenance (JSON-able)."""
+    import h5py
+
+    with h5py.File(path, "r") as h5:
+        a = h5.attrs
+        if a.get("softdrop_format") != SWEEP_FORMAT:
+            raise ValueError(f"not a softdrop sweep file (no softdrop_format = {SWEEP_FORMAT!r})")
+        skip = {"grid_text", "config_resolved_json", "status_counts_json", "status_codes_json"}
+        attrs = {k: (v.item() if isinstance(v, np.generic) else v)
+                 for k, v in a.items() if k not in skip}
+        grp = h5[str(a["sweep_kind"])]
+        config = json.loads(a["config_resolved_json"])
+        codes = json.loads(a["status_codes_json"])
+        name_of = {v["code"]: k for k, v in codes.items()}
+        failure_codes = [v["code"] for v in codes.values() if v["failure"]]
+
+        axes = []
+        for ax in config["axes"]:
+            v = grp[ax["name"]][()]
+            axes.append({"key": ax["key"], "name": ax["name"], "units": ax["units"],
+                         "size": int(v.size), "min": v.min().item(), "max": v.max().item()})
+        wall = np.asarray(grp["wall_time_s"][()]).reshape(-1)
+        done = wall[np.isfinite(wall)]
+        timing = {
+            "sweep_wall_time_s": float(a.get("wall_time_s", math.nan)),
+            "points_timed": int(done.size),
+            "point_wall_time_total_s": float(done.sum()),
+            "point_wall_time_mean_s": float(done.mean()) if done.size else None,
+            "point_wall_time_median_s": float(np.median(done)) if done.size else None,
+            "point_wall_time_max_s": float(done.max()) if done.size else None,
+        }
+        shape = grp["status"].shape
+        status = np.asarray(grp["status"][()]).reshape(-1)
+        messages = np.asarray(grp["message"].asstr()[()], dtype=object).reshape(-1)
+        bad = np.flatnonzero(np.isin(status, failure_codes))
+        failures = []
+        for flat in bad[:max_failures]:
+            mi = np.unravel_index(int(flat), shape) if shape else ()
+            failures.append({
+                "index": int(flat),
+                "point": {ax["name"]: grp[ax["name"]][mi[d]].item()
+                          for d, ax in enumerate(config["axes"])},
+                "status": name_of[int(status[flat])],
+                "message": str(messages[flat]),
+            })
+        fields = [name for name, obj in grp.items()
+                  if isinstance(obj, h5py.Dataset) and name not in {ax["name"] for ax in axes}]
+        counts = json.loads(a["status_counts_json"])
+    return {
+        "file": str(path),
+        "attrs": attrs,
+        "axes": axes,
+        "status_counts": counts,
+        "timing": timing,
+        "datasets": fields,
+        "failures": failures,
+        "n_failures": int(bad.size),
+    }
