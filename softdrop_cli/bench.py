@@ -238,6 +238,121 @@ def bench_static(*, quick: bool = False) -> list[Row]:
 
 
 # --------------------------------------------------------------------------
+# benchmark: sweep machinery (2-worker speed-up, per-point overhead)
+# --------------------------------------------------------------------------
+_SWEEP_BENCH_GRID = """\
+[sweep]
+kind = "scene"
+name = "bench"
+
+[substrate]
+thickness_um = 50.0
+shear_modulus_kPa = {{ start = 0.5, stop = 4.0, num = 5, spacing = "log" }}
+surface_energy_mN_m = {{ start = 10, stop = 50, num = 10 }}
+
+[droplet]
+area_um2 = 1884.955592153876
+surface_tension_mN_m = 64.0
+
+[numerics]
+tolerance = {tolerance}
+"""
+
+
+@register("sweep")
+def bench_sweep(*, quick: bool = False) -> list[Row]:
+    """Sweep machinery on a 5 x 10 = 50-scene grid (kind "scene"): speed-up and overhead.
+
+    direct = the same 50 solves in a plain loop in this process (no joblib, journal, HDF5).
+    sweep_1w / sweep_2w = run_sweep with 1 / 2 loky workers (warm pool), journal fsynced per
+    point, HDF5 written at the end. speedup = t(1 worker) / t(2 workers) (target >= 1.7 on
+    2 cores); vs_direct = t(direct) / t(variant); overhead_ms = (t(variant) * workers -
+    t(direct)) / points, the machinery's cost per point in worker time, and overhead_ratio =
+    that / the mean direct solve time (numerics.tolerance 1e-5, --quick 1e-4). solve_ms = mean
+    solve time measured inside the workers; machinery_ms = (t(variant) * workers - time in the
+    solves) / points: dispatch, IPC, journal and HDF5, i.e. the overhead outside the solver.
+    Medians over interleaved repeats; the last row is the one-off cost of starting the pool.
+    """
+    import statistics
+    import tempfile
+    from pathlib import Path
+
+    from .sweep.grid import parse_grid
+    from .sweep.kinds import KINDS
+    from .sweep.runner import run_sweep
+
+    tolerance = 1e-4 if quick else 1e-5
+    repeats = 1 if quick else 3
+    grid = parse_grid(_SWEEP_BENCH_GRID.format(tolerance=tolerance), "bench.toml")
+    n = grid.size
+    points = [grid.point(i) for i in range(n)]
+    scene_run = KINDS["scene"].run
+
+    def direct() -> float:
+        t0 = time.perf_counter()
+        for p in points:
+            scene_run(p)
+        return time.perf_counter() - t0
+
+    with tempfile.TemporaryDirectory() as tmp:
+        count = iter(range(10**6))
+
+        in_worker: dict[int, list[float]] = {1: [], 2: []}
+
+        def sweep(workers: int) -> float:
+            import h5py
+
+            out = Path(tmp) / f"bench-{next(count)}.h5"
+            t0 = time.perf_counter()
+            report = run_sweep(grid, out, workers=workers, checkpoint_s=-1)
+            t = time.perf_counter() - t0
+            if report.counts["ok"] != n:
+                raise RuntimeError(f"bench sweep: {report.counts}")
+            with h5py.File(out, "r") as h5:
+                in_worker[workers].append(float(np.sum(h5["scene/wall_time_s"][()])))
+            return t
+
+        t0 = time.perf_counter()
+        small = parse_grid(_SWEEP_BENCH_GRID.format(tolerance=1e-3).replace("num = 10", "num = 1"),
+                           "warm.toml")
+        run_sweep(small, Path(tmp) / "warm.h5", workers=2, checkpoint_s=-1)  # start the pool
+        cold_start = time.perf_counter() - t0
+        scene_run(points[0])  # warm this process too (imports, FFT plans)
+        t: dict[str, list[float]] = {"direct": [], "sweep_1w": [], "sweep_2w": []}
+        for r in range(repeats):
+            order = ["direct", "sweep_1w", "sweep_2w"]
+            order = order[r % 3:] + order[: r % 3]
+            for k in order:
+                t[k].append(direct() if k == "direct" else sweep(1 if k == "sweep_1w" else 2))
+
+    med = {k: statistics.median(v) for k, v in t.items()}
+    speedup = statistics.median(a / b for a, b in zip(t["sweep_1w"], t["sweep_2w"]))
+    solve = med["direct"] / n
+    rows: list[Row] = []
+    for k, workers in (("direct", 1), ("sweep_1w", 1), ("sweep_2w", 2)):
+        over = (med[k] * workers - med["direct"]) / n if k != "direct" else 0.0
+        solves = statistics.median(in_worker[workers]) if k != "direct" else med["direct"]
+        rows.append({
+            "variant": k,
+            "points": n,
+            "workers": workers,
+            "time_s": med[k],
+            "per_point_ms": 1e3 * med[k] / n,
+            "speedup": speedup if k == "sweep_2w" else 1.0 if k == "sweep_1w" else math.nan,
+            "vs_direct": med["direct"] / med[k],
+            "overhead_ms": 1e3 * over,
+            "overhead_ratio": over / solve,
+            "solve_ms": 1e3 * solves / n,
+            "machinery_ms": 1e3 * (med[k] * workers - solves) / n,
+        })
+    rows.append({"variant": "cold: pool start + 5-point warm-up sweep",
+                 "points": small.size, "workers": 2, "time_s": cold_start, "per_point_ms": math.nan,
+                 "speedup": math.nan, "vs_direct": math.nan, "overhead_ms": math.nan,
+                 "overhead_ratio": math.nan, "solve_ms": math.nan, "machinery_ms": math.nan})
+    return rows
+
+
+# --------------------------------------------------------------------------
 # driver
 # --------------------------------------------------------------------------
 def _header() -> str:
