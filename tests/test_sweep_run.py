@@ -367,3 +367,22 @@ def test_unreachable_scheduler_is_bad_input(grid_file, tmp_path, monkeypatch):
     assert result.exit_code == 2
     assert "cannot connect to the dask scheduler" in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- graded grids
+
+
+def test_relative_variation_sweep_stores_the_amplitudes(tmp_path):
+    xr = pytest.importorskip("xarray")
+    text = GRID.replace("[0.5, 1.0, 2.0]", "1.0").replace(
+        "{ start = 20, stop = 50, num = 4 }", "[30.0, 40.0]") + (
+        '\n[gradient]\nproperty = "surface_energy"\nrelative_variation = [0.0, 0.2]\n')
+    grid = parse_grid(text, "graded.toml")
+    out = tmp_path / "g.h5"
+    report = run_sweep(grid, out)
+    assert report.counts["ok"] + report.counts["failed"] == 4
+    with xr.open_dataset(out, group="scene", engine="h5netcdf") as ds:
+        assert ds["amplitude"].dims == ("surface_energy_mN_m", "relative_variation")
+        assert ds["amplitude"].attrs["units"] == "mN/m"
+        assert ds["amplitude"].values.tolist() == [[0.0, 0.2 * 30.0], [0.0, 0.2 * 40.0]]
+        assert ds["relative_variation"].attrs["units"] == "1"

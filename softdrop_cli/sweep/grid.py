@@ -143,6 +143,23 @@ class Grid:
             "scene": scene.resolved_dict(),
         }
 
+    def derived_inputs(self) -> dict[str, tuple[np.ndarray, str, str]]:
+        """Inputs computed per point rather than given: name -> (flat values, units, long name).
+
+        Today the gradient amplitude when the grid gives ``relative_variation``.
+        """
+        grad = self.base.get("gradient")
+        uses_rv = (isinstance(grad, dict) and "relative_variation" in grad) or any(
+            (a.section, a.key) == RELATIVE_VARIATION for a in self.axes)
+        if not uses_rv:
+            return {}
+        prop = grad.get("property", "none") if isinstance(grad, dict) else "none"
+        units = config._amplitude_unit(prop).symbol or "1"
+        amp = np.array([self.point_data(i)["gradient"]["amplitude"] for i in range(self.size)],
+                       dtype=float)
+        return {"amplitude": (amp, units, "gradient amplitude a = relative_variation x mean of "
+                                          f"substrate.{GRADED_PROPERTIES[prop]}")}
+
     def describe(self) -> str:
         """``3 x 4 = 12 points over shear_modulus_kPa (3), area_um2 (4)``."""
         if not self.axes:

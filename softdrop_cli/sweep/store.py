@@ -12,6 +12,8 @@ Layout (``N`` = number of axes, the grid's shape ``(n_1, ..., n_N)`` in file ord
     /<kind>/                  one group per sweep kind (e.g. /scene)
         <axis key>            1-D coordinate per axis (user units), a dimension scale;
                               attrs units, long_name, toml_key
+        amplitude             (only if the grid gives relative_variation) the gradient
+                              amplitude of each point, N-D, attrs units, long_name, input = 1
         <field>               N-D float64 result per field of the kind's table; attrs units,
                               long_name
         <field>_error         N-D absolute error estimate (same units); NaN = no estimate
@@ -155,6 +157,8 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, kind: Kind,
                 for dim, scale in enumerate(scales):
                     ds.dims[dim].attach_scale(scale)
 
+            for name, (data, units, long_name) in grid.derived_inputs().items():
+                put(name, data, {"units": units, "long_name": long_name, "input": 1})
             for f in kind.fields:
                 put(f.name, values[f.name], {"units": f.units, "long_name": f.long_name})
                 if f.error:
