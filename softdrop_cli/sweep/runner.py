@@ -45,7 +45,7 @@ from softdrop_cli.sweep.journal import (
     read_journal,
 )
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind, get_kind
-from softdrop_cli.sweep.store import temp_prefix, write_sweep_file
+from softdrop_cli.sweep.store import ResultTable, temp_prefix, write_sweep_file
 
 __all__ = [
     "THREAD_ENV_VARS",
@@ -459,7 +459,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
     journal: Journal | None = None
     try:
         _check_existing(path, resume=resume, force=force)  # again, now that we hold the lock
-        results: dict[int, dict[str, Any]] = {}
+        results = ResultTable(kind, grid.size)
         contents = None
         if resume and jpath.exists():
             try:
@@ -479,8 +479,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                     if i is None or rec.get("status") not in STATUS_CODE:
                         raise SweepInputError(f"{jpath}: point record {rec.get('index')} does not "
                                               "belong to this grid; the journal is damaged")
-                    rec["index"] = i
-                    results[i] = rec
+                    results.put(i, rec)
                 started = contents.header.get("started_utc", started)
         be = open_backend(backend, workers, scheduler)
 
@@ -521,7 +520,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
             m = dict(meta, wall_time_s=time.perf_counter() - t_start)
             if final:
                 m["finished_utc"] = _utc()
-            write_sweep_file(path, grid=grid, kind=kind, results=results, meta=m)
+            write_sweep_file(path, grid=grid, table=results, meta=m)
 
         def on_result(raw: dict[str, Any], attempt: int) -> bool:
             nonlocal computed, last_write
@@ -532,7 +531,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                 return False  # already recorded (a late duplicate): the journal has one per point
             record = normalize_result(raw, kind, i, grid.hashes[i], attempt)
             journal.append(record)
-            results[i] = record
+            results.put(i, record)
             computed += 1
             progress.advance(record)
             if checkpoint_s >= 0 and time.perf_counter() - last_write >= checkpoint_s:
@@ -558,10 +557,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
             raise
         progress.stop()
         write(final=not stopped and len(results) == grid.size)
-        counts = {s.name: 0 for s in STATUSES}
-        for rec in results.values():
-            counts[rec["status"]] += 1
-        counts["pending"] = grid.size - len(results)
+        counts = results.counts()
         return SweepReport(out=path, journal=jpath, n_points=grid.size, counts=counts,
                            n_computed=computed, n_resumed=n_resumed,
                            wall_time_s=time.perf_counter() - t_start, stopped_early=stopped,

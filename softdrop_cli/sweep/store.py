@@ -42,7 +42,7 @@ import numpy as np
 import softdrop_cli
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind
 
-__all__ = ["SWEEP_FORMAT", "write_sweep_file", "read_summary", "versions", "temp_prefix"]
+__all__ = ["SWEEP_FORMAT", "ResultTable", "write_sweep_file", "read_summary", "versions", "temp_prefix"]
 
 SWEEP_FORMAT = "softdrop-sweep/1"
 
@@ -81,34 +81,58 @@ def _status_attrs() -> dict[str, Any]:
     }
 
 
-def write_sweep_file(path: str | os.PathLike, *, grid: Any, kind: Kind,
-                     results: dict[int, dict[str, Any]], meta: dict[str, Any]) -> Path:
-    """Write (or atomically replace) the sweep file from the finished points' records.
+class ResultTable:
+    """The finished points of a sweep, column by column (compact: ~30 floats per point).
 
-    ``results`` maps the flat point index to its journal record; ``meta`` holds the run's root
-    attributes (started_utc, finished_utc, workers, backend, ...).
+    ``put(i, record)`` takes a journal record; ``i in table`` says whether point ``i`` is done.
+    """
+
+    def __init__(self, kind: Kind, n: int):
+        self.kind, self.n = kind, n
+        self.values = {f.name: np.full(n, np.nan) for f in kind.fields}
+        self.errors = {f.name: np.full(n, np.nan) for f in kind.fields if f.error}
+        self.status = np.zeros(n, dtype=np.int8)
+        self.message = np.full(n, "", dtype=object)
+        self.wall_time_s = np.full(n, np.nan)
+        self._done = 0
+
+    def put(self, i: int, rec: dict[str, Any]) -> None:
+        if self.status[i] == 0:
+            self._done += 1
+        for f in self.kind.fields:
+            self.values[f.name][i] = rec["values"].get(f.name, math.nan)
+            if f.error:
+                self.errors[f.name][i] = rec["error_estimate"].get(f.name, math.nan)
+        self.status[i] = STATUS_CODE[rec["status"]]
+        self.message[i] = rec["message"]
+        self.wall_time_s[i] = rec["wall_time_s"]
+
+    def __contains__(self, i: int) -> bool:
+        return bool(self.status[i] != 0)
+
+    def __len__(self) -> int:
+        return self._done
+
+    def counts(self) -> dict[str, int]:
+        by_code = np.bincount(self.status, minlength=max(s.code for s in STATUSES) + 1)
+        return {s.name: int(by_code[s.code]) for s in STATUSES}
+
+
+def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
+                     meta: dict[str, Any]) -> Path:
+    """Write (or atomically replace) the sweep file from the table of finished points.
+
+    ``meta`` holds the run's root attributes (started_utc, finished_utc, workers, backend, ...).
     """
     import h5py
 
     out = Path(path)
+    kind = table.kind
     shape = grid.shape
     n = grid.size
-    values = {f.name: np.full(n, np.nan) for f in kind.fields}
-    errors = {f.name: np.full(n, np.nan) for f in kind.fields if f.error}
-    status = np.zeros(n, dtype=np.int8)
-    message = np.full(n, "", dtype=object)
-    wall = np.full(n, np.nan)
-    counts = {s.name: 0 for s in STATUSES}
-    for i, rec in results.items():
-        for f in kind.fields:
-            values[f.name][i] = rec["values"].get(f.name, math.nan)
-            if f.error:
-                errors[f.name][i] = rec["error_estimate"].get(f.name, math.nan)
-        status[i] = STATUS_CODE[rec["status"]]
-        message[i] = rec["message"]
-        wall[i] = rec["wall_time_s"]
-        counts[rec["status"]] += 1
-    counts["pending"] = n - len(results)
+    values, errors, status, message, wall = (table.values, table.errors, table.status,
+                                             table.message, table.wall_time_s)
+    counts = table.counts()
     n_failed = sum(counts[s.name] for s in STATUSES if s.failure)
 
     fd, tmp_name = tempfile.mkstemp(prefix=temp_prefix(out), suffix=".tmp", dir=out.parent)
@@ -128,10 +152,10 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, kind: Kind,
             a["grid_hash"] = grid.grid_hash
             a["config_resolved_json"] = json.dumps(grid.resolved_config(), indent=2)
             a["n_points"] = n
-            a["n_done"] = len(results)
+            a["n_done"] = len(table)
             a["n_failed"] = n_failed
             a["status_counts_json"] = json.dumps(counts)
-            a["complete"] = int(len(results) == n)
+            a["complete"] = int(len(table) == n)
             for key, value in meta.items():
                 a[key] = "" if value is None else value
             a["host"] = platform.node()
