@@ -184,6 +184,138 @@ def scene(
 
 
 # --------------------------------------------------------------------------------------------
+# gradients and motion
+# --------------------------------------------------------------------------------------------
+
+
+def _graded(file: str):
+    sc = _load(file)
+    try:
+        static = sc.static_scene()
+    except ConfigError as exc:
+        _fail(str(exc), EXIT_BAD_INPUT)
+    if static.gradient is None:
+        where = f"{file}: "
+        _fail(where + "this command needs a [gradient] section with property = "
+              '"surface_energy" or "shear_modulus"', EXIT_BAD_INPUT)
+    return sc, static
+
+
+def _emit(payload: dict, as_json: bool, lines: list[str]) -> None:
+    typer.echo(json.dumps(payload, indent=2, allow_nan=False) if as_json else "\n".join(lines))
+
+
+def _parse_range(text: str) -> list[float]:
+    try:
+        start, stop, num = text.split(":")
+        start_f, stop_f, n = float(start), float(stop), int(num)
+    except ValueError:
+        _fail(f"--relative-variation {text!r}: expected START:STOP:NUM, e.g. 0:0.6:13", EXIT_BAD_INPUT)
+    if n < 1 or not (math.isfinite(start_f) and math.isfinite(stop_f)):
+        _fail(f"--relative-variation {text!r}: NUM must be >= 1 and START, STOP finite", EXIT_BAD_INPUT)
+    if max(abs(start_f), abs(stop_f)) >= 1.0:
+        _fail(f"--relative-variation {text!r}: |a|/mean must be < 1 (the property stays positive)",
+              EXIT_BAD_INPUT)
+    return [start_f + (stop_f - start_f) * i / max(n - 1, 1) for i in range(n)]
+
+
+@app.command()
+def threshold(
+    file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Threshold gradient: the smallest amplitude whose asymmetry reaches motion.threshold_deg."""
+    from softdrop_cli.physics.asymmetry import threshold_gradient
+    from softdrop_cli.results import threshold_to_user
+
+    sc, static = _graded(file)
+    try:
+        res = threshold_gradient(static, sc.motion.threshold_deg, tolerance=sc.numerics.tolerance,
+                                 fft_options=sc.numerics.fft_options())
+    except Exception as exc:  # noqa: BLE001
+        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    out = threshold_to_user(res)
+    out["config_file"] = file
+    lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
+             f"  status                    {res.status}: {res.message}"]
+    if res.status == "ok":
+        e = out["error_estimate"]
+        lines += [f"  amplitude                 {out['threshold_amplitude']:.7g} {out['threshold_amplitude_unit']}"
+                  f"  +- {e['threshold_amplitude']:.1e}",
+                  f"  relative variation        {out['threshold_relative_variation']:.7g}",
+                  f"  max slope                 {out['threshold_max_slope_per_um']:.7g} {out['threshold_slope_unit']}",
+                  f"  equilibria                {res.n_solves} in {res.wall_time_s:.3g} s"]
+    _emit(out, as_json, lines)
+    if res.status == "failed":
+        raise typer.Exit(EXIT_FAILURE)
+
+
+@app.command()
+def asymmetry(
+    file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
+    relative_variation: str = typer.Option(..., "--relative-variation", metavar="START:STOP:NUM",
+                                           help="|a|/mean values (signed), e.g. 0:0.6:13."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Contact-angle asymmetry Delta theta against the relative variation |a|/mean."""
+    from softdrop_cli.physics.asymmetry import asymmetry_curve
+    from softdrop_cli.results import asymmetry_to_user
+
+    sc, static = _graded(file)
+    rels = _parse_range(relative_variation)
+    start = time.perf_counter()
+    try:
+        pts = asymmetry_curve(static, rels, tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options())
+    except Exception as exc:  # noqa: BLE001
+        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    rows = asymmetry_to_user(pts, static.gradient.property)
+    payload = {"config_file": file, "property": static.gradient.property, "points": rows,
+               "wall_time_s": time.perf_counter() - start}
+    lines = [f"{file}: Delta theta against |a|/mean ({static.gradient.property})",
+             "  |a|/mean   Delta theta [deg]      +-   status"]
+    lines += [f"  {r['relative_variation']:8.4f}   {r['delta_theta_deg'] if r['delta_theta_deg'] is not None else float('nan'):16.8f}"
+              f"   {r['delta_theta_error_deg'] if r['delta_theta_error_deg'] is not None else float('nan'):.1e}   {r['status']}" for r in rows]
+    _emit(payload, as_json, lines)
+    if any(r["status"] != "ok" for r in rows):
+        raise typer.Exit(EXIT_FAILURE)
+
+
+@app.command()
+def velocity(
+    file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Steady droplet speed on the viscoelastic layer, or its pinned / no_root status."""
+    from softdrop_cli.physics.dynamics import droplet_velocity
+    from softdrop_cli.results import velocity_to_user
+
+    sc, static = _graded(file)
+    try:
+        res = droplet_velocity(static, relaxation_time_s=sc.viscoelastic.relaxation_time_s,
+                               exponent=sc.viscoelastic.exponent,
+                               threshold_deg=sc.motion.threshold_deg,
+                               dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
+                               fft_options=sc.numerics.fft_options())
+    except Exception as exc:  # noqa: BLE001
+        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    out = velocity_to_user(res)
+    out["config_file"] = file
+    lines = [f"{file}: droplet velocity ({res.dissipation_convention} dissipation)",
+             f"  status                    {res.status}: {res.message}"]
+    if res.status == "moving":
+        e = out["error_estimate"]
+        lines += [f"  velocity                  {out['velocity_um_s']:.7g} um/s  +- {e['velocity_um_s']:.1e}"
+                  f"  (direction {res.direction:+d} along x)",
+                  f"  energy release rate       {out['energy_release_rate_W_m']:.7g} W/m",
+                  f"  dissipation               {out['dissipation_W_m']:.7g} W/m"]
+    lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
+    _emit(out, as_json, lines)
+    if res.status == "failed":
+        raise typer.Exit(EXIT_FAILURE)
+
+
+# --------------------------------------------------------------------------------------------
 # sweeps
 # --------------------------------------------------------------------------------------------
 

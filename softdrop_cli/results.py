@@ -1,0 +1,94 @@
+"""SI result records of the physics kernel -> user-unit dicts (JSON, tables, sweep files).
+
+One declarative table per result kind: (user key, record attribute, unit, SI -> user factor,
+long name).  The CLI and the sweep kinds both read these tables, so a quantity has one name and
+one unit everywhere.  Gradient amplitudes and slopes are in the graded property's unit: mN/m and
+mN/m per um for a surface-energy gradient, kPa and kPa per um for a stiffness gradient.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+DEG = 180.0 / math.pi
+
+
+@dataclass(frozen=True)
+class Field:
+    key: str
+    attr: str
+    unit: str
+    factor: float
+    long_name: str
+
+
+AMPLITUDE_UNIT = {"surface_energy": ("mN/m", 1e3), "shear_modulus": ("kPa", 1e-3), "none": ("", 1.0)}
+
+
+def _num(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def threshold_to_user(res) -> dict[str, Any]:
+    """ThresholdResult -> dict in user units (angles deg, amplitude and slope in the graded
+    property's unit, slope per um)."""
+    unit, f = AMPLITUDE_UNIT.get(res.property, ("", 1.0))
+    err = res.error_estimate
+    return {
+        "status": res.status, "message": res.message, "property": res.property,
+        "threshold_deg": res.threshold_deg,
+        "threshold_amplitude": _num(res.threshold_amplitude * f),
+        "threshold_amplitude_unit": unit,
+        "threshold_relative_variation": _num(res.threshold_relative_variation),
+        "threshold_max_slope_per_um": _num(res.threshold_max_slope * f * 1e-6),
+        "threshold_slope_unit": f"{unit} per um",
+        "gradient_definition": "maximum slope a max|g~'| of the profile (2a/(pi L) for arctan)",
+        "delta_theta_at_threshold_deg": _num(res.delta_theta_at_threshold_rad * DEG),
+        "error_estimate": {
+            "threshold_amplitude": _num(err.get("threshold_amplitude", math.nan) * f),
+            "threshold_relative_variation": _num(err.get("threshold_relative_variation", math.nan)),
+            "threshold_max_slope_per_um": _num(err.get("threshold_max_slope", math.nan) * f * 1e-6),
+            "delta_theta_at_threshold_deg": _num(err.get("delta_theta_at_threshold_rad", math.nan) * DEG),
+        },
+        "samples": [{"amplitude": a * f, "delta_theta_deg": d * DEG} for a, d in res.samples],
+        "n_solves": res.n_solves,
+        "wall_time_s": res.wall_time_s,
+    }
+
+
+def asymmetry_to_user(points, prop: str) -> list[dict[str, Any]]:
+    unit, f = AMPLITUDE_UNIT.get(prop, ("", 1.0))
+    return [{
+        "relative_variation": p.relative_variation, "amplitude": p.amplitude * f,
+        "amplitude_unit": unit,
+        "delta_theta_deg": _num(p.delta_theta_rad * DEG),
+        "delta_theta_error_deg": _num(p.delta_theta_error_rad * DEG),
+        "theta_left_deg": _num(p.state.theta_left_rad * DEG),
+        "theta_right_deg": _num(p.state.theta_right_rad * DEG),
+        "status": p.state.status, "message": p.state.message,
+    } for p in points]
+
+
+VELOCITY_FIELDS = (
+    Field("velocity_um_s", "velocity_m_s", "um/s", 1e6, "steady droplet speed"),
+    Field("energy_release_rate_W_m", "energy_release_rate_W_m", "W/m", 1.0,
+          "rate of total-energy release per unit contact-line length"),
+    Field("dissipation_W_m", "dissipation_W_m", "W/m", 1.0,
+          "power dissipated in the substrate per unit contact-line length"),
+    Field("delta_theta_deg", "delta_theta_rad", "deg", DEG, "static contact-angle asymmetry"),
+)
+
+
+def velocity_to_user(res) -> dict[str, Any]:
+    out: dict[str, Any] = {"status": res.status, "message": res.message}
+    for f in VELOCITY_FIELDS:
+        out[f.key] = _num(getattr(res, f.attr) * f.factor)
+    out["direction"] = res.direction
+    out["dissipation_convention"] = res.dissipation_convention
+    out["error_estimate"] = {f.key: _num(res.error_estimate.get(f.attr, math.nan) * f.factor)
+                             for f in VELOCITY_FIELDS}
+    out["wall_time_s"] = res.wall_time_s
+    return out
