@@ -314,8 +314,7 @@ def _expand_range(name: str, table: dict[str, Any], kind: type, section: str, ke
         values = np.geomspace(float(start), float(stop), num)
     else:
         values = np.linspace(float(start), float(stop), num)
-    values[0], values[-1] = float(start), float(stop) if num > 1 else float(start)
-    return [float(v) for v in values]
+    return [float(v) for v in values]  # numpy puts both ends exactly
 
 
 def _axis_values(section: str, key: str, raw: Any, kind: type, problems: _Problems

@@ -70,16 +70,12 @@ STATUSES: tuple[Status, ...] = (
     Status(5, "no_threshold_in_range", "no threshold gradient in the searched range", False),
 )
 STATUS_CODE: dict[str, int] = {s.name: s.code for s in STATUSES}
-_BY_CODE: dict[int, Status] = {s.code: s for s in STATUSES}
 
 
 def status_code(name: str) -> int:
     """Code of a status name; ``KeyError`` for a name that is not in the table."""
     return STATUS_CODE[name]
 
-
-def status_of(code: int) -> Status:
-    return _BY_CODE[int(code)]
 
 
 # --------------------------------------------------------------------------------------------
@@ -185,4 +181,136 @@ register_kind(Kind(
         ResultVar("n_evaluations", "1", "energy evaluations by the static solver", error=False),
     ),
     check=_check_scene,
+))
+
+
+# --------------------------------------------------------------------------------------------
+# kinds "asymmetry", "threshold", "velocity" (Fig. "dalpha" and "velplots" of the paper)
+# --------------------------------------------------------------------------------------------
+
+
+def _check_graded(scene: Scene) -> None:
+    static = scene.static_scene()
+    if static.gradient is None:
+        raise ConfigError("this sweep kind needs a [gradient] section with property = "
+                          '"surface_energy" or "shear_modulus"')
+
+
+def _run_asymmetry(point: dict[str, Any]) -> dict[str, Any]:
+    from softdrop_cli.physics.statics import solve_equilibrium
+
+    scene = point_scene(point)
+    static = scene.static_scene()
+    state = solve_equilibrium(static, tolerance=scene.numerics.tolerance,
+                              fft_options=scene.numerics.fft_options())
+    mean = (static.surface_energy_N_m if static.gradient and static.gradient.property == "surface_energy"
+            else static.shear_modulus_Pa)
+    amp = static.gradient.amplitude if static.gradient else 0.0
+    deg = 180.0 / math.pi
+    err = state.error_estimate
+    return {
+        "relative_variation": amp / mean,
+        "delta_theta_deg": state.delta_theta_rad * deg,
+        "theta_left_deg": state.theta_left_rad * deg,
+        "theta_right_deg": state.theta_right_rad * deg,
+        "error_estimate": {"relative_variation": 0.0,
+                           "delta_theta_deg": err.get("delta_theta_rad", math.nan) * deg,
+                           "theta_left_deg": err.get("theta_left_rad", math.nan) * deg,
+                           "theta_right_deg": err.get("theta_right_rad", math.nan) * deg},
+        "status": state.status, "message": state.message,
+    }
+
+
+register_kind(Kind(
+    name="asymmetry",
+    description="contact-angle asymmetry Delta theta = theta_r - theta_l at equilibrium",
+    run=_run_asymmetry,
+    fields=(ResultVar("relative_variation", "1", "gradient amplitude over the mean |a|/mean", error=False),
+            ResultVar("delta_theta_deg", "deg", "contact-angle asymmetry theta_r - theta_l"),
+            ResultVar("theta_left_deg", "deg", "left equilibrium contact angle"),
+            ResultVar("theta_right_deg", "deg", "right equilibrium contact angle")),
+    check=_check_graded,
+))
+
+
+def _run_threshold(point: dict[str, Any]) -> dict[str, Any]:
+    from softdrop_cli.physics.asymmetry import threshold_gradient
+    from softdrop_cli.results import threshold_to_user
+
+    scene = point_scene(point)
+    res = threshold_gradient(scene.static_scene(), scene.motion.threshold_deg,
+                             tolerance=scene.numerics.tolerance,
+                             fft_options=scene.numerics.fft_options())
+    d = threshold_to_user(res)
+    se = res.property == "surface_energy"
+    out = {
+        "threshold_amplitude_mN_m": _nan_if_none(d["threshold_amplitude"]) if se else math.nan,
+        "threshold_amplitude_kPa": math.nan if se else _nan_if_none(d["threshold_amplitude"]),
+        "threshold_relative_variation": _nan_if_none(d["threshold_relative_variation"]),
+        "threshold_max_slope_mN_m_per_um": _nan_if_none(d["threshold_max_slope_per_um"]) if se else math.nan,
+        "threshold_max_slope_kPa_per_um": math.nan if se else _nan_if_none(d["threshold_max_slope_per_um"]),
+        "delta_theta_at_threshold_deg": _nan_if_none(d["delta_theta_at_threshold_deg"]),
+        "n_solves": float(res.n_solves),
+    }
+    e = d["error_estimate"]
+    out["error_estimate"] = {
+        "threshold_amplitude_mN_m": _nan_if_none(e["threshold_amplitude"]) if se else math.nan,
+        "threshold_amplitude_kPa": math.nan if se else _nan_if_none(e["threshold_amplitude"]),
+        "threshold_relative_variation": _nan_if_none(e["threshold_relative_variation"]),
+        "threshold_max_slope_mN_m_per_um": _nan_if_none(e["threshold_max_slope_per_um"]) if se else math.nan,
+        "threshold_max_slope_kPa_per_um": math.nan if se else _nan_if_none(e["threshold_max_slope_per_um"]),
+        "delta_theta_at_threshold_deg": _nan_if_none(e["delta_theta_at_threshold_deg"]),
+    }
+    out["status"], out["message"] = res.status, res.message
+    return out
+
+
+register_kind(Kind(
+    name="threshold",
+    description="smallest gradient amplitude whose asymmetry reaches motion.threshold_deg",
+    run=_run_threshold,
+    fields=(ResultVar("threshold_amplitude_mN_m", "mN/m", "threshold amplitude of a surface-energy gradient"),
+            ResultVar("threshold_amplitude_kPa", "kPa", "threshold amplitude of a stiffness gradient"),
+            ResultVar("threshold_relative_variation", "1", "threshold amplitude over the mean"),
+            ResultVar("threshold_max_slope_mN_m_per_um", "mN/m/um",
+                      "threshold maximum slope of a surface-energy gradient (2a/(pi L) for arctan)"),
+            ResultVar("threshold_max_slope_kPa_per_um", "kPa/um",
+                      "threshold maximum slope of a stiffness gradient (2a/(pi L) for arctan)"),
+            ResultVar("delta_theta_at_threshold_deg", "deg", "asymmetry at the threshold"),
+            ResultVar("n_solves", "1", "equilibria solved by the threshold search", error=False)),
+    check=_check_graded,
+))
+
+
+def _run_velocity(point: dict[str, Any]) -> dict[str, Any]:
+    from softdrop_cli.physics.dynamics import droplet_velocity
+    from softdrop_cli.results import VELOCITY_FIELDS, velocity_to_user
+
+    scene = point_scene(point)
+    res = droplet_velocity(scene.static_scene(), relaxation_time_s=scene.viscoelastic.relaxation_time_s,
+                           exponent=scene.viscoelastic.exponent, threshold_deg=scene.motion.threshold_deg,
+                           dissipation=scene.motion.dissipation, tolerance=scene.numerics.tolerance,
+                           fft_options=scene.numerics.fft_options())
+    d = velocity_to_user(res)
+    out: dict[str, Any] = {f.key: _nan_if_none(d[f.key]) for f in VELOCITY_FIELDS}
+    out["direction"] = float(res.direction)
+    out["error_estimate"] = {f.key: _nan_if_none(d["error_estimate"][f.key]) for f in VELOCITY_FIELDS}
+    out["status"] = "ok" if res.status == "moving" else res.status
+    out["message"] = res.message
+    return out
+
+
+def _velocity_fields():
+    from softdrop_cli.results import VELOCITY_FIELDS
+
+    return tuple(ResultVar(f.key, f.unit, f.long_name) for f in VELOCITY_FIELDS) + (
+        ResultVar("direction", "1", "direction of motion along x (+1 / -1, 0 if pinned)", error=False),)
+
+
+register_kind(Kind(
+    name="velocity",
+    description="steady droplet speed on the viscoelastic layer (pinned below threshold)",
+    run=_run_velocity,
+    fields=_velocity_fields(),
+    check=_check_graded,
 ))
