@@ -68,6 +68,7 @@ STATUSES: tuple[Status, ...] = (
     Status(3, "not_converged", "the solver did not converge (values of its last iterate)", True),
     Status(4, "pinned", "the droplet stays pinned (asymmetry below the motion threshold)", False),
     Status(5, "no_threshold_in_range", "no threshold gradient in the searched range", False),
+    Status(6, "no_root", "release and dissipation do not balance in the speed range", False),
 )
 STATUS_CODE: dict[str, int] = {s.name: s.code for s in STATUSES}
 
@@ -203,18 +204,13 @@ def _run_asymmetry(point: dict[str, Any]) -> dict[str, Any]:
     static = scene.static_scene()
     state = solve_equilibrium(static, tolerance=scene.numerics.tolerance,
                               fft_options=scene.numerics.fft_options())
-    mean = (static.surface_energy_N_m if static.gradient and static.gradient.property == "surface_energy"
-            else static.shear_modulus_Pa)
-    amp = static.gradient.amplitude if static.gradient else 0.0
     deg = 180.0 / math.pi
     err = state.error_estimate
     return {
-        "relative_variation": amp / mean,
         "delta_theta_deg": state.delta_theta_rad * deg,
         "theta_left_deg": state.theta_left_rad * deg,
         "theta_right_deg": state.theta_right_rad * deg,
-        "error_estimate": {"relative_variation": 0.0,
-                           "delta_theta_deg": err.get("delta_theta_rad", math.nan) * deg,
+        "error_estimate": {"delta_theta_deg": err.get("delta_theta_rad", math.nan) * deg,
                            "theta_left_deg": err.get("theta_left_rad", math.nan) * deg,
                            "theta_right_deg": err.get("theta_right_rad", math.nan) * deg},
         "status": state.status, "message": state.message,
@@ -225,8 +221,8 @@ register_kind(Kind(
     name="asymmetry",
     description="contact-angle asymmetry Delta theta = theta_r - theta_l at equilibrium",
     run=_run_asymmetry,
-    fields=(ResultVar("relative_variation", "1", "gradient amplitude over the mean |a|/mean", error=False),
-            ResultVar("delta_theta_deg", "deg", "contact-angle asymmetry theta_r - theta_l"),
+    # the amplitude / relative variation is the grid's own axis (and the stored amplitude)
+    fields=(ResultVar("delta_theta_deg", "deg", "contact-angle asymmetry theta_r - theta_l"),
             ResultVar("theta_left_deg", "deg", "left equilibrium contact angle"),
             ResultVar("theta_right_deg", "deg", "right equilibrium contact angle")),
     check=_check_graded,
