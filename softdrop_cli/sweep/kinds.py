@@ -193,8 +193,8 @@ register_kind(Kind(
 def _check_graded(scene: Scene) -> None:
     static = scene.static_scene()
     if static.gradient is None:
-        raise ConfigError("this sweep kind needs a [gradient] section with property = "
-                          '"surface_energy" or "shear_modulus"')
+        raise ConfigError(f"{scene.source_path}: this sweep kind (sweep.kind) needs a [gradient] "
+                          'section with property = "surface_energy" or "shear_modulus"')
 
 
 def _run_asymmetry(point: dict[str, Any]) -> dict[str, Any]:
