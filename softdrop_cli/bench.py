@@ -259,6 +259,28 @@ tolerance = {tolerance}
 """
 
 
+def _spin(n: int) -> float:
+    """A pure-Python busy loop (calibration of the machine's parallelism); its duration in s."""
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(n):
+        x += i
+    return time.perf_counter() - t0
+
+
+def _machine_parallel_speedup(n: int = 5_000_000) -> float:
+    """Throughput of two concurrent busy loops relative to one (2.0 on two idle cores)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(2) as pool:
+        list(pool.map(_spin, [n // 10] * 2))  # start the processes
+        one = pool.submit(_spin, n).result()
+        t0 = time.perf_counter()
+        list(pool.map(_spin, [n, n]))
+        two = time.perf_counter() - t0
+    return 2.0 * one / two
+
+
 @register("sweep")
 def bench_sweep(*, quick: bool = False) -> list[Row]:
     """Sweep machinery on a 5 x 10 = 50-scene grid (kind "scene"): speed-up and overhead.
@@ -271,7 +293,9 @@ def bench_sweep(*, quick: bool = False) -> list[Row]:
     that / the mean direct solve time (numerics.tolerance 1e-5, --quick 1e-4). solve_ms = mean
     solve time measured inside the workers; machinery_ms = (t(variant) * workers - time in the
     solves) / points: dispatch, IPC, journal and HDF5, i.e. the overhead outside the solver.
-    Medians over interleaved repeats; the last row is the one-off cost of starting the pool.
+    Medians over interleaved repeats. 'cold' = the one-off cost of starting the pool;
+    'machine' = the speed-up two busy loops get right now: well below 2 means other processes
+    share the cores and the sweep speed-up above is limited by that, not by the machinery.
     """
     import statistics
     import tempfile
@@ -325,6 +349,7 @@ def bench_sweep(*, quick: bool = False) -> list[Row]:
             for k in order:
                 t[k].append(direct() if k == "direct" else sweep(1 if k == "sweep_1w" else 2))
 
+    machine = _machine_parallel_speedup()
     med = {k: statistics.median(v) for k, v in t.items()}
     speedup = statistics.median(a / b for a, b in zip(t["sweep_1w"], t["sweep_2w"]))
     solve = med["direct"] / n
@@ -349,6 +374,10 @@ def bench_sweep(*, quick: bool = False) -> list[Row]:
                  "points": small.size, "workers": 2, "time_s": cold_start, "per_point_ms": math.nan,
                  "speedup": math.nan, "vs_direct": math.nan, "overhead_ms": math.nan,
                  "overhead_ratio": math.nan, "solve_ms": math.nan, "machinery_ms": math.nan})
+    rows.append({"variant": "machine: 2 busy loops vs 1 (2 = two idle cores)", "points": 0,
+                 "workers": 2, "time_s": math.nan, "per_point_ms": math.nan, "speedup": machine,
+                 "vs_direct": math.nan, "overhead_ms": math.nan, "overhead_ratio": math.nan,
+                 "solve_ms": math.nan, "machinery_ms": math.nan})
     return rows
 
 
