@@ -237,6 +237,91 @@ def bench_static(*, quick: bool = False) -> list[Row]:
     return rows
 
 
+def _graded_scene(rel: float = 0.02):
+    import math
+
+    from .physics.params import Gradient, StaticScene
+
+    return StaticScene(50e-6, 1000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                       Gradient("surface_energy", rel * 0.04, 50e-6, "arctan"))
+
+
+@register("graded")
+def bench_graded(*, quick: bool = False) -> list[Row]:
+    """Graded equilibrium and threshold (surface-energy gradient, 2 % of 40 mN/m on 1 kPa).
+
+    Rows 'equilibrium': time per graded equilibrium against the achieved and estimated error of
+    Delta theta (reference: tolerance 1e-10).  Rows 'threshold': time per threshold search.
+    Row 'nelder-mead': scipy's Nelder-Mead on the same E_total(theta_l, theta_r) (full re-solve per
+    evaluation, tolerance 1e-6 grid) run until its Delta theta is as accurate as the structured
+    quasi-Newton's; 'time x' is its time over the quasi-Newton's at equal accuracy.
+    """
+    import math
+
+    from scipy.optimize import minimize
+
+    from .physics.asymmetry import threshold_gradient
+    from .physics.statics import _Problem, solve_equilibrium
+
+    scene = _graded_scene()
+    ref = solve_equilibrium(scene, tolerance=1e-10)
+    rows = []
+    for tol in ([1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]):
+        t0 = time.perf_counter()
+        st = solve_equilibrium(scene, tolerance=tol)
+        t = time.perf_counter() - t0
+        rows.append({"what": "equilibrium", "tolerance": tol, "time_s": t, "evaluations": st.n_evaluations,
+                     "dtheta_err_deg": abs(math.degrees(st.delta_theta_rad - ref.delta_theta_rad)),
+                     "dtheta_est_deg": math.degrees(st.error_estimate["delta_theta_rad"]), "time x": ""})
+    for tol in ([1e-5] if quick else [1e-5, 1e-7]):
+        t0 = time.perf_counter()
+        res = threshold_gradient(scene, 1.8, tolerance=tol)
+        rows.append({"what": "threshold", "tolerance": tol, "time_s": time.perf_counter() - t0,
+                     "evaluations": res.n_solves, "dtheta_err_deg": "",
+                     "dtheta_est_deg": math.degrees(res.error_estimate["delta_theta_at_threshold_rad"]),
+                     "time x": ""})
+    # structured quasi-Newton vs Nelder-Mead at equal accuracy (same grid, tolerance 1e-6)
+    t0 = time.perf_counter()
+    qn = solve_equilibrium(scene, tolerance=1e-6)
+    t_qn = time.perf_counter() - t0
+    target = abs(qn.delta_theta_rad - ref.delta_theta_rad)        # the accuracy to match
+    problem = _Problem(scene, 1e-6, None)
+    t0 = time.perf_counter()
+    nm = minimize(problem.energy, np.array([math.pi / 2, math.pi / 2]), method="Nelder-Mead",
+                  options={"xatol": target, "fatol": 1e-18, "maxfev": 2000,
+                           "initial_simplex": np.array([[1.5708, 1.5708], [1.62, 1.5708], [1.5708, 1.62]])})
+    t_nm = time.perf_counter() - t0
+    rows.append({"what": "quasi-newton", "tolerance": 1e-6, "time_s": t_qn, "evaluations": qn.n_evaluations,
+                 "dtheta_err_deg": abs(math.degrees(qn.delta_theta_rad - ref.delta_theta_rad)),
+                 "dtheta_est_deg": math.degrees(qn.error_estimate["delta_theta_rad"]), "time x": 1.0})
+    rows.append({"what": "nelder-mead", "tolerance": 1e-6, "time_s": t_nm, "evaluations": int(nm.nfev),
+                 "dtheta_err_deg": abs(math.degrees((nm.x[1] - nm.x[0]) - ref.delta_theta_rad)),
+                 "dtheta_est_deg": "", "time x": t_nm / t_qn})
+    return rows
+
+
+@register("velocity")
+def bench_velocity(*, quick: bool = False) -> list[Row]:
+    """Velocity solve (surface-energy gradient, 5 % of 40 mN/m, t_v = 0.03 s, n = 2/3): time
+    against the achieved error of v (reference tolerance 1e-9) and the estimated error."""
+    from .physics.dynamics import droplet_velocity
+
+    scene = _graded_scene(0.05)
+    kw = {"relaxation_time_s": 0.03, "exponent": 2.0 / 3.0}
+    ref = droplet_velocity(scene, tolerance=1e-9, **kw)
+    rows, t_first = [], None
+    for tol in ([1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]):
+        t0 = time.perf_counter()
+        res = droplet_velocity(scene, tolerance=tol, **kw)
+        t = time.perf_counter() - t0
+        t_first = t_first or t
+        rows.append({"tolerance": tol, "time_s": t, "time x": t / t_first, "evaluations": res.n_evaluations,
+                     "v_um_s": res.velocity_m_s * 1e6,
+                     "v_err_rel": abs(res.velocity_m_s / ref.velocity_m_s - 1.0),
+                     "v_est_rel": res.error_estimate["velocity_m_s"] / res.velocity_m_s})
+    return rows
+
+
 # --------------------------------------------------------------------------
 # benchmark: sweep machinery (2-worker speed-up, per-point overhead)
 # --------------------------------------------------------------------------

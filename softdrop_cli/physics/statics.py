@@ -14,7 +14,9 @@ a quarter of the points (same domain), and the fine-grid error is extrapolated w
 order (``numerics.resolution.richardson_error``; the energies converge at third order); the
 periodic-image error is bounded by the relative field amplitude at the domain edge times the
 energy.  The angle error is obtained the same way from the Newton corrections that the coarser
-grids' energy gradients would make at the fine grid's minimum, plus the minimiser's last step.
+grids' energy gradients would make at the fine grid's minimum, plus the minimiser's last step,
+plus the move of the minimum on a domain twice as wide (the asymmetry is more sensitive to the
+periodic images than the energies are).
 
 Minimiser: quasi-Newton iteration in (theta_l, theta_r): a finite-difference Hessian (2e-3 rad
 stencil) at the start, BFGS updates from the central-difference gradients (1e-5 rad) after; the
@@ -180,7 +182,7 @@ class _Problem:
 
 
 def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0, 0.0),
-            status="ok", message="") -> StaticState:
+            status="ok", message="", dtheta_error: float | None = None) -> StaticState:
     """Energies, profile and error estimates of a state on the fine and the coarse grid."""
     scene, nd = problem.scene, problem.nd
     h = scene.thickness_m
@@ -205,7 +207,8 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
         "energy_liquid_J_m": 4 * np.finfo(float).eps * fine.energy_liquid * e_scale,
         "energy_total_J_m": err("energy_total"),
     }
-    errors["delta_theta_rad"] = angle_errors[0] + angle_errors[1]
+    errors["delta_theta_rad"] = (angle_errors[0] + angle_errors[1] if dtheta_error is None
+                                 else dtheta_error)
     for side, idx in (("left", 0), ("right", 1)):
         heights = [f.w[f.line_nodes[idx]] for f in (fine, coarse, coarser)]
         errors[f"ridge_height_{side}_m"] = float(richardson_error(*heights)[0]
@@ -297,8 +300,18 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     # angle error: the minima the coarser grids would give, extrapolated like the energies
     grid2 = problem.grid.coarsened()
     shifts = [np.linalg.solve(hess, problem.gradient(x, g_)) for g_ in (grid2, grid2.coarsened())]
-    angle_err = richardson_error(np.zeros(2), -shifts[0], -shifts[1])[0] + np.abs(step)
-    state = _record(problem, x[0], x[1], tuple(angle_err), status, message)
+    # periodic images: the minimum on a domain twice as wide (same dx) tells directly how much the
+    # angles move with the domain (the asymmetry is far more sensitive to it than the energies)
+    wide = Grid(2 * problem.grid.n, problem.grid.m)
+    domain_shift = np.linalg.solve(hess, problem.gradient(x, wide))
+    angle_err = (richardson_error(np.zeros(2), -shifts[0], -shifts[1])[0] + np.abs(step)
+                 + np.abs(domain_shift))
+    # Delta theta's own error: the angle errors are correlated (mostly a common shift), so
+    # extrapolate the coarse grids' Delta theta rather than adding the two angle errors
+    d_shift = [sh[1] - sh[0] for sh in shifts]
+    dtheta_err = (float(richardson_error(0.0, -d_shift[0], -d_shift[1])[0]) + abs(step[1] - step[0])
+                  + abs(domain_shift[1] - domain_shift[0]))
+    state = _record(problem, x[0], x[1], tuple(angle_err), status, message, dtheta_err)
     state.wall_time_s = time.perf_counter() - t0
     state._hessian = hess
     return state
