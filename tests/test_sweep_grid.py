@@ -315,3 +315,12 @@ def test_large_grid_validates_quickly():
     grid = parse_grid(text, "grid.toml")
     assert grid.size == 5000 and len(set(grid.hashes)) == 5000
     assert np.all(np.diff(grid.axes[0].values) > 0)
+
+
+def test_a_kind_cannot_name_a_field_like_an_axis_or_a_dataset():
+    for bad in ("shear_modulus_kPa", "relative_variation", "amplitude", "status", "x_error"):
+        fields = (kinds.ResultVar(bad, "1", "clash"),) + (
+            (kinds.ResultVar("x", "1", "x"),) if bad == "x_error" else ())
+        with pytest.raises(ValueError, match="bad or repeated field names"):
+            kinds.register_kind(kinds.Kind("clash", "test", lambda p: {}, fields))
+    assert "clash" not in kinds.KINDS

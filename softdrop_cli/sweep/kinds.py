@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from softdrop_cli.config import ConfigError, Scene, scene_from_data
+from softdrop_cli.config import PARAMETERS, ConfigError, Scene, scene_from_data
 from softdrop_cli.store import RESULT_FIELDS, state_to_user
 
 __all__ = [
@@ -114,8 +114,12 @@ KINDS: dict[str, Kind] = {}
 def register_kind(kind: Kind) -> Kind:
     if kind.name in KINDS:
         raise ValueError(f"sweep kind {kind.name!r} is already registered")
-    reserved = {"status", "message", "wall_time_s", "error_estimate"}
+    # names the sweep file already uses: per-point datasets, and the axes' coordinates (any
+    # scene key, relative_variation) and the derived amplitude, which share the kind's group
+    reserved = {"status", "message", "wall_time_s", "error_estimate", "relative_variation",
+                "amplitude"} | {p.key for p in PARAMETERS}
     names = [f.name for f in kind.fields]
+    names += [f"{f.name}_error" for f in kind.fields if f.error]
     clash = reserved.intersection(names) | {n for n in names if names.count(n) > 1}
     if clash:
         raise ValueError(f"sweep kind {kind.name!r}: bad or repeated field names {sorted(clash)}")
