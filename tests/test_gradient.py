@@ -23,8 +23,8 @@ SCENE = StaticScene(50e-6, 1000.0, GAMMA_S, 1.0, 600 * math.pi * 1e-12, 0.064,
 TOL = 1e-6          # angles to ~1e-5 deg, a few tenths of a second per equilibrium
 
 
-def dtheta(rel, tol=TOL, scene=SCENE):
-    st = solve_equilibrium(with_amplitude(scene, rel * GAMMA_S), tolerance=tol)
+def dtheta(rel, tol=TOL, scene=SCENE, **kw):
+    st = solve_equilibrium(with_amplitude(scene, rel * GAMMA_S), tolerance=tol, **kw)
     assert st.status == "ok", st.message
     return st
 
@@ -137,3 +137,15 @@ def test_asymmetry_curve_warm_starts_agree_with_cold_solves():
     assert pts[0].delta_theta_rad == 0.0 or abs(pts[0].delta_theta_rad) < pts[0].delta_theta_error_rad
     assert pts[2].delta_theta_rad == pytest.approx(cold.delta_theta_rad,
                                                    abs=pts[2].delta_theta_error_rad + cold.error_estimate["delta_theta_rad"])
+
+
+@pytest.mark.parametrize("tol", [1e-4, 1e-6])
+def test_delta_theta_error_estimate_within_factor_ten(tol):
+    """The Delta theta error estimate (coarse-grid extrapolation + a twice-wider domain) against
+    a tolerance-1e-10 reference: within a factor 10 of the true error."""
+    ref = dtheta(0.02, tol=1e-10, angle_tolerance_rad=math.radians(1e-9))
+    st = dtheta(0.02, tol=tol)
+    true = abs(st.delta_theta_rad - ref.delta_theta_rad)
+    est = st.error_estimate["delta_theta_rad"]
+    assert true > 10 * ref.error_estimate["delta_theta_rad"]
+    assert true / 10 <= est <= 10 * true, (true, est)
