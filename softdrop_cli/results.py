@@ -88,6 +88,7 @@ def velocity_to_user(res) -> dict[str, Any]:
         out[f.key] = _num(getattr(res, f.attr) * f.factor)
     out["direction"] = res.direction
     out["dissipation_convention"] = res.dissipation_convention
+    out["dissipation_work_rate_W_m"] = _num(res.dissipation_work_rate_W_m)
     out["error_estimate"] = {f.key: _num(res.error_estimate.get(f.attr, math.nan) * f.factor)
                              for f in VELOCITY_FIELDS}
     out["wall_time_s"] = res.wall_time_s

@@ -112,6 +112,9 @@ def test_velocity_balances_release_and_dissipation_and_conventions():
                              dissipation="paper", static=full.static)
     assert full.status == paper.status == "moving"
     assert full.energy_release_rate_W_m == pytest.approx(full.dissipation_W_m, rel=1e-8)
+    # built-in check: the rate of work of the applied loads equals the full dissipation
+    assert full.dissipation_work_rate_W_m == pytest.approx(full.dissipation_W_m, rel=1e-9)
+    assert paper.dissipation_work_rate_W_m == pytest.approx(2 * paper.dissipation_W_m, rel=1e-9)
     assert full.direction in (1, -1)
     # small v: dissipation ~ v^(1+n), release ~ v: halving the dissipation raises v by 2^(1/n)
     assert paper.velocity_m_s / full.velocity_m_s == pytest.approx(2 ** (1 / N), rel=2e-2)
@@ -134,3 +137,19 @@ def test_power_law_exponent_near_one_over_n():
         speeds.append(res.velocity_m_s)
     b, b_err, _ = power_law_fit(slopes, speeds)
     assert abs(b - 1.5) < 0.1 and b_err < 0.05
+
+
+@pytest.mark.parametrize("g_pa,t_v,n", [(100.0, 0.03, N), (20e3, 0.03, N), (1000.0, 1e-6, N),
+                                        (1000.0, 1e3, N), (1000.0, 0.03, 0.1), (1000.0, 0.03, 0.9)])
+def test_velocity_hard_cases_finite_or_clear_status(g_pa, t_v, n):
+    """Very soft and stiff layers, relaxation times and exponents at the ends of their ranges:
+    a finite speed with an error estimate, or a pinned / no_root status with a message."""
+    sc = dataclasses.replace(SCENE, shear_modulus_Pa=g_pa,
+                             gradient=dataclasses.replace(SCENE.gradient, amplitude=0.2 * UPS))
+    res = droplet_velocity(sc, relaxation_time_s=t_v, exponent=n, tolerance=1e-4)
+    assert res.status in ("moving", "pinned", "no_root"), res.message
+    if res.status == "moving":
+        assert math.isfinite(res.velocity_m_s) and res.velocity_m_s > 0
+        assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
+    else:
+        assert res.message

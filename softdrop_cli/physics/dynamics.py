@@ -50,6 +50,7 @@ class VelocityResult:
     delta_theta_rad: float
     dissipation_convention: str
     error_estimate: dict
+    dissipation_work_rate_W_m: float = math.nan   # check: rate of work of the loads = full
     static: StaticState | None = field(default=None, repr=False)
     n_evaluations: int = 0
     wall_time_s: float = 0.0
@@ -69,13 +70,16 @@ class TravellingDroplet:
         self.problem, self.angles, self.exponent = problem, (theta_l, theta_r), exponent
         self.factor, self.step = factor, shift_step
 
-    def balance(self, tau: float, grid=None):
-        """(F, D): -dE/dX and the dissipation per unit v, nondimensional (units G h)."""
+    def balance(self, tau: float, grid=None, work=False):
+        """(F, D): -dE/dX and the dissipation per unit v, nondimensional (units G h); with
+        ``work`` also the rate of work of the applied loads per unit v (equal to the full D)."""
         rh = Rheology(tau, self.exponent)
         plus = self.problem.fields(*self.angles, grid, rheology=rh, shift=self.step)
         minus = self.problem.fields(*self.angles, grid, rheology=rh, shift=-self.step)
         force = -(plus.energy_total - minus.energy_total) / (2.0 * self.step)
         drag = 0.5 * (plus.drag_paper + minus.drag_paper) * self.factor
+        if work:
+            return force, drag, 0.5 * (plus.drag_work + minus.drag_work)
         return force, drag
 
     def force_one_sided(self, tau: float, dx: float) -> float:
@@ -95,9 +99,9 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     nan = math.nan
 
     def out(status, message, v=nan, direction=0, release=nan, diss=nan, dth=nan, errors=None,
-            st=None, n=0):
+            st=None, n=0, work=nan):
         return VelocityResult(status, message, v, direction, release, diss, dth, dissipation,
-                              errors or {}, st, n, time.perf_counter() - t0)
+                              errors or {}, work, st, n, time.perf_counter() - t0)
 
     if dissipation not in DISSIPATION_FACTOR:
         return out("failed", f"dissipation = {dissipation!r}: allowed full, paper")
@@ -140,7 +144,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     root = brentq(h_of, lo, hi, xtol=1e-12, rtol=1e-12)
     tau = math.exp(root)
     v = tau * h / relaxation_time_s
-    force, drag = drop.balance(tau)
+    force, drag, work = drop.balance(tau, work=True)
     scale = scene.shear_modulus_Pa * h           # F, D in units of G h; power = v * (G h) * F
     # error of tau: the balance on coarser grids, extrapolated, through d(F - D)/d log tau
     grid2 = problem.grid.coarsened()
@@ -156,7 +160,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
               "delta_theta_rad": st.error_estimate["delta_theta_rad"]}
     return out("moving", f"release = dissipation at v = {v * 1e6:.6g} um/s ({dissipation} dissipation)",
                v, direction, v * scale * force, v * scale * drag, dth, errors, st,
-               problem.n_evaluations)
+               problem.n_evaluations, v * scale * work)
 
 
 def power_law_fit(slopes, velocities):
