@@ -686,23 +686,27 @@ def scene_from_data(data: Mapping[str, Any], path: str = "<string>", text: str =
     return Scene(**records, source_path=path, source_text=text)
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read and validate a scene file. Raises ``ConfigError`` (also for unreadable files)."""
+def read_text_file(path: str | Path, what: str = "scene file") -> str:
+    """The UTF-8 text of a TOML file; ``ConfigError`` naming the file for anything unreadable."""
     shown = str(path)
     try:
         raw = Path(path).read_bytes()
     except FileNotFoundError:
         raise ConfigError(f"{shown}: no such file") from None
     except IsADirectoryError:
-        raise ConfigError(f"{shown}: is a directory, not a scene file") from None
+        raise ConfigError(f"{shown}: is a directory, not a {what}") from None
     except OSError as exc:
         raise ConfigError(f"{shown}: cannot read: {exc.strerror or exc}") from None
     try:
-        text = raw.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise ConfigError(f"{shown}:{line}: not valid UTF-8 text (TOML files must be UTF-8)") from None
-    return parse_scene(text, shown)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene file. Raises ``ConfigError`` (also for unreadable files)."""
+    return parse_scene(read_text_file(path, "scene file"), str(path))
 
 
 def validate_angle_deg(value: float, name: str) -> float:

@@ -44,6 +44,7 @@ import numpy as np
 from softdrop_cli import config
 from softdrop_cli.config import (
     GRADED_PROPERTIES,
+    read_text_file,
     PARAMETERS,
     SECTIONS,
     ConfigError,
@@ -521,18 +522,4 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
 
 def load_grid(path: str | Path, *, max_points: int | None = None) -> Grid:
     """Read and validate a grid file. Raises ``ConfigError`` (also for unreadable files)."""
-    shown = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(f"{shown}: no such file") from None
-    except IsADirectoryError:
-        raise ConfigError(f"{shown}: is a directory, not a grid file") from None
-    except OSError as exc:
-        raise ConfigError(f"{shown}: cannot read: {exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise ConfigError(f"{shown}:{line}: not valid UTF-8 text (TOML files must be UTF-8)") from None
-    return parse_grid(text, shown, max_points=max_points)
+    return parse_grid(read_text_file(path, "grid file"), str(path), max_points=max_points)
