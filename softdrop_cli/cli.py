@@ -335,6 +335,9 @@ def sweep(
     resume: bool = typer.Option(False, "--resume", help="Continue the sweep recorded in the "
                                 "journal next to --out; nothing finished is computed again."),
     force: bool = typer.Option(False, "--force", help="Discard an existing output and journal."),
+    retry_failed: bool = typer.Option(
+        False, "--retry-failed", help="With --resume: compute the points recorded as failed or "
+        "not_converged again (e.g. after a solver fix); the newest record counts."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Stop at the first failed point."),
     max_points: Optional[int] = typer.Option(
         None, "--max-points", metavar="N",
@@ -370,6 +373,8 @@ def sweep(
         problems.append(f"--max-points {max_points}: must be >= 1")
     if not checkpoint_every >= 0:
         problems.append(f"--checkpoint-every {checkpoint_every}: must be >= 0")
+    if retry_failed and not resume:
+        problems.append("--retry-failed needs --resume (it re-runs failed points of the journal)")
     if problems:
         _fail("\n".join(problems), EXIT_BAD_INPUT)
     try:
@@ -386,7 +391,7 @@ def sweep(
     try:
         report = run_sweep(grid, out, workers=workers, backend=backend, scheduler=scheduler,
                            resume=resume, force=force, fail_fast=fail_fast,
-                           checkpoint_s=checkpoint_every,
+                           checkpoint_s=checkpoint_every, retry_failed=retry_failed,
                            progress=make_progress(interval_s=progress_every))
     except SweepInputError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)

@@ -431,8 +431,12 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
               scheduler: str | None = None, resume: bool = False, force: bool = False,
               fail_fast: bool = False, checkpoint_s: float = 60.0,
               point_fn: Callable[[dict[str, Any]], dict[str, Any]] = run_point,
-              progress: Any = None) -> SweepReport:
+              progress: Any = None, retry_failed: bool = False) -> SweepReport:
     """Run (or resume) a sweep and write its HDF5 file. See the module docstring.
+
+    ``retry_failed`` (with ``resume``): points whose newest journal record has a failure status
+    (failed, not_converged) are computed again, e.g. once a solver that was not available lands;
+    the journal keeps both records and the newest one counts.
 
     Raises ``SweepInputError`` (nothing computed, nothing written) or ``SweepError``; on
     ``KeyboardInterrupt`` the finished points are in the journal and a partial file is written.
@@ -474,12 +478,16 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                     "or another --out")
             if contents.header is not None:
                 index_of = grid.index_of()
+                newest: dict[int, dict[str, Any]] = {}
                 for rec in contents.points:
                     i = index_of.get(rec.get("hash"))
                     if i is None or rec.get("status") not in STATUS_CODE:
                         raise SweepInputError(f"{jpath}: point record {rec.get('index')} does not "
                                               "belong to this grid; the journal is damaged")
-                    results.put(i, rec)
+                    newest[i] = rec
+                for i, rec in newest.items():
+                    if not (retry_failed and rec["status"] in FAILURE_STATUSES):
+                        results.put(i, rec)
                 started = contents.header.get("started_utc", started)
         be = open_backend(backend, workers, scheduler)
 
