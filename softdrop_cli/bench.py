@@ -15,6 +15,8 @@ same keys in every row), registered with the :func:`register` decorator::
 :func:`main` runs all benchmarks (or those given with ``--only NAME``) in
 registration order and prints each as an aligned table. ``--quick`` asks
 every benchmark for a smaller, faster run (fewer sizes / repeats).
+``--out FILE.h5`` also writes the tables to HDF5 (:func:`write_tables`; the
+work-precision figure of ``softdrop figures`` reads it).
 
 Timing conventions: ``time.perf_counter``, medians over repeats, and the
 variants being compared are interleaved in the same loop so that a noisy
@@ -270,13 +272,15 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
         t0 = time.perf_counter()
         st = solve_equilibrium(scene, tolerance=tol)
         t = time.perf_counter() - t0
-        rows.append({"what": "equilibrium", "tolerance": tol, "time_s": t, "evaluations": st.n_evaluations,
+        rows.append({"what": "equilibrium", "tolerance": tol, "grid_points": st.grid_points,
+                     "time_s": t, "evaluations": st.n_evaluations,
                      "dtheta_err_deg": abs(math.degrees(st.delta_theta_rad - ref.delta_theta_rad)),
                      "dtheta_est_deg": math.degrees(st.error_estimate["delta_theta_rad"]), "time x": ""})
     for tol in ([1e-5] if quick else [1e-5, 1e-7]):
         t0 = time.perf_counter()
         res = threshold_gradient(scene, 1.8, tolerance=tol)
-        rows.append({"what": "threshold", "tolerance": tol, "time_s": time.perf_counter() - t0,
+        rows.append({"what": "threshold", "tolerance": tol, "grid_points": "",
+                     "time_s": time.perf_counter() - t0,
                      "evaluations": res.n_solves, "dtheta_err_deg": "",
                      "dtheta_est_deg": math.degrees(res.error_estimate["delta_theta_at_threshold_rad"]),
                      "time x": ""})
@@ -291,10 +295,12 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
                   options={"xatol": target, "fatol": 1e-18, "maxfev": 2000,
                            "initial_simplex": np.array([[1.5708, 1.5708], [1.62, 1.5708], [1.5708, 1.62]])})
     t_nm = time.perf_counter() - t0
-    rows.append({"what": "quasi-newton", "tolerance": 1e-6, "time_s": t_qn, "evaluations": qn.n_evaluations,
+    rows.append({"what": "quasi-newton", "tolerance": 1e-6, "grid_points": qn.grid_points,
+                 "time_s": t_qn, "evaluations": qn.n_evaluations,
                  "dtheta_err_deg": abs(math.degrees(qn.delta_theta_rad - ref.delta_theta_rad)),
                  "dtheta_est_deg": math.degrees(qn.error_estimate["delta_theta_rad"]), "time x": 1.0})
-    rows.append({"what": "nelder-mead", "tolerance": 1e-6, "time_s": t_nm, "evaluations": int(nm.nfev),
+    rows.append({"what": "nelder-mead", "tolerance": 1e-6, "grid_points": qn.grid_points,
+                 "time_s": t_nm, "evaluations": int(nm.nfev),
                  "dtheta_err_deg": abs(math.degrees((nm.x[1] - nm.x[0]) - ref.delta_theta_rad)),
                  "dtheta_est_deg": "", "time x": t_nm / t_qn})
     return rows
@@ -315,7 +321,8 @@ def bench_velocity(*, quick: bool = False) -> list[Row]:
         res = droplet_velocity(scene, tolerance=tol, **kw)
         t = time.perf_counter() - t0
         t_first = t_first or t
-        rows.append({"tolerance": tol, "time_s": t, "time x": t / t_first, "evaluations": res.n_evaluations,
+        rows.append({"tolerance": tol, "grid_points": res.static.grid_points if res.static else "",
+                     "time_s": t, "time x": t / t_first, "evaluations": res.n_evaluations,
                      "v_um_s": res.velocity_m_s * 1e6,
                      "v_err_rel": abs(res.velocity_m_s / ref.velocity_m_s - 1.0),
                      "v_est_rel": res.error_estimate["velocity_m_s"] / res.velocity_m_s})
@@ -508,6 +515,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         help=f"run only this benchmark (repeatable); one of: {', '.join(BENCHMARKS)}",
     )
     parser.add_argument("--list", action="store_true", help="list benchmarks and exit")
+    parser.add_argument("--out", metavar="FILE.h5",
+                        help="also write every table to HDF5 (one group per benchmark, one "
+                             "dataset per column; read by softdrop figures)")
     args = parser.parse_args(argv)
 
     if args.list:
@@ -519,7 +529,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if unknown:
         parser.error(f"unknown benchmark(s) {', '.join(unknown)}; allowed: {', '.join(BENCHMARKS)}")
 
+    if args.out:
+        import os
+
+        parent = os.path.dirname(os.path.abspath(args.out))
+        if not os.path.isdir(parent):
+            parser.error(f"--out {args.out}: directory {parent} does not exist")
     print(_header())
+    tables: dict[str, tuple[list[Row], str, float]] = {}
     for name in names:
         fn = BENCHMARKS[name]
         doc = (fn.__doc__ or "").strip()
@@ -532,7 +549,68 @@ def main(argv: Sequence[str] | None = None) -> int:
         if rest:
             print("   " + "\n   ".join(rest))
         print(f"   ({time.perf_counter() - t0:.1f} s)")
+        tables[name] = (rows, doc, time.perf_counter() - t0)
+    if args.out:
+        write_tables(args.out, tables, quick=args.quick)
+        print(f"\nwrote {args.out}")
     return 0
+
+
+BENCH_FORMAT = "softdrop-bench/1"
+
+
+def write_tables(path: str, tables: dict[str, tuple[list[Row], str, float]], *,
+                 quick: bool = False) -> None:
+    """The benchmark tables as HDF5, written under a temporary name and renamed into place.
+
+    ``/`` attrs: softdrop_format = "softdrop-bench/1", header (versions, CPUs), quick, created_utc.
+    ``/<benchmark>/<column>``: one 1-D dataset per table column (float64, NaN where a row has no
+    number; a column holding any text is stored as UTF-8 strings); group attrs title, doc,
+    columns_json (column order), wall_time_s.
+    """
+    import json
+    import os
+    import tempfile
+    from datetime import datetime, timezone
+
+    import h5py
+
+    import softdrop_cli
+
+    def numeric(v: Any) -> bool:
+        return isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
+
+    parent = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as h5:
+            h5.attrs["softdrop_format"] = BENCH_FORMAT
+            h5.attrs["softdrop_version"] = softdrop_cli.__version__
+            h5.attrs["header"] = _header()
+            h5.attrs["quick"] = int(quick)
+            h5.attrs["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+            for name, (rows, doc, wall) in tables.items():
+                grp = h5.create_group(name)
+                grp.attrs["title"] = doc.splitlines()[0] if doc else name
+                grp.attrs["doc"] = doc
+                grp.attrs["wall_time_s"] = wall
+                cols: list[str] = []
+                for r in rows:
+                    cols += [k for k in r if k not in cols]
+                grp.attrs["columns_json"] = json.dumps(cols)
+                for c in cols:
+                    vals = [r.get(c) for r in rows]
+                    if all(numeric(v) or v in ("", None) for v in vals):
+                        data = np.array([float(v) if numeric(v) else np.nan for v in vals])
+                        grp.create_dataset(c, data=data)
+                    else:
+                        grp.create_dataset(c, data=["" if v is None else str(v) for v in vals],
+                                           dtype=h5py.string_dtype("utf-8"))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 if __name__ == "__main__":
