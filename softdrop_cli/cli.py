@@ -481,6 +481,93 @@ def show(
     typer.echo("\n".join(lines))
 
 
+# --------------------------------------------------------------------------------------------
+# figures and the reproduction report (read HDF5 only)
+# --------------------------------------------------------------------------------------------
+
+
+def _inventory(files: list[str]) -> Any:
+    from pathlib import Path
+
+    from softdrop_cli.figdata import load
+
+    missing = [f for f in files if not Path(f).is_file()]
+    if missing:
+        _fail("\n".join(f"{f}: no such file" for f in missing), EXIT_BAD_INPUT)
+    inv = load(files)
+    for problem in inv.problems:
+        typer.echo(f"softdrop: warning: {problem}", err=True)
+    if not (inv.sweeps or inv.scenes or inv.benches):
+        _fail("none of the files is a softdrop sweep, scene or bench file", EXIT_BAD_INPUT)
+    return inv
+
+
+@app.command()
+def figures(
+    files: list[str] = typer.Argument(..., metavar="RESULTS.h5 ...",
+                                      help="Sweep, scene (--out) and bench (--out) HDF5 files."),
+    out: str = typer.Option("figures", "--out", metavar="DIR", help="Output directory."),
+    only: Optional[list[str]] = typer.Option(None, "--only", metavar="NAME",
+                                             help="Only this figure (repeatable): dalpha, "
+                                                  "velplots, ridge, work_precision."),
+    formats: str = typer.Option("png,pdf", "--formats", metavar="EXT,...",
+                                help="File formats (matplotlib), comma-separated."),
+) -> None:
+    """The paper's figures (PNG and PDF) from result files; no recomputation."""
+    from pathlib import Path
+
+    from softdrop_cli.figures import FIGURES, render_all
+
+    bad = [n for n in (only or []) if n not in FIGURES]
+    exts = tuple(e.strip().lower() for e in formats.split(",") if e.strip())
+    if bad:
+        _fail(f"--only {', '.join(bad)}: must be one of {', '.join(FIGURES)}", EXIT_BAD_INPUT)
+    if not exts or any(e not in ("png", "pdf", "svg") for e in exts):
+        _fail(f"--formats {formats}: allowed png, pdf, svg", EXIT_BAD_INPUT)
+    inv = _inventory(files)
+    try:
+        Path(out).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        _fail(f"--out {out}: cannot create the directory ({exc})", EXIT_BAD_INPUT)
+    try:
+        results = render_all(inv, Path(out), list(only) if only else None, exts)
+    except Exception as exc:  # noqa: BLE001 - a plotting bug must not print a traceback
+        _fail(f"figures failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    for r in results:
+        typer.echo(f"wrote {', '.join(str(p) for p in r.paths)}")
+        for note in r.notes:
+            typer.echo(f"  note: {note}")
+
+
+@app.command()
+def report(
+    files: list[str] = typer.Argument(..., metavar="RESULTS.h5 ...",
+                                      help="The result files of make figures."),
+    out: str = typer.Option("figures/REPORT.md", "--out", metavar="FILE.md",
+                            help="Markdown report (figures are linked relative to it)."),
+) -> None:
+    """Reproduction report: the paper's claims with our numbers, error estimates and verdicts."""
+    from pathlib import Path
+
+    from softdrop_cli.figures import FIGURES
+    from softdrop_cli.report import claims, write_report
+
+    inv = _inventory(files)
+    target = Path(out)
+    if not target.parent.is_dir():
+        _fail(f"--out {out}: directory {target.parent} does not exist", EXIT_BAD_INPUT)
+    shown = [n for n in FIGURES if (target.parent / f"{n}.png").is_file()]
+    try:
+        write_report(inv, target, shown)
+        rows = claims(inv)
+    except Exception as exc:  # noqa: BLE001
+        _fail(f"report failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    width = max(len(r.key) for r in rows)
+    for r in rows:
+        typer.echo(f"  {r.key:<{width}}  {r.verdict:<13}  {r.ours}")
+    typer.echo(f"wrote {target}")
+
+
 def _nan_to_none(obj: Any) -> Any:
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
