@@ -5,7 +5,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv run test test-all bench
+.PHONY: venv run test test-all bench figures figures-clean
 
 venv: $(STAMP)
 
@@ -15,9 +15,12 @@ $(STAMP): pyproject.toml
 	$(VENV)/bin/pip install -e '.[test]'
 	touch $@
 
+# The README's main job: the paper's default scene (a quick first step), then the full paper
+# reproduction (= make figures).
 run: venv
 	$(VENV)/bin/softdrop scene configs/default.toml
 	$(VENV)/bin/softdrop scene configs/default.toml --json
+	$(MAKE) figures
 
 test: venv
 	$(PY) -m pytest -q
@@ -28,3 +31,46 @@ test-all: venv
 
 bench: venv
 	$(PY) -m softdrop_cli.bench
+
+# ---------------------------------------------------------------------------------------------
+# figures: every figure of the paper and the reproduction report, from the shipped configs,
+# through HDF5 (out/), in one command. A rerun is cheap: sweeps --resume from their journals
+# (points recorded as failed, e.g. the stiffness gradient while its solver is not available, are
+# retried: --retry-failed). Results are discarded when the solver's sources change (stamp below).
+# ---------------------------------------------------------------------------------------------
+SOFTDROP    := $(VENV)/bin/softdrop
+OUT         := out
+FIGDIR      := figures
+RIDGES      := $(sort $(wildcard configs/fig_ridge_*.toml))
+GRIDS       := $(filter-out $(RIDGES),$(sort $(wildcard configs/fig_*.toml)))
+SOLVER_SRC  := $(wildcard softdrop_cli/physics/*.py softdrop_cli/numerics/*.py)
+
+# results computed by older solver code are stale: start those sweeps over
+$(OUT)/.solver-stamp: $(SOLVER_SRC) | $(STAMP)
+	mkdir -p $(OUT)
+	rm -f $(OUT)/fig_*.h5 $(OUT)/fig_*.h5.journal $(OUT)/bench.h5
+	touch $@
+
+$(OUT)/bench.h5: $(OUT)/.solver-stamp softdrop_cli/bench.py
+	$(PY) -m softdrop_cli.bench --only static --only graded --only velocity --out $@
+
+figures: venv $(OUT)/.solver-stamp $(OUT)/bench.h5
+	mkdir -p $(FIGDIR)
+	@# exit 1 = some points failed or not available (recorded, shown as such); 2 = bad input: stop
+	@echo "make figures: stiffness-gradient points fail with 'not available yet' until its solver lands;"
+	@echo "  they are recorded, retried on every run (--retry-failed) and shown as 'not available'"
+	@set -e; for g in $(GRIDS); do \
+	  rc=0; $(SOFTDROP) sweep $$g --out $(OUT)/$$(basename $$g .toml).h5 --resume --retry-failed \
+	    --checkpoint-every 30 || rc=$$?; \
+	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
+	done
+	@set -e; for r in $(RIDGES); do \
+	  rc=0; $(SOFTDROP) scene $$r --out $(OUT)/$$(basename $$r .toml).h5 --force > /dev/null || rc=$$?; \
+	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
+	done
+	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)
+	$(SOFTDROP) report $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)/REPORT.md
+
+# discard every computed figure result (the next make figures computes everything again)
+figures-clean:
+	rm -rf $(OUT)/fig_*.h5 $(OUT)/fig_*.h5.journal $(OUT)/bench.h5 $(OUT)/.solver-stamp
