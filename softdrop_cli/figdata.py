@@ -298,13 +298,20 @@ def _by_mean(files: list[SweepData], x_of, y_name: str, extra: dict | None = Non
     for mean in sorted(groups):
         g = groups[mean]
         x = np.asarray(g["x"], float)
-        order = np.argsort(x, kind="stable")
-        # the same point from two files (e.g. a zoomed grid): keep one
-        keep = [j for n, j in enumerate(order) if n == 0 or x[j] != x[order[n - 1]]]
+        keep = _unique_points(x, np.asarray(g["s"], object))
         out.append(Series(mean, x[keep], np.asarray(g["y"], float)[keep],
                           np.asarray(g["e"], float)[keep], np.asarray(g["s"], object)[keep],
                           {k: np.asarray(g[k], float)[keep] for k in extra}, sorted(g["src"])))
     return out
+
+
+def _unique_points(x: np.ndarray, status: np.ndarray) -> list[int]:
+    """Indices sorting x, one per value: the same point in two files (e.g. a zoomed grid, or a
+    rerun) is kept once, preferring an ok result, then a non-failure, then file order."""
+    rank = np.array([0 if s == "ok" else 2 if s in ("failed", "not_converged", "pending") else 1
+                     for s in status])
+    order = np.lexsort((np.arange(x.size), rank, x))
+    return [int(j) for n, j in enumerate(order) if n == 0 or x[j] != x[order[n - 1]]]
 
 
 def _field(name: str):
@@ -342,8 +349,7 @@ def threshold_series(inv: Inventory, prop: str) -> tuple[Series | None, list[Swe
             for k, n in ((key, name), (f"{key}_error", f"{name}_error")):
                 cols.setdefault(k, []).append(f.data.get(n, np.full(f.shape, np.nan)).ravel())
     x = np.concatenate(cols["x"])
-    order = np.argsort(x, kind="stable")
-    keep = [j for n, j in enumerate(order) if n == 0 or x[j] != x[order[n - 1]]]
+    keep = _unique_points(x, np.concatenate(cols["status"]).astype(object))
     c = {k: np.concatenate(v)[keep] for k, v in cols.items()}
     extra = {k: v.astype(float) for k, v in c.items() if k not in ("x", "y", "y_error", "status")}
     return Series(math.nan, c["x"].astype(float), c["y"].astype(float), c["y_error"].astype(float),

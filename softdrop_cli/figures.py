@@ -78,7 +78,7 @@ def _mean_label(prop: str, mean: float) -> str:
     return f"${SYMBOL[prop]}$ = {mean:g} {fd.PROPERTY_UNIT[prop]}"
 
 
-def _short(message: str, width: int = 60, lines: int = 3) -> str:
+def _short(message: str, width: int = 46, lines: int = 4) -> str:
     return "\n".join(textwrap.wrap(message, width)[:lines])
 
 
@@ -114,6 +114,8 @@ def pm(value: float, error: float) -> str:
     if not (math.isfinite(error) and error > 0):
         return f"{value:.3f}"
     digits = max(3, -int(math.floor(math.log10(error))))
+    if digits > 4:                       # below the fourth decimal: say so instead
+        return f"{value:.4f}±<0.0001"
     return f"{value:.{digits}f}±{error:.{digits}f}"
 
 
@@ -164,7 +166,10 @@ def _dtheta_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[str]
     top = max(np.nanmax(s.y[s.ok]) for s in series)
     ax.set_ylim(0, 1.3 * max(top, thr))      # room for the inset and the legend, top left
     ax.legend(loc="upper left", bbox_to_anchor=(0.44, 1.0))
-    if inset_max is not None:
+    # a zoomed inset where the threshold is crossed at small variation (surface energy)
+    crossed = any(np.any(s.ok & (s.x <= inset_max + 1e-12) & (np.abs(s.y) >= thr))
+                  for s in series) if inset_max is not None else False
+    if crossed and max(s.x.max() for s in series) > 2 * inset_max:
         ins = ax.inset_axes([0.09, 0.5, 0.3, 0.44])
         for s in series:
             m = s.ok & (s.x <= inset_max + 1e-12)
@@ -206,16 +211,21 @@ def _threshold_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[s
     if other.any():
         notes.append(f"dalpha threshold {prop}: {other.sum()} point(s) "
                      f"{', '.join(sorted(set(s.status[other])))}")
-    if prop == "shear_modulus" or s.x[ok].max() / max(s.x[ok].min(), 1e-300) > 20:
+    if prop == "shear_modulus" or s.x.max() / max(s.x.min(), 1e-300) > 20:
+        from matplotlib.ticker import FixedLocator, NullLocator
+
         ax.set_xscale("log")
+        ax.xaxis.set_major_locator(FixedLocator(s.x))       # ticks at the means, plain numbers
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xticklabels([f"{x:g}" for x in s.x])
     ymax = np.nanmax(s.y[ok])
-    ax.set_ylim(0, ymax * 1.3)
+    ax.set_ylim(0, ymax * 1.45)                             # the legend on top
     twin = ax.twinx()
     twin.plot(s.x[ok], 100 * s.extra["relative_variation"][ok], "s--", color="0.5", ms=3,
               lw=0.9, label=f"threshold $|a|/{sym}$ (right axis)")
     twin.set_ylabel(f"threshold $|a|/{sym}$ (%)", color="0.4")
     twin.tick_params(axis="y", colors="0.4")
-    twin.set_ylim(bottom=0)
+    twin.set_ylim(0, 1.45 * np.nanmax(100 * s.extra["relative_variation"][ok]))
     twin.grid(False)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = twin.get_legend_handles_labels()
@@ -307,21 +317,19 @@ def _velocity_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[st
     ax.set_xlim(lo / 1.15, hi * 1.15)
     ax.set_yscale("log")
     conv_title = " | ".join(c for c, ser in (("full", full), ("paper", paper)) if ser)
-    leg = ax.legend([handles[m] for m in means],
-                    [f"{_mean_label(prop, m)}: b = {' | '.join(labels[m])}" for m in means],
-                    loc="upper left", title=f"fitted $v \\propto$ slope$^b$, b ({conv_title})",
-                    title_fontsize=6.5)
-    ax.add_artist(leg)
     from matplotlib.lines import Line2D
 
-    style = [Line2D([], [], color="0.3", ls="-", marker="o", label=r"full dissipation $\iint\tau:\dot\varepsilon$"),
-             Line2D([], [], color="0.3", ls="--", marker="o", mfc="white", label="paper [Psolid2] (half)"),
-             Line2D([], [], color="0.3", ls=":", label="threshold gradient (1.8°)")]
-    ax.legend(handles=style, loc="lower right", fontsize=6, title="pinned points (v = 0) not shown",
-              title_fontsize=5.5)
-    ys = np.concatenate([s.y[moving(s)] for s in full + paper])
-    span = math.log10(ys.max() / ys.min())
-    ax.set_ylim(ys.min() / 10 ** (0.08 * span), ys.max() * 10 ** (0.6 * span))  # legend on top
+    style = [Line2D([], [], color="0.3", ls="-", marker="o"),
+             Line2D([], [], color="0.3", ls="--", marker="o", mfc="white"),
+             Line2D([], [], color="0.3", ls=":")]
+    style_labels = [r"full dissipation $\iint\tau:\dot\varepsilon$ (MODEL.md 8)",
+                    "paper's [Psolid2] (half of it)", "threshold gradient (|Δθ| = 1.8°)"]
+    # below the axes: never on the data
+    ax.legend([handles[m] for m in means] + style,
+              [f"{_mean_label(prop, m)}: b = {' | '.join(labels[m])}" for m in means] + style_labels,
+              loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1,
+              title=f"fitted $v \\propto$ slope$^b$: b ({conv_title}); pinned points (v = 0) not shown",
+              title_fontsize=6)
     return fits
 
 
@@ -330,7 +338,7 @@ def velplots(inv: fd.Inventory, out_dir: Path | None = None,
     """The paper's Fig. "velplots": speed against the maximum slope, both gradients."""
     notes: list[str] = []
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, 2, figsize=(WIDTH_IN, 3.3), constrained_layout=True)
+        fig, axes = plt.subplots(1, 2, figsize=(WIDTH_IN, 4.6), constrained_layout=True)
         fits = {}
         for col, prop in enumerate(("surface_energy", "shear_modulus")):
             fits[prop] = _velocity_panel(axes[col], inv, prop, _colors(inv, prop), notes)

@@ -220,7 +220,7 @@ def test_dalpha_plots_the_files_data_and_says_not_available(real_files, tmp_path
     # stiffness panels: "not available" and why, no lines
     for ax in (b, d):
         assert ax.texts[0].get_text().startswith("not available\n") and not ax.get_lines()
-        assert "not available yet" in ax.texts[0].get_text()
+        assert "not available yet" in " ".join(ax.texts[0].get_text().split())
     assert any("shear_modulus" in n and "not available" in n for n in res.notes)
 
 
@@ -366,3 +366,14 @@ def test_report_modelling_choices_and_cli(real_files, tmp_path):
     assert res.exit_code == 2 and "Traceback" not in res.output
     res = runner.invoke(cli.app, ["figures", str(tmp_path / "missing.h5")])
     assert res.exit_code == 2
+
+
+def test_a_point_in_two_files_prefers_the_ok_result(tmp_path):
+    (tmp_path / "old").mkdir()
+    (tmp_path / "new").mkdir()
+    inv = inventory(fake_stiffness_failed(tmp_path / "old") + fake_stiffness_ok(tmp_path / "new"))
+    series, _ = figdata.asymmetry_series(inv, "shear_modulus")
+    one = next(s for s in series if s.mean == 1.0)
+    assert list(one.status) == ["ok", "ok", "ok"]               # rv 0, 0.3, 0.6: once each
+    thr, _ = figdata.threshold_series(inv, "shear_modulus")
+    assert list(thr.status) == ["ok", "ok", "no_threshold_in_range"]
