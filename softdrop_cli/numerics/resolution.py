@@ -64,9 +64,9 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
     """Error estimate of ``fine`` from three grids with spacing ratio 2 (elementwise).
 
     With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
-    the asymptotic regime (same sign, |d1| < |d2|) the error of ``fine`` is |d1|/(2^p - 1), with p
-    clipped to ``order_bounds``.  Outside it (round-off level or pre-asymptotic) the estimate falls
-    back to max(|d1|, |d2|), which is pessimistic.  Returns (error, observed_order or nan).
+    the asymptotic regime (same sign, |d2| > 2 |d1|) the error of ``fine`` is |d1|/(2^p - 1), with
+    p clipped to ``order_bounds``.  Outside it (round-off level, or a sign change) the estimate is
+    |d1|, the first-order bound (p = 1).  Returns (error, observed_order or nan).
     """
     fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
     d1, d2 = fine - coarse, coarse - coarser
@@ -74,7 +74,7 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
         ratio = d2 / d1
         asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
-    err = np.where(asymptotic, np.abs(d1) / (2.0**p - 1.0), np.maximum(np.abs(d1), np.abs(d2)))
+    err = np.where(asymptotic, np.abs(d1) / (2.0**p - 1.0), np.abs(d1))
     return err, np.where(asymptotic, p, np.nan)
 
 

@@ -284,15 +284,19 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
         if not (0.0 < x[0] < math.pi and 0.0 < x[1] < math.pi):
             status, message = "failed", "contact angles left (0, pi) during minimisation"
             break
-        if np.max(np.abs(step)) < angle_tolerance_rad / 4.0:
-            status, message = "ok", f"converged in {it + 1} quasi-Newton steps"
-            break
         g_new = problem.gradient(x)
         y = g_new - g
         g = g_new
         if step @ y > 0:            # BFGS update keeps the Hessian positive definite
             hs = hess @ step
             hess = hess + np.outer(y, y) / (y @ step) - np.outer(hs, hs) / (step @ hs)
+        # the Newton correction still due at x is the minimiser's error (not the step just made:
+        # near the minimum quasi-Newton converges superlinearly, so that would overstate it)
+        residual = -np.linalg.solve(hess, g)
+        if np.max(np.abs(residual)) < angle_tolerance_rad / 4.0:
+            status, message = "ok", f"converged in {it + 1} quasi-Newton steps"
+            step = residual
+            break
     if status == "failed":
         out = _failed(message, *x)
         out.n_evaluations = problem.n_evaluations
