@@ -312,9 +312,14 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
                  + np.abs(domain_shift))
     # Delta theta's own error: the angle errors are correlated (mostly a common shift), so
     # extrapolate the coarse grids' Delta theta rather than adding the two angle errors
+    # round-off floor of Delta theta (which is exactly 0 by symmetry on a uniform layer, so only
+    # this term remains there): central differences of E (rounding ~eps |E|) over 2e-5 rad,
+    # through the Hessian's smallest curvature
+    noise = (np.finfo(float).eps * abs(problem.energy(x)) / GRADIENT_STEP
+             / max(np.min(np.linalg.eigvalsh(hess)), 1e-300))
     d_shift = [sh[1] - sh[0] for sh in shifts]
     dtheta_err = (float(richardson_error(0.0, -d_shift[0], -d_shift[1])[0]) + abs(step[1] - step[0])
-                  + abs(domain_shift[1] - domain_shift[0]))
+                  + abs(domain_shift[1] - domain_shift[0]) + 2.0 * noise)
     state = _record(problem, x[0], x[1], tuple(angle_err), status, message, dtheta_err)
     state.wall_time_s = time.perf_counter() - t0
     state._hessian = hess
