@@ -82,9 +82,9 @@ db = g~(x_l) b_0 per unit a (``log_u``, ``log_w``; u1^ ~ -pi db e^{-isx_l}/s^3 c
 the solved spectra in the tests).
 
 Cost (one call, default nz, pyFFTW, 2 cores; the interior sweep, O(ns nz 16 (nz + 1)), and
-the 2 nz transforms of the dense product dominate): n = 2^14 (nz 38) 0.45 s, 0.12 s with
-interior=False; n = 2^16 (nz 52) 2.7 s, 0.9 s (``state.evaluate`` of the uniform state: 0.008 s
-and 0.03 s).
+the 2 nz transforms of the dense product dominate; one BLAS thread): n = 2^14 (nz 38) 0.44 s,
+0.12 s with interior=False; n = 2^16 (nz 52) 2.7-3.1 s, 0.85 s (``state.evaluate`` of the
+uniform state: 0.008 s and 0.03 s).
 """
 
 from __future__ import annotations
