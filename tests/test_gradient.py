@@ -123,12 +123,36 @@ def test_hard_cases_finite_with_error_estimates(kw):
     assert all(math.isfinite(v) for v in st.error_estimate.values())
 
 
-def test_inadmissible_amplitude_and_stiffness_gradient_give_clear_status():
+def test_inadmissible_amplitude_gives_clear_status():
     st = solve_equilibrium(with_amplitude(SCENE, 1.0 * GAMMA_S))
     assert st.status == "failed" and "|a| < mean" in st.message
-    stiff = dataclasses.replace(SCENE, gradient=Gradient("shear_modulus", 100.0, 50e-6))
-    st = solve_equilibrium(stiff)
-    assert st.status == "failed" and "not available" in st.message
+
+
+STIFF = dataclasses.replace(SCENE, gradient=Gradient("shear_modulus", 0.0, 50e-6))
+
+
+def stiff(rel, tol=1e-4):
+    st = solve_equilibrium(with_amplitude(STIFF, rel * SCENE.shear_modulus_Pa), tolerance=tol)
+    assert st.status == "ok", st.message
+    return st
+
+
+def test_stiffness_gradient_asymmetry_is_odd_linear_and_zero_at_zero():
+    """The stiffness gradient's O(a) eigenstress solution inside the equilibrium: a = 0 is the
+    uniform solution, Delta theta is odd in a and linear for small a (cubic correction)."""
+    zero = stiff(0.0)
+    uniform = solve_equilibrium(dataclasses.replace(SCENE, gradient=None), tolerance=1e-4)
+    assert zero.theta_left_rad == uniform.theta_left_rad
+    plus, minus, double = stiff(0.05), stiff(-0.05), stiff(0.1)
+    err = plus.error_estimate["delta_theta_rad"] + minus.error_estimate["delta_theta_rad"]
+    assert plus.delta_theta_rad > 0 and abs(plus.delta_theta_rad + minus.delta_theta_rad) <= err
+    assert double.delta_theta_rad / plus.delta_theta_rad == pytest.approx(2.0, rel=2e-3)
+
+
+def test_stiffness_threshold_out_of_reach_at_one_kpa():
+    """~1 deg of asymmetry per 100 % variation at 1 kPa: 1.8 deg is not reached for |a| < G."""
+    res = threshold_gradient(with_amplitude(STIFF, 100.0), 1.8, tolerance=1e-4)
+    assert res.status == "no_threshold_in_range", res.message
 
 
 def test_asymmetry_curve_warm_starts_agree_with_cold_solves():

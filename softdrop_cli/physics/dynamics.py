@@ -117,6 +117,10 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "
                    f"{threshold_deg:g} deg: the droplet stays pinned", 0.0, 0, 0.0, 0.0, dth,
                    {"velocity_m_s": 0.0, "delta_theta_rad": st.error_estimate["delta_theta_rad"]}, st)
+    if scene.gradient is not None and scene.gradient.property == "shear_modulus":
+        return out("failed", "the moving droplet on a stiffness gradient is not available yet "
+                   "(its [Eel_moving] with the G~ term is not implemented); the static asymmetry "
+                   f"is {math.degrees(dth):.4g} deg, above the threshold", dth=dth, st=st)
     problem = _Problem(scene, tolerance, fft_options)
     angles = (st.theta_left_rad, st.theta_right_rad)
     h = scene.thickness_m

@@ -20,6 +20,7 @@ from . import energy, layer
 from .geometry import droplet_arc
 from .loads import ContactLoads
 from .perturbation import graded_tension_loads
+from .stiffness import stiffness_first_order
 from .surface import SingularParts
 
 
@@ -41,6 +42,15 @@ class Nondim:
 class GradedTension:
     """Upsilon(x) = sigma + amplitude g~(x) (nondimensional amplitude, in G h); ``profile(x)``
     returns g~ at positions x (in h)."""
+
+    amplitude: float
+    profile: object
+
+
+@dataclass(frozen=True)
+class GradedModulus:
+    """G(x) = G (1 + amplitude g~(x)) (nondimensional amplitude, in units of the mean G);
+    ``profile(x)`` returns g~ at positions x (in h)."""
 
     amplitude: float
     profile: object
@@ -91,6 +101,8 @@ class StateFields:
     w_hat: np.ndarray | None = None
     drag_paper: float = 0.0              # travelling load: [Psolid2] / (v G h), see ``evaluate``
     drag_work: float = 0.0               # rate of work of the applied loads / (v G h)
+    energy_elastic_boundary: float = float("nan")   # Clapeyron form (differs at O(a^2) when
+                                                    # the modulus is graded: truncation indicator)
 
     @property
     def energy_total(self) -> float:
@@ -112,8 +124,8 @@ def kink_widths(nd: Nondim, domain_half_width: float, half_width: float):
 
 def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_factory,
              volume: bool = False, fields: bool = True,
-             graded: GradedTension | None = None, rheology: Rheology | None = None,
-             shift: float = 0.0) -> StateFields:
+             graded: GradedTension | GradedModulus | None = None,
+             rheology: Rheology | None = None, shift: float = 0.0) -> StateFields:
     """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``.
 
     With ``rheology`` the load travels at speed v along +x over a viscoelastic layer: the layer
@@ -123,7 +135,13 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     v G h (the full dissipation ∬ tau:eps_dot is twice it); ``drag_work`` is the rate of work of
     the applied loads, -(1/pi) ∫ s Im(T^ conj u^ + N^ conj w^) ds, divided by v G h.
     ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).
+
+    A graded modulus (``GradedModulus``) adds the O(a) eigenstress correction of ``stiffness``;
+    ``energy_elastic`` is then the paper's volume form with G kept whole (MODEL.md 6) and
+    ``energy_elastic_boundary`` the Clapeyron form, which differs at O(a^2).
     """
+    if isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and rheology is not None:
+        raise ValueError("a travelling droplet on a stiffness gradient is not available yet")
     arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
     n, m = grid.n, grid.m
     dx = arc.half_width / m
@@ -146,7 +164,19 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
 
     weights = nd.sigma
     cache: dict = {}                 # kink shapes shared by the O(1) and the corrected fields
-    if graded is not None and graded.amplitude != 0.0:
+    stiff = None
+    if isinstance(graded, GradedModulus) and graded.amplitude != 0.0:
+        a = graded.amplitude
+        profile = graded.profile
+        stiff = stiffness_first_order(x, dx, s, loads, nd, lambda xx: profile(xx + shift),
+                                      fft.forward, fft.inverse, interior=True,
+                                      fft_factory=fft_factory)
+        u_hat = u_hat + a * stiff.u_hat
+        w_hat = w_hat + a * stiff.w_hat
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
+                                         extra_log_w=tuple(a * b for b in stiff.log_w),
+                                         extra_log_u=tuple(a * b for b in stiff.log_u))
+    elif graded is not None and graded.amplitude != 0.0:
         a = graded.amplitude
         k_u, k_w = parts.spectra(s)
         curv = np.stack([-(s * s) * (u_hat - k_u), -(s * s) * (w_hat - k_w)]) * phase
@@ -167,7 +197,12 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         weights = nd.sigma + a * g
 
     drag_paper = drag_work = 0.0
-    if rheology is None:
+    e_boundary = np.nan
+    if stiff is not None:
+        e_el = stiff.energy(graded.amplitude)
+        e_vol = e_el
+        e_boundary = stiff.energy_clapeyron(graded.amplitude)
+    elif rheology is None:
         e_el = energy.elastic_energy_boundary(ds, s, t_hat, n_hat, u_hat, w_hat,
                                               nd.sigma, nd.kappa, loads, nk)
         e_vol = np.nan
@@ -206,4 +241,5 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         x = u = w = u_x = w_x = None
     return StateFields(theta_left, theta_right, loads, arc.arc_length, grid, dx, x, u, w, u_x, w_x,
                        e_el, e_vol, e_s, e_liq, edge, s if fields else None,
-                       u_hat if fields else None, w_hat if fields else None, drag_paper, drag_work)
+                       u_hat if fields else None, w_hat if fields else None, drag_paper, drag_work,
+                       e_boundary)

@@ -36,7 +36,7 @@ from ..numerics.resolution import choose_resolution, richardson_error
 from .geometry import droplet_arc
 from .params import StaticScene
 from .profiles import PROFILES, profile_values
-from .state import GradedTension, Grid, Nondim, StateFields, evaluate
+from .state import GradedModulus, GradedTension, Grid, Nondim, StateFields, evaluate
 
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
@@ -101,9 +101,9 @@ def _failed(message: str, theta_l=float("nan"), theta_r=float("nan")) -> StaticS
                        error_estimate={}, status="failed", message=message)
 
 
-def graded_tension(scene: StaticScene) -> GradedTension | None:
-    """The scene's graded surface energy in layer units, or None (uniform, or a = 0: the O(a)
-    work is skipped entirely).  Raises ValueError for inadmissible gradients."""
+def graded_tension(scene: StaticScene) -> GradedTension | GradedModulus | None:
+    """The scene's graded surface energy or modulus in layer units, or None (uniform, or a = 0:
+    the O(a) work is skipped entirely).  Raises ValueError for inadmissible gradients."""
     grad = scene.gradient
     if grad is None or grad.property == "none" or grad.amplitude == 0.0:
         return None
@@ -117,12 +117,15 @@ def graded_tension(scene: StaticScene) -> GradedTension | None:
                          "(the graded property must stay positive)")
     if not (math.isfinite(grad.length_m) and grad.length_m > 0):
         raise ValueError(f"gradient.length_m = {grad.length_m!r}: must be finite and > 0")
-    if grad.property == "shear_modulus":
-        raise ValueError("stiffness (shear_modulus) gradients are not available yet: only the "
-                         "surface-energy gradient's O(a) solution is implemented")
     h, g = scene.thickness_m, scene.shear_modulus_Pa
     length, name = grad.length_m / h, grad.profile
-    return GradedTension(grad.amplitude / (g * h), lambda x: profile_values(name, x, length)[0])
+
+    def profile(x):
+        return profile_values(name, x, length)[0]
+
+    if grad.property == "shear_modulus":
+        return GradedModulus(grad.amplitude / g, profile)
+    return GradedTension(grad.amplitude / (g * h), profile)
 
 
 class _Problem:
