@@ -49,6 +49,14 @@ def _load(file: str) -> Scene:
         _fail(str(exc), EXIT_BAD_INPUT)
 
 
+def _call_solver(fn, *args, **kwargs):
+    """Run one physics call; any exception is a numerical failure: one line, exit 1."""
+    try:
+        return fn(*args, **kwargs)
+    except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
+        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+
+
 def _version_callback(value: bool) -> None:
     if value:
         typer.echo(f"softdrop {softdrop_cli.__version__}")
@@ -229,11 +237,8 @@ def threshold(
     from softdrop_cli.results import threshold_to_user
 
     sc, static = _graded(file)
-    try:
-        res = threshold_gradient(static, sc.motion.threshold_deg, tolerance=sc.numerics.tolerance,
-                                 fft_options=sc.numerics.fft_options())
-    except Exception as exc:  # noqa: BLE001
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    res = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
+                       tolerance=sc.numerics.tolerance, fft_options=sc.numerics.fft_options())
     out = threshold_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
@@ -264,11 +269,8 @@ def asymmetry(
     sc, static = _graded(file)
     rels = _parse_range(relative_variation)
     start = time.perf_counter()
-    try:
-        pts = asymmetry_curve(static, rels, tolerance=sc.numerics.tolerance,
-                              fft_options=sc.numerics.fft_options())
-    except Exception as exc:  # noqa: BLE001
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    pts = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
+                       fft_options=sc.numerics.fft_options())
     rows = asymmetry_to_user(pts, static.gradient.property)
     payload = {"config_file": file, "property": static.gradient.property, "points": rows,
                "wall_time_s": time.perf_counter() - start}
@@ -291,14 +293,11 @@ def velocity(
     from softdrop_cli.results import velocity_to_user
 
     sc, static = _graded(file)
-    try:
-        res = droplet_velocity(static, relaxation_time_s=sc.viscoelastic.relaxation_time_s,
-                               exponent=sc.viscoelastic.exponent,
-                               threshold_deg=sc.motion.threshold_deg,
-                               dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
-                               fft_options=sc.numerics.fft_options())
-    except Exception as exc:  # noqa: BLE001
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    res = _call_solver(droplet_velocity, static,
+                       relaxation_time_s=sc.viscoelastic.relaxation_time_s,
+                       exponent=sc.viscoelastic.exponent, threshold_deg=sc.motion.threshold_deg,
+                       dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
+                       fft_options=sc.numerics.fft_options())
     out = velocity_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: droplet velocity ({res.dissipation_convention} dissipation)",

@@ -592,11 +592,11 @@ def _check_gradient(values: dict[str, dict[str, Any]], raw_gradient: dict[str, A
                      f"{unit.symbol} (the graded property must stay positive)")
 
 
-def parse_scene(text: str, path: str = "<string>") -> Scene:
-    """Parse and validate scene-file text. Raises ``ConfigError``."""
-    path = str(path)
+def load_toml_text(text: str, path: str) -> dict[str, Any]:
+    """tomllib.loads with a syntax error turned into ``ConfigError`` naming file, line, column
+    and quoting the line (scene and grid files alike)."""
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         msg = str(exc)
         m = re.search(r"line (\d+)", msg)
@@ -606,7 +606,12 @@ def parse_scene(text: str, path: str = "<string>") -> Scene:
         if line and 1 <= line <= len(lines):
             quoted = f"\n    {line} | {lines[line - 1]}"
         raise ConfigError(f"{_where(path, line)}TOML syntax error: {msg}{quoted}") from None
-    return scene_from_data(data, path, text)
+
+
+def parse_scene(text: str, path: str = "<string>") -> Scene:
+    """Parse and validate scene-file text. Raises ``ConfigError``."""
+    path = str(path)
+    return scene_from_data(load_toml_text(text, path), path, text)
 
 
 def scene_from_data(data: Mapping[str, Any], path: str = "<string>", text: str = "") -> Scene:

@@ -34,7 +34,6 @@ import itertools
 import json
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
@@ -391,15 +390,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
     ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``.
     """
     path = str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        msg = str(exc)
-        m = re.search(r"line (\d+)", msg)
-        line = int(m.group(1)) if m else None
-        lines = text.splitlines()
-        quoted = f"\n    {line} | {lines[line - 1]}" if line and 1 <= line <= len(lines) else ""
-        raise ConfigError(f"{config._where(path, line)}TOML syntax error: {msg}{quoted}") from None
+    data = config.load_toml_text(text, path)
 
     problems = _Problems(path, text)
     kind, name, file_max = _parse_sweep_section(data.pop("sweep", None), path, problems)
