@@ -173,3 +173,21 @@ def test_delta_theta_error_estimate_within_factor_ten(tol):
     est = st.error_estimate["delta_theta_rad"]
     assert true > 10 * ref.error_estimate["delta_theta_rad"]
     assert true / 10 <= est <= 10 * true, (true, est)
+
+
+@pytest.mark.parametrize("case", [
+    pytest.param({"amplitude": 990.0}, id="a=0.99G"),
+    pytest.param({"length_m": 5e-2}, id="L=50mm"),
+    pytest.param({"thickness_m": 1e-6}, id="h=1um"),
+    pytest.param({"length_m": 1e-6}, id="L=1um", marks=pytest.mark.slow),      # 26 s
+])
+def test_stiffness_hard_cases_finite_with_error_estimates(case):
+    """Stiffness gradient near the positivity limit, very sharp and very wide profiles, a thin
+    layer: finite Delta theta with a finite error estimate.  (h = 10 mm needs 131072 points
+    and ~500 s at tolerance 1e-3: not in the suite.)"""
+    grad = Gradient("shear_modulus", case.get("amplitude", 50.0), case.get("length_m", 50e-6))
+    scene = dataclasses.replace(STIFF, gradient=grad, thickness_m=case.get("thickness_m", 50e-6))
+    st = solve_equilibrium(scene, tolerance=1e-3)
+    assert st.status == "ok", st.message
+    assert math.isfinite(st.delta_theta_rad)
+    assert 0 < st.error_estimate["delta_theta_rad"] < 0.1 * max(abs(st.delta_theta_rad), 1e-6)
