@@ -217,7 +217,7 @@ def _threshold_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[s
         ax.set_xscale("log")
         ax.xaxis.set_major_locator(FixedLocator(s.x))       # ticks at the means, plain numbers
         ax.xaxis.set_minor_locator(NullLocator())
-        ax.set_xticklabels([f"{x:g}" for x in s.x])
+        ax.set_xticklabels([f"{x:g}" for x in s.x], rotation=45 if len(s.x) > 6 else 0)
     ymax = np.nanmax(s.y[ok])
     ax.set_ylim(0, ymax * 1.45)                             # the legend on top
     twin = ax.twinx()
@@ -229,7 +229,8 @@ def _threshold_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[s
     twin.grid(False)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = twin.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="upper center")
+    # the "no threshold" markers sit along the top: keep the legend off them
+    ax.legend(h1 + h2, l1 + l2, loc="lower right" if none.any() else "upper center")
 
 
 def dalpha(inv: fd.Inventory, out_dir: Path | None = None,
