@@ -242,25 +242,22 @@ def _run_threshold(point: dict[str, Any]) -> dict[str, Any]:
                              tolerance=scene.numerics.tolerance,
                              fft_options=scene.numerics.fft_options())
     d = threshold_to_user(res)
-    se = res.property == "surface_energy"
-    out = {
-        "threshold_amplitude_mN_m": _nan_if_none(d["threshold_amplitude"]) if se else math.nan,
-        "threshold_amplitude_kPa": math.nan if se else _nan_if_none(d["threshold_amplitude"]),
-        "threshold_relative_variation": _nan_if_none(d["threshold_relative_variation"]),
-        "threshold_max_slope_mN_m_per_um": _nan_if_none(d["threshold_max_slope_per_um"]) if se else math.nan,
-        "threshold_max_slope_kPa_per_um": math.nan if se else _nan_if_none(d["threshold_max_slope_per_um"]),
-        "delta_theta_at_threshold_deg": _nan_if_none(d["delta_theta_at_threshold_deg"]),
-        "n_solves": float(res.n_solves),
-    }
-    e = d["error_estimate"]
-    out["error_estimate"] = {
-        "threshold_amplitude_mN_m": _nan_if_none(e["threshold_amplitude"]) if se else math.nan,
-        "threshold_amplitude_kPa": math.nan if se else _nan_if_none(e["threshold_amplitude"]),
-        "threshold_relative_variation": _nan_if_none(e["threshold_relative_variation"]),
-        "threshold_max_slope_mN_m_per_um": _nan_if_none(e["threshold_max_slope_per_um"]) if se else math.nan,
-        "threshold_max_slope_kPa_per_um": math.nan if se else _nan_if_none(e["threshold_max_slope_per_um"]),
-        "delta_theta_at_threshold_deg": _nan_if_none(e["delta_theta_at_threshold_deg"]),
-    }
+    unit = "mN_m" if res.property == "surface_energy" else "kPa"
+
+    def split(values: dict[str, Any]) -> dict[str, float]:
+        """The per-unit datasets: the graded property's unit gets the value, the other NaN."""
+        out = {"threshold_relative_variation": _nan_if_none(values["threshold_relative_variation"]),
+               "delta_theta_at_threshold_deg": _nan_if_none(values["delta_theta_at_threshold_deg"])}
+        for u in ("mN_m", "kPa"):
+            mine = u == unit
+            out[f"threshold_amplitude_{u}"] = _nan_if_none(values["threshold_amplitude"]) if mine else math.nan
+            out[f"threshold_max_slope_{u}_per_um"] = (_nan_if_none(values["threshold_max_slope_per_um"])
+                                                      if mine else math.nan)
+        return out
+
+    out = split(d)
+    out["n_solves"] = float(res.n_solves)
+    out["error_estimate"] = split(d["error_estimate"])
     out["status"], out["message"] = res.status, res.message
     return out
 
