@@ -35,6 +35,7 @@ from .statics import StaticState, _Problem, solve_equilibrium
 DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
 SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
 SHIFT_STEP = 1e-3                        # central-difference step in X, units of h
+BRACKET = 0.2                            # half-width in log tau of the bracket around the guess
 
 
 @dataclass
@@ -74,8 +75,8 @@ class TravellingDroplet:
         """(F, D): -dE/dX and the dissipation per unit v, nondimensional (units G h); with
         ``work`` also the rate of work of the applied loads per unit v (equal to the full D)."""
         rh = Rheology(tau, self.exponent)
-        plus = self.problem.fields(*self.angles, grid, rheology=rh, shift=self.step)
-        minus = self.problem.fields(*self.angles, grid, rheology=rh, shift=-self.step)
+        plus = self.problem.fields(*self.angles, grid, rheology=rh, shift=self.step, work_check=work)
+        minus = self.problem.fields(*self.angles, grid, rheology=rh, shift=-self.step, work_check=work)
         force = -(plus.energy_total - minus.energy_total) / (2.0 * self.step)
         drag = 0.5 * (plus.drag_paper + minus.drag_paper) * self.factor
         if work:
@@ -117,35 +118,47 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "
                    f"{threshold_deg:g} deg: the droplet stays pinned", 0.0, 0, 0.0, 0.0, dth,
                    {"velocity_m_s": 0.0, "delta_theta_rad": st.error_estimate["delta_theta_rad"]}, st)
-    if scene.gradient is not None and scene.gradient.property == "shear_modulus":
-        return out("failed", "the moving droplet on a stiffness gradient is not available yet "
-                   "(its [Eel_moving] with the G~ term is not implemented); the static asymmetry "
-                   f"is {math.degrees(dth):.4g} deg, above the threshold", dth=dth, st=st)
     problem = _Problem(scene, tolerance, fft_options)
     angles = (st.theta_left_rad, st.theta_right_rad)
     h = scene.thickness_m
     taus = [v * relaxation_time_s / h for v in SPEED_RANGE_M_S]
     factor = DISSIPATION_FACTOR[dissipation]
     probe = TravellingDroplet(problem, *angles, exponent, factor)
-    f_low, _ = probe.balance(taus[0])
+    f_low, d_low = probe.balance(taus[0])
     direction = 1 if f_low > 0 else -1
     if direction < 0:        # solve the mirror image, which moves along +x
         problem = _Problem(mirrored(scene), tolerance, fft_options)
         angles = angles[::-1]
-    drop = TravellingDroplet(problem, *angles, exponent, factor)
+        probe = TravellingDroplet(problem, *angles, exponent, factor)
+        f_low, d_low = probe.balance(taus[0])
+    drop = probe
+    known = {}                                   # log tau -> release - dissipation
 
     def h_of(log_tau):
-        f, d = drop.balance(math.exp(log_tau))
-        return f - d
+        if log_tau not in known:
+            f, d = drop.balance(math.exp(log_tau))
+            known[log_tau] = f - d
+        return known[log_tau]
 
     lo, hi = math.log(taus[0]), math.log(taus[1])
+    known[lo] = f_low - d_low
     h_lo, h_hi = h_of(lo), h_of(hi)
     if not (h_lo > 0 > h_hi):
         return out("no_root", f"release - dissipation does not change sign for v in "
                    f"[{SPEED_RANGE_M_S[0] * 1e6:g}, {SPEED_RANGE_M_S[1] * 1e6:g}] um/s "
                    f"(ends {h_lo:.3g}, {h_hi:.3g})", direction=direction, dth=dth, st=st,
                    n=problem.n_evaluations)
-    root = brentq(h_of, lo, hi, xtol=1e-12, rtol=1e-12)
+    # a first guess from the slow end (release ~ constant, dissipation ~ tau^n) and a bracket
+    # of +-BRACKET around it when it holds (it does unless the speed is far from slow), so
+    # Brent needs a few balances instead of a dozen; then the tightest bracket known
+    guess = min(max(lo + math.log(f_low / d_low) / exponent if d_low > 0 else lo, lo), hi)
+    for x in (guess - BRACKET, guess + BRACKET):
+        if lo < x < hi:
+            h_of(x)
+    below = max(x for x, hx in known.items() if hx > 0)
+    above = min(x for x, hx in known.items() if hx < 0 and x > below)
+    # log tau to 1e-3 of the tolerance: far below the error estimate, and fewer costly balances
+    root = brentq(h_of, below, above, xtol=max(1e-12, 1e-3 * tolerance), rtol=1e-12)
     tau = math.exp(root)
     v = tau * h / relaxation_time_s
     force, drag, work = drop.balance(tau, work=True)
@@ -155,8 +168,11 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
     err_f = float(richardson_error(force, coarse[0][0], coarse[1][0])[0])
     err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1])[0])
-    eps = 1e-3
-    dh = (h_of(root + eps) - h_of(root - eps)) / (2 * eps)
+    if above - below <= 2.0 * BRACKET + 1e-12:   # the bracket's secant: good enough for an error
+        dh = (known[above] - known[below]) / (above - below)
+    else:
+        eps = 1e-3
+        dh = (h_of(root + eps) - h_of(root - eps)) / (2 * eps)
     err_log_tau = (err_f + err_d + problem.edge_amplitude * abs(force)) / abs(dh)
     errors = {"velocity_m_s": v * err_log_tau,
               "energy_release_rate_W_m": v * scale * (err_f + abs(force) * err_log_tau),

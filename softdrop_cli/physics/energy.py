@@ -232,3 +232,30 @@ def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, t
         f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
         out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))
     return tuple(out)
+
+
+def travelling_energy_and_drag(s, t_hat, n_hat, u_hat, w_hat, modulus, loads: ContactLoads,
+                               sigma, kappa, tau, exponent):
+    """The travelling load on the uniform viscoelastic layer (MODEL.md 8), nondimensional.
+
+    ``s`` the grid's n/2 + 1 wavenumbers, ``modulus`` g(s)/G there (``layer.complex_modulus``),
+    (``u_hat``, ``w_hat``) the surface response to (``t_hat``, ``n_hat``).  Returns
+    (energy, drag_paper, drag_work): [Eel_moving] = ∫ Re(g/G) D ds, [Psolid2]/(v G h) =
+    ∫ -s Im(g/G) D ds (D the |eps|^2 density of the volume form; the full dissipation is twice
+    it), and the rate of work of the applied loads per unit v,
+    -(1/pi) ∫ s Im(T^ conj u^ + N^ conj w^) ds, which equals the full dissipation; each with its
+    analytic tail beyond the last mode (``dynamic_tails``).
+    """
+    from . import layer
+
+    ds = s[1]
+    gm = modulus[1:]
+    coeffs = layer.interior_coefficients(s[1:], t_hat[1:] / gm, n_hat[1:] / gm, sigma / gm, kappa / gm)
+    dens = layer.volume_energy_density(s[1:], *coeffs)
+    storage_tail, drag_tail = dynamic_tails(loads, s[-1], ds, sigma, kappa, tau, exponent)
+    d0 = abs(t_hat[0]) ** 2 / (2.0 * np.pi)                   # s = 0: static simple shear
+    e_el = ds * (0.5 * d0 + np.sum(np.real(gm) * dens)) + storage_tail
+    drag_paper = ds * np.sum(-s[1:] * np.imag(gm) * dens) + drag_tail
+    work = -np.imag(t_hat * np.conj(u_hat) + n_hat * np.conj(w_hat)) * s / np.pi
+    drag_work = ds * np.sum(work[1:]) + 2.0 * drag_tail
+    return float(e_el), float(drag_paper), float(drag_work)

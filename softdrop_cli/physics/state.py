@@ -21,6 +21,7 @@ from .geometry import droplet_arc
 from .loads import ContactLoads
 from .perturbation import graded_tension_loads
 from .stiffness import stiffness_first_order
+from .stiffness_moving import moving_stiffness_first_order
 from .surface import SingularParts
 
 
@@ -125,7 +126,8 @@ def kink_widths(nd: Nondim, domain_half_width: float, half_width: float):
 def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_factory,
              volume: bool = False, fields: bool = True,
              graded: GradedTension | GradedModulus | None = None,
-             rheology: Rheology | None = None, shift: float = 0.0) -> StateFields:
+             rheology: Rheology | None = None, shift: float = 0.0,
+             work_check: bool = True) -> StateFields:
     """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``.
 
     With ``rheology`` the load travels at speed v along +x over a viscoelastic layer: the layer
@@ -134,14 +136,16 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     volume form, and ``drag_paper`` = ∫ s (s tau)^n sin(n pi/2) D ds is [Psolid2] divided by
     v G h (the full dissipation ∬ tau:eps_dot is twice it); ``drag_work`` is the rate of work of
     the applied loads, -(1/pi) ∫ s Im(T^ conj u^ + N^ conj w^) ds, divided by v G h.
-    ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).
+    ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).  On a stiffness
+    gradient ``drag_work`` costs a quarter more and is computed only with ``work_check`` (nan
+    otherwise).
 
     A graded modulus (``GradedModulus``) adds the O(a) eigenstress correction of ``stiffness``;
     ``energy_elastic`` is then the paper's volume form with G kept whole (MODEL.md 6) and
-    ``energy_elastic_boundary`` the Clapeyron form, which differs at O(a^2).
+    ``energy_elastic_boundary`` the Clapeyron form, which differs at O(a^2).  With ``rheology``
+    as well the correction is ``stiffness_moving``'s: [Eel_moving] and [Psolid2] with G~ kept
+    (the energy then depends on ``shift``, which is what drives the droplet).
     """
-    if isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and rheology is not None:
-        raise ValueError("a travelling droplet on a stiffness gradient is not available yet")
     arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
     n, m = grid.n, grid.m
     dx = arc.half_width / m
@@ -164,8 +168,18 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
 
     weights = nd.sigma
     cache: dict = {}                 # kink shapes shared by the O(1) and the corrected fields
-    stiff = None
-    if isinstance(graded, GradedModulus) and graded.amplitude != 0.0:
+    stiff = moving = None
+    if isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and rheology is not None:
+        a = graded.amplitude
+        profile = graded.profile
+        moving = moving_stiffness_first_order(x, dx, s, loads, nd, lambda xx: profile(xx + shift),
+                                              rheology, fft_factory=fft_factory, check=work_check)
+        u_hat = u_hat + a * moving.u_hat
+        w_hat = w_hat + a * moving.w_hat
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
+                                         extra_log_w=tuple(a * b for b in moving.log_w),
+                                         extra_log_u=tuple(a * b for b in moving.log_u))
+    elif isinstance(graded, GradedModulus) and graded.amplitude != 0.0:
         a = graded.amplitude
         profile = graded.profile
         stiff = stiffness_first_order(x, dx, s, loads, nd, lambda xx: profile(xx + shift),
@@ -211,18 +225,17 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
             dens = layer.volume_energy_density(s[1:], a_, b_, c_, d_)
             e_vol = energy.elastic_energy_volume(ds, s, dens, t_hat[0], loads, nd.sigma, nd.kappa, nk)
     else:
-        gm = modulus[1:]
-        coeffs = layer.interior_coefficients(s[1:], t_hat[1:] / gm, n_hat[1:] / gm,
-                                             nd.sigma / gm, nd.kappa / gm)
-        dens = layer.volume_energy_density(s[1:], *coeffs)
-        storage_tail, drag_tail = energy.dynamic_tails(loads, s[-1], ds, nd.sigma, nd.kappa,
-                                                       rheology.tau, rheology.exponent)
-        d0 = abs(t_hat[0]) ** 2 / (2.0 * np.pi)                   # s = 0: static simple shear
-        e_el = ds * (0.5 * d0 + np.sum(np.real(gm) * dens)) + storage_tail
+        e_el, drag_paper, drag_work = energy.travelling_energy_and_drag(
+            s, t_hat, n_hat, u_hat, w_hat, modulus, loads, nd.sigma, nd.kappa, rheology.tau,
+            rheology.exponent)
+        if moving is not None:          # the a^0 terms above are the uniform layer's
+            a = graded.amplitude
+            e_el = moving.energy(a, e_el)
+            drag_paper = moving.drag(a, drag_paper)
+            # the loads' work rate less the frozen state's non-dissipative rate (stiffness_moving)
+            drag_work = (drag_work + a * moving.work_tail - 2.0 * moving.frozen_power_excess(a)
+                         if work_check else np.nan)
         e_vol = e_el
-        drag_paper = ds * np.sum(-s[1:] * np.imag(gm) * dens) + drag_tail
-        work = -np.imag(t_hat * np.conj(u_hat) + n_hat * np.conj(w_hat)) * s / np.pi
-        drag_work = ds * np.sum(work[1:]) + 2.0 * drag_tail
 
     k_u, k_w = parts.spectra(s)
     rem_u, rem_w = u_hat - k_u, w_hat - k_w

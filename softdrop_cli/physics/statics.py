@@ -156,11 +156,11 @@ class _Problem:
         return Grid(self.resolution.n, self.resolution.m)
 
     def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False,
-               rheology=None, shift=0.0) -> StateFields:
+               rheology=None, shift=0.0, work_check=False) -> StateFields:
         self.n_evaluations += 1
         return evaluate(self.nd, theta_l, theta_r, grid or self.grid, self.fft_factory,
                         volume=volume, fields=keep, graded=self.graded, rheology=rheology,
-                        shift=shift)
+                        shift=shift, work_check=work_check)
 
     def energy(self, x, grid: Grid | None = None) -> float:
         return self.fields(x[0], x[1], grid).energy_total

@@ -221,8 +221,15 @@ def _top_bottom_parts(s, a_, b_, c_, d_, zeta, eta):
     return top, bot
 
 
+def _at(value, mask):
+    """A tension given per wavenumber (an array: the travelling layer's sigma/g(s)) restricted
+    to ``mask``; a scalar unchanged."""
+    return value[mask] if np.ndim(value) else value
+
+
 def layer_strain_at_nodes(s, t_hat, n_hat, sigma, kappa, nodes: ZNodes):
     """O(1) strains (eps_zz^, eps_xz^) of the uniform layer at the z nodes, shape (ns, nz).
+    ``sigma``, ``kappa``: scalars, or arrays (ns,) (a complex modulus divided out per s).
 
     eps_zz^ = s (a - b), eps_xz^ = i s (a + b) with the interior coefficients of
     ``layer.interior_coefficients``; s = 0 is simple shear, eps_xz^ = T^(0)/2.
@@ -232,8 +239,8 @@ def layer_strain_at_nodes(s, t_hat, n_hat, sigma, kappa, nodes: ZNodes):
     e_xz = np.zeros((s.size, nodes.nz), dtype=complex)
     pos = s > 0
     sp = s[pos][:, None]
-    a_, b_, c_, d_ = (v[:, None] for v in layer.interior_coefficients(s[pos], t_hat[pos], n_hat[pos],
-                                                                       sigma, kappa))
+    a_, b_, c_, d_ = (v[:, None] for v in layer.interior_coefficients(
+        s[pos], t_hat[pos], n_hat[pos], _at(sigma, pos), _at(kappa, pos)))
     top, bot = _top_bottom_parts(sp, a_, b_, c_, d_, sp * nodes.depth, sp * nodes.z)
     e_zz[pos] = sp * (top - bot)
     e_xz[pos] = 1j * sp * (top + bot)
@@ -319,7 +326,9 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     particular solution's base values, then ``layer.interior_coefficients`` with the residual
     top tractions) fixes the four boundary conditions.
 
-    ``t_xz``, ``t_zz``: (ns, nz) transforms of tau*_xz, tau*_zz at the nodes.  Surface values
+    ``t_xz``, ``t_zz``: (ns, nz) transforms of tau*_xz, tau*_zz at the nodes; ``sigma``,
+    ``kappa`` scalars or (ns,) arrays (``stiffness_moving`` divides a complex modulus out per s).
+    Surface values
     use the end-point integrals J^-(1), J^+(0) by the nodes' Gauss rule (smooth integrands in u,
     spectrally accurate); interior strains use the product-integration sweeps (``_sweeps``).
     """
@@ -357,6 +366,7 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     _, d1 = bd(np.sum(kt1 * fx, 1), np.sum(kt1 * fz, 1))
     b0, _ = bd(np.sum(kb0 * fx, 1), np.sum(kb0 * fz, 1))          # J_0^+[B](0)
     b1, _ = bd(np.sum(kb1 * fx, 1), np.sum(kb1 * fz, 1))
+    sigma, kappa = _at(sigma, pos), _at(kappa, pos)       # per-s tensions (travelling layer)
     u_hat[pos], w_hat[pos], coeffs = _close(sp, d0, d1, b0, b1, sigma, kappa)
     if not interior:
         return EigenstressResponse(u_hat, w_hat)

@@ -1,0 +1,302 @@
+"""O(a) stiffness correction of the travelling droplet ([Eel_moving] with the G~ term, MODEL.md 8).
+
+Nondimensional as ``stiffness`` (lengths / h, stresses / Gbar).  The droplet travels at v along +x
+over G(x) = 1 + a g~(x + X); in the droplet's frame the power-law layer answers with the
+operator L (symbol g(s)/G = 1 + (-i s tau)^n, tau = v t_v / h, ``layer.complex_modulus``):
+the stress is tau = 2 (1 + a g~) L[eps] - p I ([dyn_stress_tensor] with zeta = G(x)(...)).
+The position X of the droplet relative to the gradient is held fixed while the state is solved
+(the steady travelling state of the frozen profile; X enters only through g~(x + X), which is
+what the release rate -v dE/dX differentiates).
+
+O(a) problem.  Expanding, the O(a) field is the travelling uniform layer loaded by the eigenstress
+tau* = 2 g~ L[eps0] (trace-free): per wavenumber 2 g eps1^ - p1^ + tau*^ with the top tractions
+of the surface tensions.  Dividing by g(s) gives the static eigenstress problem of ``stiffness``
+with eigenstress tau*^/g and tensions sigma/g, kappa/g, solved by the same Green's function on
+the same z nodes (``stiffness.eigenstress_response`` takes per-s tensions).  tau* is formed in
+physical space on a grid twice as dense (no aliasing), as in the static case.
+
+Energies.  [Eel_moving] with G kept whole (the paper's volume form, MODEL.md 6):
+    E(a) = 2 ∬ (1 + a g~) eps . S[eps] dx dz,            eps = eps0 + a eps1,
+S the storage operator, symbol Re(g/G).  The paper's integrand carries the complex factor
+1 + (-i s v t_v)^n; for a uniform layer only its real part survives the s-integral, and with G~
+the imaginary (odd) part would pair into the commutator [g~, Im L] -- not a stored energy -- so
+we keep the storage symbol (our choice, README).  At a = 0 this is
+``energy.travelling_energy_and_drag``'s storage energy and at v = 0 ``stiffness``'s volume form.
+Dissipation per unit v, the paper's [Psolid2] convention (the full one is twice it):
+    D(a) = 2 ∬ (1 + a g~) eps . Dd[eps] dx dz,           Dd: symbol -s Im(g/G) = s (s tau)^n sin(n pi/2),
+a positive operator, which for a uniform layer is all of ∬ tau:eps_dot / (2 v).  With a graded
+modulus the whole rate of the frozen travelling state, P(a) = 2 ∬ (1 + a g~) (-d_x eps) . L[eps]
+(``frozen_power``), also holds the storage part, 2 ∬ G (-d_x eps) . S[eps] -> ∬ G' |eps|^2 as
+v -> 0 (nonzero even for an elastic layer: stored energy carried over the gradient, released, not
+dissipated), and the commutator 2 ∬ G' eps . I[eps] of the loss symbol I = i Im(g/G); we exclude
+both from the dissipation (our choice, README; the paper keeps only the O(1) dissipation).  The
+rate of work of the applied loads equals 2 P(a) in the frozen state (to O(a^2): the forms keep
+G whole, the fields are truncated); ``state.evaluate`` reports it less 2 (P - D), which then
+equals the full dissipation 2 D: the built-in check (``check``).
+Each form is a cubic in a (``MovingStiffnessCorrection``): the a^0 term is the uniform travelling
+layer's; the products with g~ are formed in physical space (the a^1 one on the dense grid), the
+others by Parseval (one-sided sums over the solved modes, ``stiffness._one_sided``).
+
+Tails beyond the last mode.  The a^0 terms carry the exact analytic tails of ``energy``.  The
+O(a) ones come from the local modulus: near each contact line the field is the half-space one
+with modulus (1 + a g~(x_l)) g(s), so the a^1 tails are g~(x_l) times the mu-derivative of that
+line's half-space density (``_line_tails``).  They matter: the drag integrand decays only like
+s^(n-2), and on a stiff layer with tau s ~ 100 at the cut the cross terms' tail alone moved D1 by
+6 % before it was kept.  Dropped: the a^2, a^3 tails, the line-line interference and the O(s^-4)
+g~' terms (the static solver keeps the last two; in the static limit all O(a) tails together
+change the release rate by 1.2e-6 relative, paper scene at 5 kPa, 60 % variation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import energy, layer
+from .loads import ContactLoads
+from .stiffness import (DEFAULT_DELTA_SCALE, _CHUNK, _log_increments, _one_sided,
+                        _to_x, default_nz, eigenstress_response,
+                        layer_strain_at_nodes, seam_window, z_nodes)
+
+
+@dataclass
+class MovingStiffnessCorrection:
+    """O(a) correction of one travelling state (per unit a; nondimensional, G h^2 and G h).
+
+    ``u_hat``, ``w_hat``: u1^, w1^ at z = 1 (continuous-transform normalisation, as
+    ``state.StateFields.u_hat``); ``log_u``, ``log_w``: increments of the kink coefficients (as
+    ``stiffness.StiffnessCorrection``).  ``energy_terms`` (E1, E2, E3) and ``drag_terms``
+    (D1, D2, D3): the a^1..a^3 coefficients of E(a) and D(a) (module docstring; the a^0 terms
+    are the uniform travelling layer's).  ``work_tail``: the O(a) part of the tail of the rate
+    of work of the loads (full convention), per unit a.
+    """
+
+    s: np.ndarray
+    u_hat: np.ndarray
+    w_hat: np.ndarray
+    log_u: tuple
+    log_w: tuple
+    energy_terms: tuple
+    drag_terms: tuple
+    frozen_power_terms: tuple
+    work_tail: float
+    nz: int
+    delta: float
+
+    def energy(self, a: float, e00: float) -> float:
+        """[Eel_moving] with G~: E(a) given the a^0 term ``e00``."""
+        e1, e2, e3 = self.energy_terms
+        return e00 + a * (e1 + a * (e2 + a * e3))
+
+    def frozen_power_excess(self, a: float) -> float:
+        """P(a) - D(a): the frozen state's rate 2 ∬ G (-d_x eps) . L[eps] per unit v beyond the
+        dissipation (zero for a uniform layer; module docstring)."""
+        (p1, p2, p3), (d1, d2, d3) = self.frozen_power_terms, self.drag_terms
+        return a * ((p1 - d1) + a * ((p2 - d2) + a * (p3 - d3)))
+
+    def drag(self, a: float, d00: float) -> float:
+        """[Psolid2] / v with G~: D(a) given the a^0 term ``d00``."""
+        d1, d2, d3 = self.drag_terms
+        return d00 + a * (d1 + a * (d2 + a * d3))
+
+
+# the quadratic forms 2 ∬ (1 + a g~) P[eps] Q[eps] by their symbols (P, Q)
+_FORMS = {"energy": ("eps", "storage"), "dissipation": ("eps", "dissipation"),
+          "frozen_power": ("rate", "stress")}
+
+
+def _symbols(s, modulus, check: bool) -> dict:
+    """Fourier symbols at s >= 0: the stress L (g/G), storage Re(g/G), dissipation -s Im(g/G)
+    (real and even in s: a positive operator), identity, and (``check``) -d_x."""
+    out = {"eps": np.ones(s.size), "stress": modulus, "storage": np.real(modulus),
+           "dissipation": -s * np.imag(modulus)}
+    if check:
+        out["rate"] = -1j * s
+    return out
+
+
+def _pair(f, g, weight, ds) -> float:
+    """2 ∬ f g dx dz of two real strain-like fields from their transforms (zz, xz) at the
+    nodes, each (modes, nz): Parseval, one-sided."""
+    return 2.0 * _one_sided(np.real(f[0] * np.conj(g[0]) + f[1] * np.conj(g[1])) @ weight, ds)
+
+
+def _graded_product(f_x, g_x, profile, weight, dx) -> float:
+    """2 ∬ g~ f g dx dz from physical samples (rows: the nz zz nodes, then the nz xz nodes)."""
+    nz = weight.size
+    prod = np.einsum("ij,ij,j->i", f_x, g_x, profile, optimize=False)
+    return 2.0 * dx * float((prod[:nz] + prod[nz:]) @ weight)
+
+
+_TAIL_DECADES = 8.0                     # the tails' quadrature runs to 1e8 s0 (as ``energy``)
+_TAIL_NODES = np.polynomial.legendre.leggauss(16)
+
+
+def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
+    """O(a) tails beyond s0, line by line, from the local modulus (1 + a g~(x_l)) g(s).
+
+    Near line l the exact field is the half-space one of the line's loads with the modulus
+    mu g(s), mu = 1 + a g~_l, whose |eps|^2 density is D(mu) = sum_c c^2 / (pi s |2 mu g +
+    t_c s|^2) (c = f_l with t = kappa, n_l and its pressure step P/s with t = sigma).  The a^1
+    coefficient of 2 ∬ (1 + a g~) eps . M[eps] (truncated field, G whole) is then
+    g~_l (D(1) + dD/dmu(1)) weighted by the symbol M: the first term is the graded product's
+    (``direct``), the second the cross terms' (``cross``).  Returns, per line, a dict of
+    {direct, cross} -> (storage, drag) integrals over (s0, inf): composite Gauss-Legendre in
+    log s up to 1e8 s0 and the power-law far field beyond (the cross density decays one power
+    faster and its far field is dropped).  Non-oscillating parts only (the line-line
+    interference averages out) and no trapezoid end term: both are below the Richardson
+    estimate of the solver.
+    """
+    panels = 12
+    x, w = _TAIL_NODES
+    edges = np.linspace(np.log(s0), np.log(s0) + _TAIL_DECADES * np.log(10.0), panels + 1)
+    half = 0.5 * (edges[1:] - edges[:-1])
+    t = (0.5 * (edges[1:] + edges[:-1])[:, None] + half[:, None] * x[None, :]).ravel()
+    wt = (half[:, None] * w[None, :]).ravel()
+    s = np.exp(t)
+    g = layer.complex_modulus(s, tau, exponent)
+    weights = (np.real(g), -s * np.imag(g))                  # storage, dissipation symbols
+    s_far = s0 * 10.0 ** _TAIL_DECADES
+    out = []
+    for f, nrm in ((loads.f_left, loads.n_left), (loads.f_right, loads.n_right)):
+        amp_t, amp_n = f * f, nrm * nrm + 0.5 * loads.pressure**2 / (s * s)
+        dens, cross = 0.0, 0.0
+        for amp, ten in ((amp_t, kappa), (amp_n, sigma)):
+            q = np.abs(2.0 * g + ten * s) ** 2
+            dq = -4.0 * np.real(g) * ten * s - 2.0 * ten * ten * s * s     # d q / d mu at mu = 1
+            dens = dens + amp / q / (np.pi * s)
+            cross = cross + amp * (-2.0 / q - dq / (q * q)) / (np.pi * s)
+        far = (f * f / kappa**2 + nrm * nrm / sigma**2) / np.pi * tau**exponent
+        far = (far * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
+               far * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
+        jac = wt * s
+        out.append({"direct": tuple(float(np.sum(jac * wm * dens)) + fp for wm, fp in zip(weights, far)),
+                    "cross": tuple(float(np.sum(jac * wm * cross)) for wm in weights)})
+    return out
+
+
+def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rheology, *,
+                                 fft_factory, nz: int | None = None,
+                                 delta_scale: float = DEFAULT_DELTA_SCALE,
+                                 pad: int = 2, check: bool = False) -> MovingStiffnessCorrection:
+    """O(a) correction for G = 1 + a g~(x) under the load travelling at tau = v t_v / h.
+
+    Arguments as ``stiffness.stiffness_first_order`` (``profile`` must be a callable g~(x),
+    already shifted by X), plus ``rheology`` (``state.Rheology``: tau, exponent).  ``check``
+    also computes P(a) (``frozen_power_terms``) for the work-rate check; about a quarter more.
+    """
+    x = np.asarray(x, dtype=float)
+    s = np.asarray(s, dtype=float)
+    n, nk = x.size, s.size
+    if nk != n // 2 + 1:
+        raise ValueError("s must hold the n/2 + 1 rfft wavenumbers of the grid")
+    sigma, kappa = nd.sigma, nd.kappa
+    tau, expo = rheology.tau, rheology.exponent
+    half = 0.5 * n * dx
+    taper = min(2.0, 0.1 * half, 0.5 * (half - loads0.half_width))
+    g = np.asarray(profile(x), dtype=float) * seam_window(x, half, taper)
+    ds = s[1]
+    kk = nk - 1                                   # modes 0..kk-1 solved
+    r = loads0.half_width
+    jl, jr = int(round((-r - x[0]) / dx)), int(round((r - x[0]) / dx))
+    g_lines = (float(g[jl]), float(g[jr]))
+    if nz is None:
+        nz = default_nz(s[-1], delta_scale)
+    nodes = z_nodes(int(nz), float(delta_scale / s[-1]))
+    wz = nodes.weight
+
+    # O(1) strains at the nodes on the dense grid and the fields the products need, by symbol:
+    # eps0, L[eps0] (stress / 2, complex g), S[eps0] (storage, Re g), Dd[eps0] (dissipation,
+    # -s Im g) and, for the work-rate check, -d_x eps0
+    n_f, dx_f = pad * n, dx / pad
+    nk_f = n_f // 2 + 1
+    s_f = ds * np.arange(nk_f)
+    fft_f = fft_factory(n_f)
+    x_f = dx_f * (np.arange(n_f) - n_f // 2)
+    g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
+    mod_f = layer.complex_modulus(s_f, tau, expo)
+    t_f, n_f_hat = loads0.transforms(s_f)
+    e0_f = layer_strain_at_nodes(s_f, t_f / mod_f, n_f_hat / mod_f, sigma / mod_f,
+                                 kappa / mod_f, nodes)
+    symbols_f = _symbols(s_f, mod_f, check)
+    phase = (-1.0) ** np.arange(nk_f) * dx_f
+
+    def physical(symbol):
+        spec = np.concatenate([(symbol[:, None] * e0_f[0]).T, (symbol[:, None] * e0_f[1]).T])
+        spec[:, -1] = 0.0                          # Nyquist: real part ambiguous, dropped
+        return _to_x(spec, fft_f.inverse, dx_f)    # (2 nz, n_f)
+
+    def graded_transform(field_x):
+        """F[g~ f] at the solution grid's solved modes, as (zz, xz), each (kk, nz)."""
+        out = fft_f.forward(field_x * g_f) * phase
+        return out[:nz, :kk].T.copy(), out[nz:, :kk].T.copy()
+
+    fields = {key: physical(sym) for key, sym in symbols_f.items()}
+    graded_00 = {key: _graded_product(fields[p], fields[q], g_f, wz, dx_f)
+                 for key, (p, q) in _FORMS.items() if p in fields and q in fields}
+    g_hat = {key: graded_transform(f) for key, f in fields.items()}
+    del fields
+    e0 = (e0_f[0][:kk], e0_f[1][:kk])
+    del e0_f
+
+    # the O(a) problem: eigenstress tau* = 2 g~ L[eps0], divided by g(s) with the tensions
+    mod = layer.complex_modulus(s, tau, expo)
+    t_zz, t_xz = 2.0 * g_hat["stress"][0], 2.0 * g_hat["stress"][1]
+    u1 = np.zeros(nk, dtype=complex)
+    w1 = np.zeros(nk, dtype=complex)
+    e1zz = np.zeros((nk, nodes.nz), dtype=complex)
+    e1xz = np.zeros((nk, nodes.nz), dtype=complex)
+    for lo in range(0, kk, _CHUNK):
+        sl = slice(lo, min(kk, lo + _CHUNK))
+        gm = mod[sl]
+        res = eigenstress_response(s[sl], t_xz[sl] / gm[:, None], t_zz[sl] / gm[:, None], nodes,
+                                   sigma / gm, kappa / gm, True)
+        u1[sl], w1[sl] = res.u_hat, res.w_hat
+        e1zz[sl], e1xz[sl] = res.e_zz, res.e_xz
+    # the Nyquist entry stays 0 (unsolved): the work-rate tail below starts at s[kk - 1]
+
+    # the a^1..a^3 coefficients of each form 2 ∬ (1 + a g~) P[eps] Q[eps]
+    symbols = {key: sym[:, None] for key, sym in _symbols(s[:kk], mod[:kk], check).items()}
+    e1 = (e1zz[:kk], e1xz[:kk])
+    p0 = {key: (sym * e0[0], sym * e0[1]) for key, sym in symbols.items()}
+    p1 = {key: (sym * e1[0], sym * e1[1]) for key, sym in symbols.items()}
+
+    fft_n = fft_factory(n)
+
+    def physical1(key):
+        sym = _symbols(s, mod, check)[key][:, None]
+        spec = np.concatenate([(sym * e1zz).T, (sym * e1xz).T])
+        spec[:, kk:] = 0.0
+        return _to_x(spec, fft_n.inverse, dx)
+
+    s_cut = s[kk - 1] + 0.5 * ds                   # after the last solved mode
+    fine = _line_tails(loads0, s_f[-2] + 0.5 * ds, sigma, kappa, tau, expo)
+    coarse = _line_tails(loads0, s_cut, sigma, kappa, tau, expo)
+    tail = {}
+    for key, j in (("energy", 0), ("dissipation", 1)):
+        tail[key] = sum(gl * (f["direct"][j] + c["cross"][j])
+                        for gl, f, c in zip(g_lines, fine, coarse))
+    tail["frozen_power"] = tail["dissipation"]      # the same leading tail (module docstring)
+    work_tail = 2.0 * sum(gl * (c["direct"][1] + c["cross"][1]) for gl, c in zip(g_lines, coarse))
+    coef1 = {}
+    phys1 = {}
+    for key, (p, q) in _FORMS.items():
+        if key not in graded_00:
+            continue
+        c1 = graded_00[key] + tail[key] + _pair(p0[p], p1[q], wz, ds) + _pair(p1[p], p0[q], wz, ds)
+        c2 = (_pair(p1[p], p1[q], wz, ds) + _pair(g_hat[p], p1[q], wz, ds)
+              + _pair(g_hat[q], p1[p], wz, ds))
+        for k in (p, q):
+            if k not in phys1:
+                phys1[k] = physical1(k)
+        c3 = _graded_product(phys1[p], phys1[q], g, wz, dx)
+        coef1[key] = (c1, c2, c3)
+    nan3 = (np.nan,) * 3
+    log_u, log_w = _log_increments(loads0, *g_lines, sigma, kappa)
+    return MovingStiffnessCorrection(s, u1, w1, log_u, log_w, coef1["energy"],
+                                     coef1["dissipation"], coef1.get("frozen_power", nan3),
+                                     work_tail, nodes.nz, nodes.delta)
+
+
+__all__ = ["MovingStiffnessCorrection", "moving_stiffness_first_order"]
