@@ -35,8 +35,8 @@ bench: venv
 # ---------------------------------------------------------------------------------------------
 # figures: every figure of the paper and the reproduction report, from the shipped configs,
 # through HDF5 (out/), in one command. A rerun is cheap: sweeps --resume from their journals
-# (points recorded as failed, e.g. the stiffness gradient while its solver is not available, are
-# retried: --retry-failed). Results are discarded when the solver's sources change (stamp below).
+# (points recorded as failed are retried: --retry-failed). Results are discarded when the
+# solver's sources change (stamp below).
 # ---------------------------------------------------------------------------------------------
 SOFTDROP    := $(VENV)/bin/softdrop
 OUT         := out
@@ -57,8 +57,6 @@ $(OUT)/bench.h5: $(OUT)/.solver-stamp softdrop_cli/bench.py
 figures: venv $(OUT)/.solver-stamp $(OUT)/bench.h5
 	mkdir -p $(FIGDIR)
 	@# exit 1 = some points failed or not available (recorded, shown as such); 2 = bad input: stop
-	@echo "make figures: stiffness-gradient points fail with 'not available yet' until its solver lands;"
-	@echo "  they are recorded, retried on every run (--retry-failed) and shown as 'not available'"
 	@set -e; for g in $(GRIDS); do \
 	  rc=0; $(SOFTDROP) sweep $$g --out $(OUT)/$$(basename $$g .toml).h5 --resume --retry-failed \
 	    --checkpoint-every 30 || rc=$$?; \

@@ -89,3 +89,23 @@ def test_commands_need_a_gradient():
     for cmd in ("threshold", "velocity"):
         res = run(cmd, str(ROOT / "configs" / "default.toml"))
         assert res.exit_code == 2 and "[gradient]" in res.stderr
+
+
+def test_velocity_json_on_a_stiffness_gradient(tmp_path):
+    """The moving droplet on a stiffness gradient (5 kPa, 70 %: above the threshold) end to end:
+    every field of the issue, release = dissipation, the direction toward the stiffer side."""
+    text = (SCENE.replace("shear_modulus_kPa = 1.0", "shear_modulus_kPa = 5.0")
+            .replace('property = "surface_energy"', 'property = "shear_modulus"')
+            .replace("tolerance = 1e-5", "tolerance = 1e-3").format(amp=3.5))
+    path = tmp_path / "stiff.toml"
+    path.write_text(text)
+    res = run("velocity", str(path), "--json")
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)
+    for key in ("status", "velocity_um_s", "direction", "energy_release_rate_W_m", "dissipation_W_m",
+                "delta_theta_deg", "dissipation_convention", "error_estimate", "wall_time_s"):
+        assert key in d, key
+    assert d["status"] == "moving" and d["direction"] == 1 and d["velocity_um_s"] > 0
+    assert d["delta_theta_deg"] > 1.8
+    assert d["energy_release_rate_W_m"] == pytest.approx(d["dissipation_W_m"], rel=1e-6)
+    assert 0 < d["error_estimate"]["velocity_um_s"] < 1e-2 * d["velocity_um_s"]

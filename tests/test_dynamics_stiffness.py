@@ -67,7 +67,7 @@ def test_uniform_modulus_change_agrees_to_second_order(tau):
     (1 + a) G (tensions and loads / (1 + a), energies x (1 + a)).  The O(a) model (truncated
     fields, G kept whole) must differ at O(a^2): slope 2 of the log-log fit over a = 0.025..0.2
     (measured 2.01-2.06) for the elastic energy, the dissipation and the solid surface energy,
-    with the coefficients measured (1.3, 0.18, 0.91 of a^2) bounded by 2 a^2.  Without the O(a)
+    with the coefficients measured (1.3, 0.24, 0.85 of a^2) bounded by 2 a^2.  Without the O(a)
     tails of the drag the dissipation's slope was 0.76 at tau = 0.1."""
     amps = np.array([0.025, 0.05, 0.1, 0.2])
     errs = []
@@ -89,7 +89,7 @@ def test_uniform_modulus_change_agrees_to_second_order(tau):
 def test_work_rate_of_the_loads_is_the_full_dissipation_to_second_order():
     """Oracle 7 with G~: the rate of work of the loads, less the frozen state's non-dissipative
     part, equals 2 D.  The remainder is the O(a^2) of truncated fields: measured
-    0.045 a^2 at tau = 0.1 (a = 0.05 .. 0.4); asserted as slope 2 and a bound of 0.1 a^2."""
+    0.054 a^2 at tau = 0.1 (a = 0.05 .. 0.4); asserted as slope 2 and a bound of 0.1 a^2."""
     amps = np.array([0.05, 0.1, 0.2, 0.4])
     rel = np.array([abs(s.drag_work / (2 * s.drag_paper) - 1)
                     for s in (state(a, 0.1, work_check=True) for a in amps)])

@@ -15,6 +15,12 @@ same v on both sides; the paper's one-sided Delta t = 1e-4 s difference [Ereleas
 (``dt_s``) and tested to agree.  The direction of motion is that of decreasing static energy;
 a scene with it along -x is solved as its mirror image.  Below the threshold asymmetry the droplet
 is pinned (v = 0, status "pinned"); no balance in the speed range is status "no_root".
+
+Both gradients: a graded surface energy through the O(a) loads of ``perturbation`` on the
+travelling layer, a graded modulus through ``stiffness_moving`` ([Eel_moving] and [Psolid2] with
+G~ kept; on a stiffness gradient the droplet moves toward the stiffer side in this model).
+Brent's bracket: the slow-speed guess tau0 (F / D)^(1/n) +- ``BRACKET`` in log tau when it
+brackets the root, else the whole range; about 10 balances per speed.
 """
 
 from __future__ import annotations

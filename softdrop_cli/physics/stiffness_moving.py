@@ -38,13 +38,13 @@ layer's; the products with g~ are formed in physical space (the a^1 one on the d
 others by Parseval (one-sided sums over the solved modes, ``stiffness._one_sided``).
 
 Tails beyond the last mode.  The a^0 terms carry the exact analytic tails of ``energy``.  The
-O(a) ones come from the local modulus: near each contact line the field is the half-space one
-with modulus (1 + a g~(x_l)) g(s), so the a^1 tails are g~(x_l) times the mu-derivative of that
-line's half-space density (``_line_tails``).  They matter: the drag integrand decays only like
-s^(n-2), and on a stiff layer with tau s ~ 100 at the cut the cross terms' tail alone moved D1 by
-6 % before it was kept.  Dropped: the a^2, a^3 tails, the line-line interference and the O(s^-4)
-g~' terms (the static solver keeps the last two; in the static limit all O(a) tails together
-change the release rate by 1.2e-6 relative, paper scene at 5 kPa, 60 % variation).
+O(a^k) ones come from the local modulus: near each contact line the field is the half-space one
+with modulus (1 + a g~(x_l)) g(s), so each tail is g~(x_l)^k times an integral of that line's
+half-space density (``_line_tails``).  They matter: the drag integrand decays only like
+s^(n-2); on a stiff layer with tau s ~ 100 at the cut the a^1 cross terms' tail alone moved D1 by
+6 %, and without the a^2, a^3 tails D converged at first order in dx at a = 0.7.  Dropped: the
+line-line interference and the O(s^-4) g~' terms that the static solver keeps (in the static
+limit they are 1.1e-7 of the energy and 3e-9 of the release rate on the 5 kPa test grid).
 """
 
 from __future__ import annotations
@@ -134,19 +134,22 @@ _TAIL_NODES = np.polynomial.legendre.leggauss(16)
 
 
 def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
-    """O(a) tails beyond s0, line by line, from the local modulus (1 + a g~(x_l)) g(s).
+    """Tails of the O(a) terms beyond s0, line by line, from the local modulus.
 
     Near line l the exact field is the half-space one of the line's loads with the modulus
-    mu g(s), mu = 1 + a g~_l, whose |eps|^2 density is D(mu) = sum_c c^2 / (pi s |2 mu g +
-    t_c s|^2) (c = f_l with t = kappa, n_l and its pressure step P/s with t = sigma).  The a^1
-    coefficient of 2 ∬ (1 + a g~) eps . M[eps] (truncated field, G whole) is then
-    g~_l (D(1) + dD/dmu(1)) weighted by the symbol M: the first term is the graded product's
-    (``direct``), the second the cross terms' (``cross``).  Returns, per line, a dict of
-    {direct, cross} -> (storage, drag) integrals over (s0, inf): composite Gauss-Legendre in
-    log s up to 1e8 s0 and the power-law far field beyond (the cross density decays one power
-    faster and its far field is dropped).  Non-oscillating parts only (the line-line
-    interference averages out) and no trapezoid end term: both are below the Richardson
-    estimate of the solver.
+    mu g(s), mu = 1 + a g~_l: per component c (c = f_l with tension t = kappa; n_l and its
+    pressure step P/s with t = sigma) the strain is eps0 phi(mu), phi = (2 g + t s)/(2 mu g + t s),
+    and the |eps0|^2 density D_c = c^2 / (pi s |2 g + t s|^2).  The truncated field is
+    eps0 (1 + a g~_l phi'), phi' = -2 g/(2 g + t s), so with G kept whole the density of
+    2 ∬ (1 + a g~) eps . M[eps] is D_c M (1 + a g~_l)|1 + a g~_l phi'|^2, whose a^k coefficients
+    are g~_l^k times
+        k = 1: 1 (the graded product, ``direct``) + 2 Re phi' (the cross terms, ``cross``),
+        k = 2: 2 Re phi' + |phi'|^2,      k = 3: |phi'|^2.
+    Returns, per line, a dict of {direct, cross, a2, a3} -> (storage, drag) integrals over
+    (s0, inf): composite Gauss-Legendre in log s up to 1e8 s0 and the power-law far field beyond
+    for ``direct`` (the others decay one power faster; their far field is dropped).
+    Non-oscillating parts only (the line-line interference averages out) and no trapezoid end
+    term: both are below the Richardson estimate of the solver.
     """
     panels = 12
     x, w = _TAIL_NODES
@@ -158,21 +161,26 @@ def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
     g = layer.complex_modulus(s, tau, exponent)
     weights = (np.real(g), -s * np.imag(g))                  # storage, dissipation symbols
     s_far = s0 * 10.0 ** _TAIL_DECADES
+    jac = wt * s
     out = []
     for f, nrm in ((loads.f_left, loads.n_left), (loads.f_right, loads.n_right)):
         amp_t, amp_n = f * f, nrm * nrm + 0.5 * loads.pressure**2 / (s * s)
-        dens, cross = 0.0, 0.0
+        dens = {"direct": 0.0, "cross": 0.0, "a2": 0.0, "a3": 0.0}
         for amp, ten in ((amp_t, kappa), (amp_n, sigma)):
-            q = np.abs(2.0 * g + ten * s) ** 2
-            dq = -4.0 * np.real(g) * ten * s - 2.0 * ten * ten * s * s     # d q / d mu at mu = 1
-            dens = dens + amp / q / (np.pi * s)
-            cross = cross + amp * (-2.0 / q - dq / (q * q)) / (np.pi * s)
+            den = 2.0 * g + ten * s
+            d0 = amp / (np.abs(den) ** 2 * np.pi * s)
+            dphi = -2.0 * g / den
+            re2, sq = 2.0 * np.real(dphi), np.abs(dphi) ** 2
+            dens["direct"] = dens["direct"] + d0
+            dens["cross"] = dens["cross"] + d0 * re2
+            dens["a2"] = dens["a2"] + d0 * (re2 + sq)
+            dens["a3"] = dens["a3"] + d0 * sq
         far = (f * f / kappa**2 + nrm * nrm / sigma**2) / np.pi * tau**exponent
         far = (far * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
                far * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
-        jac = wt * s
-        out.append({"direct": tuple(float(np.sum(jac * wm * dens)) + fp for wm, fp in zip(weights, far)),
-                    "cross": tuple(float(np.sum(jac * wm * cross)) for wm in weights)})
+        line = {key: tuple(float(np.sum(jac * wm * d)) for wm in weights) for key, d in dens.items()}
+        line["direct"] = tuple(v + fp for v, fp in zip(line["direct"], far))
+        out.append(line)
     return out
 
 
@@ -273,24 +281,29 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     s_cut = s[kk - 1] + 0.5 * ds                   # after the last solved mode
     fine = _line_tails(loads0, s_f[-2] + 0.5 * ds, sigma, kappa, tau, expo)
     coarse = _line_tails(loads0, s_cut, sigma, kappa, tau, expo)
-    tail = {}
+    tail = {}                                     # (a^1, a^2, a^3) tails per form
     for key, j in (("energy", 0), ("dissipation", 1)):
-        tail[key] = sum(gl * (f["direct"][j] + c["cross"][j])
-                        for gl, f, c in zip(g_lines, fine, coarse))
-    tail["frozen_power"] = tail["dissipation"]      # the same leading tail (module docstring)
+        tail[key] = (sum(gl * (f["direct"][j] + c["cross"][j])
+                         for gl, f, c in zip(g_lines, fine, coarse)),
+                     sum(gl**2 * c["a2"][j] for gl, c in zip(g_lines, coarse)),
+                     sum(gl**3 * c["a3"][j] for gl, c in zip(g_lines, coarse)))
+    tail["frozen_power"] = tail["dissipation"]      # the same leading tails (module docstring)
+    # the loads' work rate is linear in the field: its O(a) tail is the a^1 one of the full
+    # dissipation (the truncated field's work, 2 (direct + cross))
     work_tail = 2.0 * sum(gl * (c["direct"][1] + c["cross"][1]) for gl, c in zip(g_lines, coarse))
     coef1 = {}
     phys1 = {}
     for key, (p, q) in _FORMS.items():
         if key not in graded_00:
             continue
-        c1 = graded_00[key] + tail[key] + _pair(p0[p], p1[q], wz, ds) + _pair(p1[p], p0[q], wz, ds)
+        c1 = (graded_00[key] + tail[key][0] + _pair(p0[p], p1[q], wz, ds)
+              + _pair(p1[p], p0[q], wz, ds))
         c2 = (_pair(p1[p], p1[q], wz, ds) + _pair(g_hat[p], p1[q], wz, ds)
-              + _pair(g_hat[q], p1[p], wz, ds))
+              + _pair(g_hat[q], p1[p], wz, ds) + tail[key][1])
         for k in (p, q):
             if k not in phys1:
                 phys1[k] = physical1(k)
-        c3 = _graded_product(phys1[p], phys1[q], g, wz, dx)
+        c3 = _graded_product(phys1[p], phys1[q], g, wz, dx) + tail[key][2]
         coef1[key] = (c1, c2, c3)
     nan3 = (np.nan,) * 3
     log_u, log_w = _log_increments(loads0, *g_lines, sigma, kappa)
