@@ -69,6 +69,10 @@ def _colors(inv: fd.Inventory, prop: str) -> Callable[[float], Any]:
         if f.prop == prop:
             means.update(round(float(m), 12) for m in np.unique(f.mean()))
     ordered = sorted(means)
+    if len(ordered) <= 10:      # distinct hues (a sequential map made neighbouring means alike)
+        cmap = plt.get_cmap("tab10")
+        pos = {m: i for i, m in enumerate(ordered)}
+        return lambda m: cmap(pos.get(round(float(m), 12), 7))
     cmap = plt.get_cmap("viridis")
     pos = {m: (0.05 + 0.85 * i / max(len(ordered) - 1, 1)) for i, m in enumerate(ordered)}
     return lambda m: cmap(pos.get(round(float(m), 12), 0.5))
@@ -165,7 +169,6 @@ def _dtheta_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[str]
     ax.set_xlim(left=0)
     top = max(np.nanmax(s.y[s.ok]) for s in series)
     ax.set_ylim(0, 1.3 * max(top, thr))      # room for the inset and the legend, top left
-    ax.legend(loc="upper left", bbox_to_anchor=(0.44, 1.0))
     # a zoomed inset where the threshold is crossed at small variation (surface energy)
     crossed = any(np.any(s.ok & (s.x <= inset_max + 1e-12) & (np.abs(s.y) >= thr))
                   for s in series) if inset_max is not None else False
@@ -183,6 +186,9 @@ def _dtheta_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[str]
         ins.tick_params(labelsize=5.5)
         ins.set_xlabel("%", fontsize=6, labelpad=1)
         ins.set_ylabel("deg", fontsize=6, labelpad=1)
+        ax.legend(loc="upper left", bbox_to_anchor=(0.44, 1.0))   # right of the inset
+    else:                           # curves rising to the right: the top left is free
+        ax.legend(loc="upper left")
 
 
 def _threshold_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[str]) -> None:

@@ -262,7 +262,16 @@ def _claim_exponent(inv: fd.Inventory, prop: str) -> Claim:
     c.ours = (f"median b = {med:.4f}; per mean: "
               + ", ".join(f"{pm(pb, pe)} at {sym} = {m:g}" for m, pb, pe, _, _ in per))
     if pooled is not None and len(per) > 1:
-        c.ours += f"; one fit over all means: {pm(pooled[0], pooled[1])}"
+        if abs(pooled[0] - med) <= 3.0 * max(pooled[1], max(p[2] for p in per)):
+            c.ours += f"; one fit over all means: {pm(pooled[0], pooled[1])}"
+        else:                  # the curves do not collapse: a pooled exponent means nothing
+            c.notes.append(f"the means' curves do not collapse onto one power law (a single fit "
+                           f"over all of them gives {pm(pooled[0], pooled[1])}); b is per mean")
+    if prop == "shear_modulus":
+        c.notes.append("at small gradients (2-8 % on 5 kPa, below the threshold) b = 1.4996 ± "
+                       "0.0002 → 1/n (tests/test_dynamics_stiffness.py); over the moving range "
+                       "the release rate grows more slowly than a (the a², a³ terms of the "
+                       "energy with G kept whole), hence b < 1.5 there")
     c.error = f"fit standard error ≤ {max(p[2] for p in per):.1g} per mean"
     c.verdict = HOLDS if abs(med - b0) <= B_TOLERANCE else FAILS
     if len(per) > 1:
@@ -346,7 +355,9 @@ def _claim_stiffness_speed(inv: fd.Inventory) -> Claim:
     v = [(m, C * x0 ** b) for m, b, _, C, _ in per]
     c.ours = f"at max slope {x0:.3g} kPa/µm: " + ", ".join(f"v = {vv:.3g} µm/s at Ḡ = {m:g} kPa"
                                                          for m, vv in v)
-    c.error = "fit (the points' own errors are ~1e-5 relative)"
+    rel = [float(np.nanmax(s.y_err[m] / s.y[m])) for s in series
+           for m in [s.ok & (s.y > 0)] if m.any()]
+    c.error = "fit" + (f" (the points' own errors ≤ {max(rel):.1e} relative)" if rel else "")
     speeds = [vv for _, vv in sorted(v)]
     c.verdict = HOLDS if all(a > b for a, b in zip(speeds, speeds[1:])) else FAILS
     return c

@@ -1,9 +1,10 @@
 """Figures and the reproduction report from small HDF5 fixtures.
 
 Surface-energy files come from tiny real sweeps (numerics.tolerance 1e-4) and real
-``softdrop scene --out`` files; stiffness files are written with the sweep store's own writer,
-once "failed ... not available yet" (as today) and once with made-up numbers, so that both paths
-(not available / available) are tested whatever the state of the stiffness solver.
+``softdrop scene --out`` files; stiffness files are written with the sweep store's own writer
+(real stiffness sweeps take minutes), once with every graded point failed (the path of a solver
+that fails or is not available, as the stiffness one once was) and once with made-up numbers,
+so that both paths (not available / available) are tested.
 """
 
 from __future__ import annotations
@@ -109,7 +110,7 @@ def fake_stiffness_ok(d: Path) -> list[Path]:
 
 
 def fake_stiffness_failed(d: Path) -> list[Path]:
-    """As today: every graded stiffness point failed with 'not available yet' (a = 0 is ok)."""
+    """Every graded stiffness point failed (as when its solver was not available; a = 0 is ok)."""
     def asym(p):
         _, a = _mean_amp(p)
         if a == 0:
