@@ -53,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import energy, layer
+from . import layer
 from .loads import ContactLoads
 from .stiffness import (DEFAULT_DELTA_SCALE, _CHUNK, _log_increments, _one_sided,
                         _to_x, default_nz, eigenstress_response,
@@ -224,8 +224,8 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     x_f = dx_f * (np.arange(n_f) - n_f // 2)
     g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
     mod_f = layer.complex_modulus(s_f, tau, expo)
-    t_f, n_f_hat = loads0.transforms(s_f)
-    e0_f = layer_strain_at_nodes(s_f, t_f / mod_f, n_f_hat / mod_f, sigma / mod_f,
+    t_hat_f, n_hat_f = loads0.transforms(s_f)
+    e0_f = layer_strain_at_nodes(s_f, t_hat_f / mod_f, n_hat_f / mod_f, sigma / mod_f,
                                  kappa / mod_f, nodes)
     symbols_f = _symbols(s_f, mod_f, check)
     phase = (-1.0) ** np.arange(nk_f) * dx_f
@@ -241,7 +241,7 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
         return out[:nz, :kk].T.copy(), out[nz:, :kk].T.copy()
 
     fields = {key: physical(sym) for key, sym in symbols_f.items()}
-    graded_00 = {key: _graded_product(fields[p], fields[q], g_f, wz, dx_f)
+    direct = {key: _graded_product(fields[p], fields[q], g_f, wz, dx_f)
                  for key, (p, q) in _FORMS.items() if p in fields and q in fields}
     g_hat = {key: graded_transform(f) for key, f in fields.items()}
     del fields
@@ -294,9 +294,9 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     coef1 = {}
     phys1 = {}
     for key, (p, q) in _FORMS.items():
-        if key not in graded_00:
+        if key not in direct:
             continue
-        c1 = (graded_00[key] + tail[key][0] + _pair(p0[p], p1[q], wz, ds)
+        c1 = (direct[key] + tail[key][0] + _pair(p0[p], p1[q], wz, ds)
               + _pair(p1[p], p0[q], wz, ds))
         c2 = (_pair(p1[p], p1[q], wz, ds) + _pair(g_hat[p], p1[q], wz, ds)
               + _pair(g_hat[q], p1[p], wz, ds) + tail[key][1])
