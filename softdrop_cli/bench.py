@@ -306,45 +306,15 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
     return rows
 
 
-@register("velocity")
-def bench_velocity(*, quick: bool = False) -> list[Row]:
-    """Velocity solve (surface-energy gradient, 5 % of 40 mN/m, t_v = 0.03 s, n = 2/3): time
-    against the achieved error of v (reference tolerance 1e-9) and the estimated error."""
+def _velocity_rows(scene, reference_tolerance: float, tolerances) -> list[Row]:
+    """Time per velocity solve (t_v = 0.03 s, n = 2/3) against the achieved error of v (against
+    the solve at ``reference_tolerance``) and the solver's estimate, one row per tolerance."""
     from .physics.dynamics import droplet_velocity
 
-    scene = _graded_scene(0.05)
     kw = {"relaxation_time_s": 0.03, "exponent": 2.0 / 3.0}
-    ref = droplet_velocity(scene, tolerance=1e-9, **kw)
+    ref = droplet_velocity(scene, tolerance=reference_tolerance, **kw)
     rows, t_first = [], None
-    for tol in ([1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]):
-        t0 = time.perf_counter()
-        res = droplet_velocity(scene, tolerance=tol, **kw)
-        t = time.perf_counter() - t0
-        t_first = t_first or t
-        rows.append({"tolerance": tol, "grid_points": res.static.grid_points if res.static else "",
-                     "time_s": t, "time x": t / t_first, "evaluations": res.n_evaluations,
-                     "v_um_s": res.velocity_m_s * 1e6,
-                     "v_err_rel": abs(res.velocity_m_s / ref.velocity_m_s - 1.0),
-                     "v_est_rel": res.error_estimate["velocity_m_s"] / res.velocity_m_s})
-    return rows
-
-
-@register("velocity_stiffness")
-def bench_velocity_stiffness(*, quick: bool = False) -> list[Row]:
-    """Velocity solve on a stiffness gradient (70 % of 5 kPa, t_v = 0.03 s, n = 2/3): time against
-    the achieved error of v (reference tolerance 1e-5, itself estimated to ~1e-5 relative) and
-    the estimated error.  Not part of ``make figures`` (the reference alone takes ~80 s)."""
-    import math
-
-    from .physics.dynamics import droplet_velocity
-    from .physics.params import Gradient, StaticScene
-
-    scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
-                        Gradient("shear_modulus", 3500.0, 50e-6, "arctan"))
-    kw = {"relaxation_time_s": 0.03, "exponent": 2.0 / 3.0}
-    ref = droplet_velocity(scene, tolerance=1e-5, **kw)
-    rows, t_first = [], None
-    for tol in ([1e-3] if quick else [1e-3, 3e-4, 1e-4]):
+    for tol in tolerances:
         t0 = time.perf_counter()
         res = droplet_velocity(scene, tolerance=tol, **kw)
         t = time.perf_counter() - t0
@@ -356,6 +326,28 @@ def bench_velocity_stiffness(*, quick: bool = False) -> list[Row]:
                      "v_est_rel": res.error_estimate["velocity_m_s"] / res.velocity_m_s,
                      "ref_est_rel": ref.error_estimate["velocity_m_s"] / ref.velocity_m_s})
     return rows
+
+
+@register("velocity")
+def bench_velocity(*, quick: bool = False) -> list[Row]:
+    """Velocity solve (surface-energy gradient, 5 % of 40 mN/m, t_v = 0.03 s, n = 2/3): time
+    against the achieved error of v (reference tolerance 1e-9) and the estimated error."""
+    return _velocity_rows(_graded_scene(0.05), 1e-9,
+                          [1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8])
+
+
+@register("velocity_stiffness")
+def bench_velocity_stiffness(*, quick: bool = False) -> list[Row]:
+    """Velocity solve on a stiffness gradient (70 % of 5 kPa, t_v = 0.03 s, n = 2/3): time against
+    the achieved error of v (reference tolerance 1e-5, itself estimated to ~1e-5 relative) and
+    the estimated error.  Not part of ``make figures`` (the reference alone takes ~80 s)."""
+    import math
+
+    from .physics.params import Gradient, StaticScene
+
+    scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("shear_modulus", 3500.0, 50e-6, "arctan"))
+    return _velocity_rows(scene, 1e-5, [1e-3] if quick else [1e-3, 3e-4, 1e-4])
 
 
 # --------------------------------------------------------------------------
