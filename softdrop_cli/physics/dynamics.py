@@ -58,6 +58,8 @@ class VelocityResult:
     dissipation_convention: str
     error_estimate: dict
     dissipation_work_rate_W_m: float = math.nan   # check: rate of work of the loads = full
+    # dissipation (on a stiffness gradient less the frozen state's non-dissipative rate, and to
+    # O(a^2): ``stiffness_moving``)
     static: StaticState | None = field(default=None, repr=False)
     n_evaluations: int = 0
     wall_time_s: float = 0.0
