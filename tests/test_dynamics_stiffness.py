@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from softdrop_cli.numerics.fft import real_fft
+from softdrop_cli.physics import stiffness_moving as SM
 from softdrop_cli.physics.dynamics import TravellingDroplet, droplet_velocity, power_law_fit
 from softdrop_cli.physics.params import Gradient, StaticScene
 from softdrop_cli.physics.profiles import profile_values
@@ -188,3 +189,49 @@ def test_stiffness_velocity_hard_cases(g_pa, t_v, n):
         assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
     else:
         assert res.message
+
+
+def test_observed_order_in_dx_and_z_nodes():
+    """Knob convergence (oracle 9) at tau = 1e-3, a = 0.6 on the same domain: successive
+    differences over n = 2^11 .. 2^14 give the observed order (measured: release rate 1.84,
+    dissipation 1.70, elastic energy 3.3; a difference in X converges like the energy's
+    position-dependent error, second order); asserted with margin plus an absolute bound on the
+    finest difference."""
+    def run(n_pow):
+        grid = Grid(2**n_pow, 38 * 2 ** (n_pow - 11))
+
+        def one(shift):
+            return evaluate(ND, *THETA, grid, real_fft, graded=GradedModulus(0.6, arctan),
+                            rheology=Rheology(1e-3, N), shift=shift, fields=False)
+        mid = one(0.0)
+        force = -(one(1e-3).energy_total - one(-1e-3).energy_total) / 2e-3
+        return np.array([force, mid.drag_paper, mid.energy_elastic])
+
+    vals = np.array([run(p) for p in (11, 12, 13, 14)])
+    diffs = np.abs(np.diff(vals, axis=0)) / np.abs(vals[-1])
+    orders = -np.polyfit(np.log(2.0) * np.arange(3), np.log(diffs), 1)[0]
+    assert orders[0] > 1.6 and orders[1] > 1.5 and orders[2] > 2.8, orders
+    # measured 6.5e-5, 7.0e-7, 2.6e-9
+    assert diffs[-1, 0] < 1.5e-4 and diffs[-1, 1] < 1.5e-6 and diffs[-1, 2] < 1e-8, diffs[-1]
+
+
+def test_z_nodes_converged_in_the_moving_correction():
+    """16 Gauss nodes more than the default (``stiffness.default_nz``) change the O(a) energy and
+    dissipation coefficients by < 1e-12 relative: the log-graded z rule of the static solver
+    is at round-off for the travelling layer too (tau = 0.1: (s tau)^n ~ 20 at the cut)."""
+    from softdrop_cli.physics.geometry import droplet_arc
+    from softdrop_cli.physics.loads import ContactLoads
+    from softdrop_cli.physics.stiffness import default_nz
+
+    arc = droplet_arc(*THETA, ND.area, ND.gamma)
+    n, m = 2**12, 76
+    dx = arc.half_width / m
+    loads = ContactLoads.from_angles(*THETA, ND.gamma, arc.pressure, m * dx)
+    s = 2 * np.pi / (n * dx) * np.arange(n // 2 + 1)
+    x = dx * (np.arange(n) - n // 2)
+    rh = Rheology(0.1, N)
+    base = SM.moving_stiffness_first_order(x, dx, s, loads, ND, arctan, rh, fft_factory=real_fft)
+    more = SM.moving_stiffness_first_order(x, dx, s, loads, ND, arctan, rh, fft_factory=real_fft,
+                                           nz=default_nz(s[-1]) + 16)
+    for a_, b_ in zip(base.energy_terms + base.drag_terms, more.energy_terms + more.drag_terms):
+        assert a_ == pytest.approx(b_, rel=1e-12, abs=1e-14 * abs(base.energy_terms[0]))
