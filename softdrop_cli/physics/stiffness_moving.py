@@ -273,9 +273,9 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     fft_n = fft_factory(n)
 
     def physical1(key):
-        sym = _symbols(s, mod, check)[key][:, None]
-        spec = np.concatenate([(sym * e1zz).T, (sym * e1xz).T])
-        spec[:, kk:] = 0.0
+        """M[eps1] in x from its solved modes (``p1``); the Nyquist entry stays 0."""
+        spec = np.zeros((2 * nodes.nz, nk), dtype=complex)
+        spec[:nodes.nz, :kk], spec[nodes.nz:, :kk] = p1[key][0].T, p1[key][1].T
         return _to_x(spec, fft_n.inverse, dx)
 
     s_cut = s[kk - 1] + 0.5 * ds                   # after the last solved mode
