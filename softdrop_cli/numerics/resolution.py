@@ -84,18 +84,23 @@ MAX_POINTS = 2**22
 
 def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: float,
                       domain_factor: float = 1.0, refine: int = 1,
-                      max_points: int = MAX_POINTS, profile_length: float = math.inf) -> Resolution:
+                      max_points: int = MAX_POINTS, profile_length: float = math.inf,
+                      decay_sigma: float | None = None,
+                      decay_kappa: float | None = None) -> Resolution:
     """Grid with relative energy error ~ tolerance for contact half-width ``half_width``.
 
     ``domain_factor`` and ``refine`` (powers of two) enlarge the domain or refine the spacing when
     an a-posteriori check asks for it; ``profile_length`` is the length scale L of a graded
-    property (the O(a) loads vary on it), infinite for a uniform scene.
+    property (the O(a) loads vary on it), infinite for a uniform scene.  ``decay_sigma``,
+    ``decay_kappa``: the tensions that set the decay of the fields beyond the droplet (default
+    sigma, kappa; a graded surface energy decays most slowly where the tension is largest).
     """
     if not (0.0 < tolerance < 1.0):
         raise ValueError("tolerance must lie in (0, 1)")
     scale = min(sigma / 2.0, kappa / 2.0, half_width, 1.0, profile_length)
     dx_target = scale * (tolerance / ERROR_CONSTANT) ** (1.0 / 3.0) / refine
-    decay = decay_rate_estimate(sigma, kappa)
+    decay = decay_rate_estimate(sigma if decay_sigma is None else decay_sigma,
+                                kappa if decay_kappa is None else decay_kappa)
     half_x = domain_factor * (half_width + math.log(1.0 / tolerance) / decay + 2.0)
     m = max(8, 4 * math.ceil(half_width / dx_target / 4.0))     # /4 keeps two coarsenings exact
     dx = half_width / m

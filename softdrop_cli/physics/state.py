@@ -12,11 +12,12 @@ loads of ``perturbation`` (only when a != 0).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from . import energy, layer
+from .full_tension import elastic_energy_local, solve_full_tension
 from .geometry import droplet_arc
 from .loads import ContactLoads
 from .perturbation import graded_tension_loads
@@ -42,19 +43,26 @@ class Nondim:
 @dataclass(frozen=True)
 class GradedTension:
     """Upsilon(x) = sigma + amplitude g~(x) (nondimensional amplitude, in G h); ``profile(x)``
-    returns g~ at positions x (in h)."""
+    returns g~ at positions x (in h), ``slope(x)`` its derivative g~'.  ``model``:
+    "first_order" (the paper's O(a) expansion, ``perturbation``) or "full" (all orders,
+    ``full_tension``)."""
 
     amplitude: float
     profile: object
+    model: str = "first_order"
+    slope: object = None
 
 
 @dataclass(frozen=True)
 class GradedModulus:
     """G(x) = G (1 + amplitude g~(x)) (nondimensional amplitude, in units of the mean G);
-    ``profile(x)`` returns g~ at positions x (in h)."""
+    ``profile(x)`` returns g~ at positions x (in h), ``slope(x)`` its derivative.  ``model``:
+    "first_order" (``stiffness``) or "full" (all orders)."""
 
     amplitude: float
     profile: object
+    model: str = "first_order"
+    slope: object = None
 
 
 @dataclass(frozen=True)
@@ -114,6 +122,15 @@ class StateFields:
         return (self.grid.n // 2 - self.grid.m, self.grid.n // 2 + self.grid.m)
 
 
+def contact_tensions(nd: Nondim, graded, half_width: float):
+    """The surface tensions (sigma(-R), sigma(+R)) the contact lines see at half-width R: the
+    mean sigma unless the surface energy is graded (full model)."""
+    if isinstance(graded, GradedTension) and graded.amplitude != 0.0:
+        g = graded.profile(np.array([-half_width, half_width]))
+        return tuple(float(nd.sigma + graded.amplitude * v) for v in g)
+    return (nd.sigma, nd.sigma)
+
+
 def kink_widths(nd: Nondim, domain_half_width: float, half_width: float):
     """Kink regularisation p (normal, tangential): at least q = 2/tension (so the remainder is
     smooth on the inner scale), at least 2/h (so the kink functions are compact on the layer
@@ -127,7 +144,8 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
              volume: bool = False, fields: bool = True,
              graded: GradedTension | GradedModulus | None = None,
              rheology: Rheology | None = None, shift: float = 0.0,
-             work_check: bool = True) -> StateFields:
+             work_check: bool = True, kink_tension: float | None = None,
+             warm: dict | None = None, solver_tol: float = 1e-13) -> StateFields:
     """Fields and energies of one state; ``fft_factory(n)`` returns a ``RealFFT``.
 
     With ``rheology`` the load travels at speed v along +x over a viscoelastic layer: the layer
@@ -136,7 +154,11 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     volume form, and ``drag_paper`` = ∫ s (s tau)^n sin(n pi/2) D ds is [Psolid2] divided by
     v G h (the full dissipation ∬ tau:eps_dot is twice it); ``drag_work`` is the rate of work of
     the applied loads, -(1/pi) ∫ s Im(T^ conj u^ + N^ conj w^) ds, divided by v G h.
-    ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).  On a stiffness
+    ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).
+    A graded surface energy with ``model = "full"`` is solved at all orders (``full_tension``;
+    GMRES to the relative residual ``solver_tol``, warm-started from and saving into ``warm``);
+    ``kink_tension`` is the smallest tension the kink widths are set from (default sigma).
+    On a stiffness
     gradient ``drag_work`` costs a quarter more and is computed only with ``work_check`` (nan
     otherwise).
 
@@ -160,7 +182,8 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     x = dx * (np.arange(n) - n // 2)
     fft = fft_factory(n)
     phase = (-1.0) ** np.arange(nk) / dx          # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)
-    p_n, p_t = kink_widths(nd, 0.5 * big_x, r)
+    p_n, p_t = kink_widths(nd if kink_tension is None else replace(nd, sigma=kink_tension),
+                           0.5 * big_x, r)
     modulus = 1.0 if rheology is None else layer.complex_modulus(s, rheology.tau, rheology.exponent)
     t_hat, n_hat = loads.transforms(s)
     u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
@@ -168,7 +191,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
 
     weights = nd.sigma
     cache: dict = {}                 # kink shapes shared by the O(1) and the corrected fields
-    stiff = moving = None
+    stiff = moving = full = None
     if isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and rheology is not None:
         a = graded.amplitude
         profile = graded.profile
@@ -190,6 +213,19 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
                                          extra_log_w=tuple(a * b for b in stiff.log_w),
                                          extra_log_u=tuple(a * b for b in stiff.log_u))
+    elif isinstance(graded, GradedTension) and graded.amplitude != 0.0 and graded.model == "full":
+        if rheology is not None:
+            raise ValueError("the travelling droplet on a graded surface energy is solved to "
+                             "first order only (gradient_model = 'first_order')")
+        a = graded.amplitude
+        g = graded.profile(x + shift)
+        g_lr = graded.profile(np.array([-r, r]) + shift)
+        full = solve_full_tension(x, dx, s, loads, nd.sigma, nd.k2, g, g_lr, a, p_n, p_t, fft,
+                                  tol=solver_tol, cache=cache, warm=warm)
+        parts = full.parts
+        k_u, k_w = parts.spectra(s)
+        u_hat, w_hat = k_u + full.rem_u, k_w + full.rem_w
+        weights = nd.sigma + a * g
     elif graded is not None and graded.amplitude != 0.0:
         a = graded.amplitude
         k_u, k_w = parts.spectra(s)
@@ -212,7 +248,11 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
 
     drag_paper = drag_work = 0.0
     e_boundary = np.nan
-    if stiff is not None:
+    if full is not None:
+        e_el = elastic_energy_local(ds, s, u_hat, w_hat, parts, nk - 1)
+        e_vol = e_el
+        e_boundary = e_el
+    elif stiff is not None:
         e_el = stiff.energy(graded.amplitude)
         e_vol = e_el
         e_boundary = stiff.energy_clapeyron(graded.amplitude)

@@ -36,7 +36,8 @@ from ..numerics.resolution import choose_resolution, richardson_error
 from .geometry import droplet_arc
 from .params import StaticScene
 from .profiles import PROFILES, profile_values
-from .state import GradedModulus, GradedTension, Grid, Nondim, StateFields, evaluate
+from .state import (GradedModulus, GradedTension, Grid, Nondim, StateFields, contact_tensions,
+                    evaluate)
 
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
@@ -101,9 +102,15 @@ def _failed(message: str, theta_l=float("nan"), theta_r=float("nan")) -> StaticS
                        error_estimate={}, status="failed", message=message)
 
 
-def graded_tension(scene: StaticScene) -> GradedTension | GradedModulus | None:
+GRADIENT_MODELS = ("first_order", "full")
+
+
+def graded_tension(scene: StaticScene, model: str = "first_order") -> GradedTension | GradedModulus | None:
     """The scene's graded surface energy or modulus in layer units, or None (uniform, or a = 0:
-    the O(a) work is skipped entirely).  Raises ValueError for inadmissible gradients."""
+    the gradient work is skipped entirely).  ``model``: "first_order" (the paper's expansion)
+    or "full" (all orders in a).  Raises ValueError for inadmissible gradients."""
+    if model not in GRADIENT_MODELS:
+        raise ValueError(f"gradient model {model!r}: allowed {', '.join(GRADIENT_MODELS)}")
     grad = scene.gradient
     if grad is None or grad.property == "none" or grad.amplitude == 0.0:
         return None
@@ -123,28 +130,43 @@ def graded_tension(scene: StaticScene) -> GradedTension | GradedModulus | None:
     def profile(x):
         return profile_values(name, x, length)[0]
 
+    def slope(x):
+        return profile_values(name, x, length)[1]
+
     if grad.property == "shear_modulus":
-        return GradedModulus(grad.amplitude / g, profile)
-    return GradedTension(grad.amplitude / (g * h), profile)
+        return GradedModulus(grad.amplitude / g, profile, model, slope)
+    return GradedTension(grad.amplitude / (g * h), profile, model, slope)
 
 
 class _Problem:
     """E_total(theta_l, theta_r) of one scene on a fixed grid, counting evaluations."""
 
-    def __init__(self, scene: StaticScene, tolerance: float, fft_options: dict | None):
+    def __init__(self, scene: StaticScene, tolerance: float, fft_options: dict | None,
+                 gradient_model: str = "first_order"):
         self.scene = scene
         self.nd = nondimensional(scene)
-        self.graded = graded_tension(scene)
+        self.graded = graded_tension(scene, gradient_model)
         self.tolerance = tolerance
         opts = dict(fft_options or {})
         self.fft_factory = lambda n: real_fft(n, **opts)
         self.n_evaluations = 0
+        self.warm: dict = {}              # previous state's full-model solution, per grid
         r90 = droplet_arc(math.pi / 2, math.pi / 2, self.nd.area, self.nd.gamma).half_width
         length = scene.gradient.length_m / scene.thickness_m if self.graded else math.inf
+        # a full-model graded surface energy: the contact lines see their local tensions (the
+        # inner scale and the kink widths follow the smaller one), the fields decay on the
+        # scale of the larger tension far away
+        self.kink_tension = None
+        sig_fine = sig_decay = self.nd.sigma
+        if isinstance(self.graded, GradedTension) and self.graded.model == "full":
+            self.kink_tension = min(contact_tensions(self.nd, self.graded, r90))
+            sig_fine, sig_decay = self.kink_tension, self.nd.sigma + abs(self.graded.amplitude)
         factor = 1.0
         for _ in range(4):
-            self.resolution = choose_resolution(self.nd.sigma, self.nd.kappa, r90, tolerance,
-                                                domain_factor=factor, profile_length=length)
+            self.resolution = choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tolerance,
+                                                domain_factor=factor, profile_length=length,
+                                                decay_sigma=sig_decay,
+                                                decay_kappa=self.nd.k2 * sig_decay)
             probe = self.fields(math.pi / 2, math.pi / 2)
             if probe.edge_amplitude < tolerance:
                 break
@@ -158,9 +180,11 @@ class _Problem:
     def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False,
                rheology=None, shift=0.0, work_check=False) -> StateFields:
         self.n_evaluations += 1
-        return evaluate(self.nd, theta_l, theta_r, grid or self.grid, self.fft_factory,
+        grid = grid or self.grid
+        return evaluate(self.nd, theta_l, theta_r, grid, self.fft_factory,
                         volume=volume, fields=keep, graded=self.graded, rheology=rheology,
-                        shift=shift, work_check=work_check)
+                        shift=shift, work_check=work_check, kink_tension=self.kink_tension,
+                        warm=self.warm.setdefault(grid.n, {}))
 
     def energy(self, x, grid: Grid | None = None) -> float:
         return self.fields(x[0], x[1], grid).energy_total
@@ -239,14 +263,15 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
 
 
 def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
-                   tolerance: float = 1e-8, fft_options: dict | None = None) -> StaticState:
+                   tolerance: float = 1e-8, fft_options: dict | None = None,
+                   gradient_model: str = "first_order") -> StaticState:
     """Energies and surface profile of the state (theta_l, theta_r) [Edef], no minimising."""
     t0 = time.perf_counter()
     for name, th in (("theta_left_rad", theta_left_rad), ("theta_right_rad", theta_right_rad)):
         if not (math.isfinite(th) and 0.0 < th < math.pi):
             return _failed(f"{name} = {th!r}: must lie in (0, pi)")
     try:
-        problem = _Problem(scene, tolerance, fft_options)
+        problem = _Problem(scene, tolerance, fft_options, gradient_model)
     except ValueError as exc:
         return _failed(str(exc))
     state = _record(problem, theta_left_rad, theta_right_rad)
@@ -257,7 +282,8 @@ def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: f
 def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
                       angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
                       fft_options: dict | None = None, max_iterations: int = 30,
-                      initial: tuple | None = None, hessian: np.ndarray | None = None) -> StaticState:
+                      initial: tuple | None = None, hessian: np.ndarray | None = None,
+                      gradient_model: str = "first_order") -> StaticState:
     """Contact angles minimising E_total(theta_l, theta_r) [Edef], uniform or graded substrate.
 
     Quasi-Newton iteration from theta_l = theta_r = 90 deg (or ``initial``, with the Hessian of a
@@ -267,7 +293,7 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     """
     t0 = time.perf_counter()
     try:
-        problem = _Problem(scene, tolerance, fft_options)
+        problem = _Problem(scene, tolerance, fft_options, gradient_model)
     except ValueError as exc:
         return _failed(str(exc))
     x = np.array(initial if initial is not None else (math.pi / 2, math.pi / 2), dtype=float)

@@ -72,6 +72,33 @@ class SingularParts:
         return cls(p_normal, p_tangential, tuple(w_lines), tuple(u_lines), r,
                    -loads.pressure / sigma, loads.box_slope / sigma)
 
+    @classmethod
+    def from_local_tensions(cls, loads: ContactLoads, tensions, k2: float, p_normal: float,
+                            p_tangential: float, moduli=(1.0, 1.0)):
+        """Kinks of the response to ``loads`` when each contact line sees its own surface
+        tension (the full model of a graded surface energy or modulus).
+
+        ``tensions`` = (sigma(-R), sigma(+R)), ``moduli`` = (G(-R), G(+R)) / G (nondimensional).
+        Force balance at a line fixes the slope jump by the local tension alone, A = c/sigma_l
+        (k^2 sigma_l for u); the xi log xi coefficient is that of the half-space with the local
+        modulus and tension, b = A q_l/pi, q_l = 2 G_l/sigma_l.  The pressure box makes a jump
+        in curvature -Pi/sigma_l at each corner: the linear box (box0 + box1 x) through the two
+        corner values carries exactly these jumps.  With equal tensions and unit moduli this is
+        ``from_loads``.
+        """
+        r = loads.half_width
+        w_lines, u_lines = [], []
+        for x0, c_n, c_t, sig, mod in ((-r, loads.n_left, loads.f_left, tensions[0], moduli[0]),
+                                       (r, loads.n_right, -loads.f_right, tensions[1], moduli[1])):
+            kap = k2 * sig
+            a_n, a_t = c_n / sig, c_t / kap
+            w_lines.append(LineKink(x0, a_n, a_n * (2.0 * mod / sig) / np.pi))
+            u_lines.append(LineKink(x0, a_t, a_t * (2.0 * mod / kap) / np.pi))
+        corner = [(-loads.pressure + loads.box_slope * x0) / sig
+                  for x0, sig in ((-r, tensions[0]), (r, tensions[1]))]
+        box0, box1 = 0.5 * (corner[0] + corner[1]), (corner[1] - corner[0]) / (2.0 * r)
+        return cls(p_normal, p_tangential, tuple(w_lines), tuple(u_lines), r, box0, box1)
+
     # --- spectra -----------------------------------------------------------------------
     @staticmethod
     def _line_hat(s, k: LineKink, p):

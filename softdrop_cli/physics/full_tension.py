@@ -1,0 +1,276 @@
+"""Graded surface energy at all orders in the amplitude: the full variable-tension problem.
+
+Nondimensional (lengths / h, stresses / G, tensions / (G h)), as ``layer``.  The layer has a
+uniform modulus; the surface tension is Upsilon(x) = sigma + a g~(x) in the surface conditions
+exactly as [stressBCstatic] writes them (Upsilon(x) d_xx w normal, k^2 Upsilon(x) d_xx u
+tangential; no d_x Upsilon traction).  In Fourier space, with K(s) the bare layer's surface
+stiffness and D = diag(k^2 sigma, sigma),
+
+    (K + s^2 D) v^ = L^ + a P[v],      P[v] = F[ g~ (k^2 d_xx u, d_xx w) ],        (1)
+
+v = (u, w) at z = h and L the contact-line loads.  The first-order model keeps one iterate of
+(1); here (1) is solved as it stands.
+
+Singular parts.  At a contact line x_l with line force c, force balance fixes the slope jump by
+the *local* tension, A = c/Upsilon(x_l), and the xi log xi term next to it is that of a
+half-space with the local tension (``surface.SingularParts.from_local_tensions``).  Writing
+v = v_K + r with those kink functions v_K, (1) becomes, with R0 = (K + s^2 D)^-1 (the uniform
+layer's surface response, ``layer.surface_response``),
+
+    r^ - a R0 P[r] = R0 (L^ + a P[v_K]) - v_K^ =: b.                                 (2)
+
+The large-s parts of R0 L^ and v_K^ cancel by construction (the local jumps and log terms are
+exact), so b = O(s^-4) and r has a continuous slope; P[v_K] is split like the first-order loads
+(``tension_product``): delta parts at the lines and the l(x) times log/step parts in closed
+form, only continuous products sampled.  P[r] is a sampled product (r is smooth).  (2) is solved
+by GMRES on the real-packed spectrum of r (the map is real-linear, not complex-linear, because
+the fields are real): the operator is a compact perturbation of the identity whose spectrum lies
+in the disc |z - 1| <= |a| max|g~| / sigma at large s (the tension dominates there), so GMRES
+converges at least geometrically at that rate, much faster in practice.
+
+Elastic energy (Clapeyron, [Eelastic_FT] on the full fields): E_el = 1/2 int (tau.n).v dx with
+the traction tau.n = L + Upsilon (k^2 u_xx, w_xx) at the surface; integrating the tension term
+by parts on each smooth piece (the delta of u_xx at a kink cancels the jump terms),
+
+    E_el = 1/2 [ W_L - int Upsilon (k^2 u_x^2 + w_x^2) dx - int Upsilon' (k^2 u u_x + w w_x) dx ],
+
+W_L = f_l u(-R) - f_r u(R) + n_l w(-R) + n_r w(R) - Pi int_{-R}^{R} w dx the work of the loads on
+the surface.  The integrals use the end-point-corrected trapezoid rule of the solid surface
+energy (``energy.split_trapezoid``); W_L uses the field values at the nodes and the box
+integral of the remainder by the same rule.  For a uniform tension this is the boundary form of
+``energy.elastic_energy_boundary`` (tested equal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.linalg import LinearOperator, gmres
+
+from . import layer
+from .loads import ContactLoads, box_moment_transforms
+from .surface import SingularParts, box_kink_fields
+
+
+def box_quadratic_transform(s, r):
+    """F[x^2 H(R - |x|)](s) = 2 (R^2 sin(sR)/s + 2R cos(sR)/s^2 - 2 sin(sR)/s^3), s >= 0,
+    with its series 2 (R^3/3 - s^2 R^5/10 + s^4 R^7/168) near s = 0 (no cancellation)."""
+    s = np.asarray(s, dtype=float)
+    sr = s * r
+    small = sr < 2e-2
+    ss = np.where(small, 1.0, s)
+    exact = 2.0 * (r * r * np.sin(sr) / ss + 2.0 * r * np.cos(sr) / ss**2 - 2.0 * np.sin(sr) / ss**3)
+    series = 2.0 * r**3 * (1.0 / 3.0 - sr**2 / 10.0 + sr**4 / 168.0 - sr**6 / 6480.0)
+    return np.where(small, series, exact)
+
+
+@dataclass(frozen=True)
+class TensionProduct:
+    """P[v] = F[g~ (k^2 u_xx, w_xx)] of v = kinks + remainder (per unit amplitude).
+
+    ``delta_u``, ``delta_w``: coefficients of delta(x -+ R) at (-R, +R) in g~ k^2 u_xx and
+    g~ w_xx; ``t_hat``, ``n_hat``: the transforms of everything else (continuous functions)
+    at the grid's wavenumbers; ``log_u``, ``log_w``: the coefficients of K_0(p|x - x_l|) (log
+    singular) in those continuous parts at each line, g~(x_l) b k^2 resp. g~(x_l) b.
+    """
+
+    delta_u: tuple
+    delta_w: tuple
+    t_hat: np.ndarray
+    n_hat: np.ndarray
+    log_u: tuple
+    log_w: tuple
+
+    def spectra(self, s, half_width: float):
+        """The whole of P[v] at s (delta parts included): (T^, N^)."""
+        e_l, e_r = np.exp(1j * s * half_width), np.exp(-1j * s * half_width)
+        return (self.t_hat + self.delta_u[0] * e_l + self.delta_u[1] * e_r,
+                self.n_hat + self.delta_w[0] * e_l + self.delta_w[1] * e_r)
+
+
+def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g_lr, k2,
+                    forward, cache: dict | None = None) -> TensionProduct:
+    """F[g~ (k^2 u_xx, w_xx)] for u, w = the kink functions of ``parts`` + remainders.
+
+    ``curv_*_rem``: d_xx of the remainders on the grid x (continuous; None for none); ``g``:
+    g~ on the grid, ``g_lr`` = (g~(-R), g~(+R)); ``forward`` the grid's real FFT.  The split
+    (as the first-order loads of ``perturbation``): with l(x) the line through the two contact
+    values of g~, g~ f = l f + (g~ - l) f; l times the kinks' regular curvatures and times the box
+    steps are transformed in closed form, (g~ - l) f vanishes at both lines and is sampled, and
+    so are g~ times the smooth curvatures (box kink, remainder).
+    """
+    r = parts.half_width
+    g_l, g_r = g_lr
+    alpha, beta = 0.5 * (g_r + g_l), (g_r - g_l) / (2.0 * r)
+    ell = alpha + beta * x
+    (fu, xfu), (fw, xfw) = parts.regular_curvature_spectra(s)
+    t_an = k2 * (alpha * fu + beta * xfu)
+    n_an = alpha * fw + beta * xfw
+    # box step of the curvature, -(box0 + box1 x) H, times l: a quadratic on the box
+    box, xbox = box_moment_transforms(s, r)
+    c0, c1, c2 = parts.box0 * alpha, parts.box0 * beta + parts.box1 * alpha, parts.box1 * beta
+    n_an = n_an - (c0 * box + c1 * xbox + (c2 * box_quadratic_transform(s, r) if c2 else 0.0))
+    reg_u, reg_w = parts.regular_curvatures(x, cache)
+    inside = (np.abs(x) < r).astype(float)
+    step = -(parts.box0 + parts.box1 * x) * inside
+    box_value = box_kink_fields(x, parts.box0, parts.box1, r, parts.p_normal)[0]
+    sampled_w = (g - ell) * (reg_w + step) + g * (parts.p_normal**2 * box_value)
+    sampled_u = k2 * ((g - ell) * reg_u)
+    if curv_w_rem is not None:
+        sampled_w = sampled_w + g * curv_w_rem
+    if curv_u_rem is not None:
+        sampled_u = sampled_u + k2 * g * curv_u_rem
+    phase = (-1.0) ** np.arange(s.size) * dx        # f^(s_k) = dx e^{-i s_k x_0} X_k, x_0 = -X/2
+    spec = forward(np.stack([sampled_u, sampled_w])) * phase
+    du = tuple(-gv * k2 * k.jump for gv, k in zip(g_lr, parts.u_lines))
+    dw = tuple(-gv * k.jump for gv, k in zip(g_lr, parts.w_lines))
+    lu = tuple(gv * k2 * k.log for gv, k in zip(g_lr, parts.u_lines))
+    lw = tuple(gv * k.log for gv, k in zip(g_lr, parts.w_lines))
+    return TensionProduct(du, dw, t_an + spec[0], n_an + spec[1], lu, lw)
+
+
+@dataclass
+class FullTensionField:
+    """Solution of (1): kink functions ``parts`` (local tensions) plus the remainder spectra
+    ``rem_u``, ``rem_w`` at the grid's wavenumbers; ``iterations`` GMRES iterations,
+    ``residual`` the final relative residual of (2)."""
+
+    parts: SingularParts
+    rem_u: np.ndarray
+    rem_w: np.ndarray
+    iterations: int
+    residual: float
+
+
+class _Packing:
+    """Real packing of the spectra (u^, w^) at modes 0..K-1 (the Nyquist mode is left out):
+    [Re u^, Im u^_1.., Re w^, Im w^_1..] (Im of mode 0 is zero for real fields)."""
+
+    def __init__(self, nk: int):
+        self.k = nk - 1
+        self.size = 2 * (2 * self.k - 1)
+
+    def pack(self, u, w):
+        k = self.k
+        return np.concatenate([u[:k].real, u[1:k].imag, w[:k].real, w[1:k].imag])
+
+    def unpack(self, v, nk):
+        k = self.k
+        half = 2 * k - 1
+        out = []
+        for part in (v[:half], v[half:]):
+            f = np.zeros(nk, dtype=complex)
+            f[:k] = part[:k]
+            f[1:k] += 1j * part[k:]
+            out.append(f)
+        return out
+
+
+def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g, g_lr,
+                       amplitude: float, p_n: float, p_t: float, fft, *,
+                       tol: float = 1e-12, cache: dict | None = None,
+                       warm: dict | None = None, max_iter: int = 400) -> FullTensionField:
+    """Solve (1)-(2) for Upsilon(x) = sigma + a g~(x) on the grid (nondimensional).
+
+    ``g``: g~ on the grid x; ``g_lr``: g~(-R), g~(+R); ``fft``: the grid's ``RealFFT``;
+    ``tol``: GMRES relative residual; ``warm``: a dict holding the previous state's remainder
+    (same grid size), used as the initial guess and updated.  Raises RuntimeError when GMRES
+    does not converge (|a| max|g~| >= sigma makes the tension negative somewhere).
+    """
+    a = amplitude
+    kappa = k2 * sigma
+    nk = s.size
+    tensions = (sigma + a * g_lr[0], sigma + a * g_lr[1])
+    if min(tensions) <= 0.0 or sigma - abs(a) * np.max(np.abs(g)) <= 0.0:
+        raise RuntimeError("the surface tension must stay positive: |a| max|g~| < mean")
+    parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t)
+    t_hat, n_hat = loads.transforms(s)
+    prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
+    pt, pn = prod.spectra(s, loads.half_width)
+    ub, wb = layer.surface_response(s, t_hat + a * pt, n_hat + a * pn, sigma, kappa)
+    k_u, k_w = parts.spectra(s)
+    pack = _Packing(nk)
+    rhs = pack.pack(ub - k_u, wb - k_w)
+    s2 = s * s
+    phase = (-1.0) ** np.arange(nk)
+    gk = np.stack([k2 * g, g])
+    count = [0]
+
+    def apply(v):
+        count[0] += 1
+        ru, rw = pack.unpack(v, nk)
+        curv = np.stack([-s2 * ru, -s2 * rw]) * (phase / dx)
+        curv[:, -1] = 0.0
+        prod_x = fft.inverse(curv) * gk
+        ps = fft.forward(prod_x) * (phase * dx)
+        du, dw = layer.surface_response(s, ps[0], ps[1], sigma, kappa)
+        return v - a * pack.pack(du, dw)
+
+    op = LinearOperator((pack.size, pack.size), matvec=apply, dtype=float)
+    x0 = None
+    if warm is not None and warm.get("size") == pack.size:
+        x0 = warm["rem"]
+    bnorm = float(np.linalg.norm(rhs))
+    if bnorm == 0.0:
+        sol, info = np.zeros_like(rhs), 0
+    else:
+        sol, info = gmres(op, rhs, x0=x0, rtol=tol, atol=0.0, restart=60, maxiter=max_iter)
+    resid = float(np.linalg.norm(apply(sol) - rhs) / max(bnorm, 1e-300))
+    count[0] -= 1
+    if info != 0 or not np.isfinite(resid):
+        raise RuntimeError(f"GMRES for the graded surface tension did not converge "
+                           f"(info {info}, residual {resid:.2e})")
+    if warm is not None:
+        warm["size"], warm["rem"] = pack.size, sol
+    ru, rw = pack.unpack(sol, nk)
+    return FullTensionField(parts, ru, rw, count[0], resid)
+
+
+__all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",
+           "box_quadratic_transform"]
+
+
+def _kink_lines(parts: SingularParts, s):
+    """The kink spectra line by line (demodulated): [(x_l, U_l(s), W_l(s))] for l = -R, +R,
+    with the pressure box split into its two steps, so that K_u^ = sum_l e^{-i s x_l} U_l and
+    likewise for w.  s may be complex (the tails' contour integrals)."""
+    r = parts.half_width
+    out = []
+    for sgn, ku, kw in ((-1.0, parts.u_lines[0], parts.w_lines[0]),
+                        (1.0, parts.u_lines[1], parts.w_lines[1])):
+        def line(k, p):
+            r2 = s * s + p * p
+            return k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2))
+        # F[H] = (e^{isR} - e^{-isR})/(is),  F[x H] = e^{isR}(iR/s - 1/s^2) + e^{-isR}(iR/s + 1/s^2)
+        box = -sgn / (1j * s)
+        xbox = 1j * r / s + sgn / (s * s)
+        wb = (parts.box0 * box + parts.box1 * xbox) / (s * s + parts.p_normal**2)
+        out.append((sgn * r, line(ku, parts.p_tangential), line(kw, parts.p_normal) + wb))
+    return out
+
+
+def elastic_energy_local(ds, s, u_hat, w_hat, parts: SingularParts, n_modes: int) -> float:
+    """Elastic energy of the layer from its surface displacement (spectral Clapeyron form).
+
+    E_el = (1/2pi) int_0^inf Re[conj(v^) K(s) v^] ds, K = C^-1 the bare layer's surface
+    stiffness (``layer.surface_compliance``; s = 0: simple shear, density |u^(0)|^2/(2pi)).
+    The kept modes are summed by the trapezoid rule; beyond the last one the displacement is
+    the kink functions of ``parts`` (the remainder is O(s^-4) there) on a half-space, K = 2s,
+    integrated analytically (``stiffness._tail``: smooth part by Gauss-Legendre, the
+    oscillating cross terms between the lines on complex rays).
+    """
+    from .stiffness import _tail
+
+    s, u_hat, w_hat = (v[:n_modes] for v in (s, u_hat, w_hat))
+    c_tt, c_tn, c_nn = layer.surface_compliance(s[1:])
+    det = c_tt * c_nn + c_tn * c_tn
+    tu = (c_nn * u_hat[1:] - c_tn * w_hat[1:]) / det
+    tw = (c_tn * u_hat[1:] + c_tt * w_hat[1:]) / det
+    dens = np.real(np.conj(u_hat[1:]) * tu + np.conj(w_hat[1:]) * tw) / (2.0 * np.pi)
+    body = ds * (0.5 * abs(u_hat[0]) ** 2 / (2.0 * np.pi) + np.sum(dens))
+
+    def pair(sv):
+        return [(x0, (ul, wl), (sv * ul, sv * wl)) for x0, ul, wl in _kink_lines(parts, sv)]
+
+    return float(body + _tail(pair, s[-1], ds))
