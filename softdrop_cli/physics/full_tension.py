@@ -46,8 +46,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator, gmres
-
+from ..numerics.krylov import gmres
 from . import layer
 from .loads import ContactLoads, box_moment_transforms
 from .surface import SingularParts, box_kink_fields
@@ -188,43 +187,32 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     t_hat, n_hat = loads.transforms(s)
     prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
     pt, pn = prod.spectra(s, loads.half_width)
-    ub, wb = layer.surface_response(s, t_hat + a * pt, n_hat + a * pn, sigma, kappa)
+    response = layer.SurfaceResponse(s, sigma, kappa)
+    ub, wb = response(t_hat + a * pt, n_hat + a * pn)
     k_u, k_w = parts.spectra(s)
     pack = _Packing(nk)
     rhs = pack.pack(ub - k_u, wb - k_w)
-    s2 = s * s
-    phase = (-1.0) ** np.arange(nk)
+    curv_factor = -(s * s) * (-1.0) ** np.arange(nk) / dx     # d_xx, then to the grid
+    curv_factor[-1] = 0.0
+    back = (-1.0) ** np.arange(nk) * (a * dx)
     gk = np.stack([k2 * g, g])
-    count = [0]
 
     def apply(v):
-        count[0] += 1
         ru, rw = pack.unpack(v, nk)
-        curv = np.stack([-s2 * ru, -s2 * rw]) * (phase / dx)
-        curv[:, -1] = 0.0
-        prod_x = fft.inverse(curv) * gk
-        ps = fft.forward(prod_x) * (phase * dx)
-        du, dw = layer.surface_response(s, ps[0], ps[1], sigma, kappa)
-        return v - a * pack.pack(du, dw)
+        prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk
+        ps = fft.forward(prod_x) * back
+        return v - pack.pack(*response(ps[0], ps[1]))
 
-    op = LinearOperator((pack.size, pack.size), matvec=apply, dtype=float)
-    x0 = None
-    if warm is not None and warm.get("size") == pack.size:
-        x0 = warm["rem"]
-    bnorm = float(np.linalg.norm(rhs))
-    if bnorm == 0.0:
-        sol, info = np.zeros_like(rhs), 0
-    else:
-        sol, info = gmres(op, rhs, x0=x0, rtol=tol, atol=0.0, restart=60, maxiter=max_iter)
-    resid = float(np.linalg.norm(apply(sol) - rhs) / max(bnorm, 1e-300))
-    count[0] -= 1
-    if info != 0 or not np.isfinite(resid):
+    x0 = warm.get("rem") if warm is not None and warm.get("size") == pack.size else None
+    res = gmres(apply, rhs, x0, rtol=tol, max_iter=max_iter)
+    if not res.converged:
         raise RuntimeError(f"GMRES for the graded surface tension did not converge "
-                           f"(info {info}, residual {resid:.2e})")
+                           f"({res.iterations} iterations, residual {res.residual:.2e})")
+    sol = res.x
     if warm is not None:
         warm["size"], warm["rem"] = pack.size, sol
     ru, rw = pack.unpack(sol, nk)
-    return FullTensionField(parts, ru, rw, count[0], resid)
+    return FullTensionField(parts, ru, rw, res.iterations, res.residual)
 
 
 __all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",

@@ -72,6 +72,27 @@ def surface_compliance(s: np.ndarray):
     return c_tt, c_tn, c_nn
 
 
+class SurfaceResponse:
+    """The map (T^, N^) -> (u^, w^) of ``surface_response`` at fixed wavenumbers, tensions and
+    modulus, with its four coefficient arrays formed once (for repeated solves)."""
+
+    def __init__(self, s, sigma: float, kappa: float, modulus=1.0):
+        c_tt, c_tn, c_nn = (c / modulus for c in surface_compliance(s))
+        s2 = np.asarray(s, dtype=float) ** 2
+        m11 = 1.0 + c_tt * kappa * s2
+        m12 = c_tn * sigma * s2
+        m21 = -c_tn * kappa * s2
+        m22 = 1.0 + c_nn * sigma * s2
+        det = m11 * m22 - m12 * m21
+        self.ut = (m22 * c_tt + m12 * c_tn) / det
+        self.un = (m22 * c_tn - m12 * c_nn) / det
+        self.wt = -(m11 * c_tn + m21 * c_tt) / det
+        self.wn = (m11 * c_nn - m21 * c_tn) / det
+
+    def __call__(self, t_hat, n_hat):
+        return self.ut * t_hat + self.un * n_hat, self.wt * t_hat + self.wn * n_hat
+
+
 def surface_response(s, t_hat, n_hat, sigma: float, kappa: float, modulus=1.0):
     """Surface displacements (u^, w^) at z = h under loads (T^, N^) with surface tension.
 
@@ -79,18 +100,7 @@ def surface_response(s, t_hat, n_hat, sigma: float, kappa: float, modulus=1.0):
     compliance scales as 1/G: ``modulus`` is the (complex, per-wavenumber) modulus in units of the
     mean G, e.g. 1 + (i omega t_v)^n at omega = -s v for a travelling load ([uwhat_moving]).
     """
-    c_tt, c_tn, c_nn = (c / modulus for c in surface_compliance(s))
-    s2 = np.asarray(s, dtype=float) ** 2
-    m11 = 1.0 + c_tt * kappa * s2
-    m12 = c_tn * sigma * s2
-    m21 = -c_tn * kappa * s2
-    m22 = 1.0 + c_nn * sigma * s2
-    r1 = c_tt * t_hat + c_tn * n_hat
-    r2 = -c_tn * t_hat + c_nn * n_hat
-    det = m11 * m22 - m12 * m21
-    u_hat = (m22 * r1 - m12 * r2) / det
-    w_hat = (m11 * r2 - m21 * r1) / det
-    return u_hat, w_hat
+    return SurfaceResponse(s, sigma, kappa, modulus)(t_hat, n_hat)
 
 
 def interior_coefficients(s, t_hat, n_hat, sigma: float, kappa: float):

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..numerics.fft import real_fft
+from ..numerics.krylov import single_blas_thread
 from ..numerics.resolution import choose_resolution, richardson_error
 from .geometry import droplet_arc
 from .params import StaticScene
@@ -262,6 +263,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
         domain_width_m=problem.grid.n * fine.dx * h, _profile=profile)
 
 
+@single_blas_thread
 def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
                    tolerance: float = 1e-8, fft_options: dict | None = None,
                    gradient_model: str = "first_order") -> StaticState:
@@ -279,6 +281,7 @@ def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: f
     return state
 
 
+@single_blas_thread
 def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
                       angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
                       fft_options: dict | None = None, max_iterations: int = 30,
