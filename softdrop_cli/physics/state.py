@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import energy, layer
+from .full_modulus import ModulusCorrection, elastic_energy_modulus, full_modulus_correction
 from .full_tension import elastic_energy_local, solve_full_tension
 from .geometry import droplet_arc
 from .loads import ContactLoads
@@ -202,6 +203,33 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
                                          extra_log_w=tuple(a * b for b in moving.log_w),
                                          extra_log_u=tuple(a * b for b in moving.log_u))
+    elif isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and graded.model == "full":
+        if rheology is not None:
+            raise ValueError("the travelling droplet on a graded modulus is solved to first "
+                             "order only (gradient_model = 'first_order')")
+        a = graded.amplitude
+        profile = graded.profile
+        shifted = (lambda xx: profile(xx + shift))
+        # first order on this grid (surface fields only) ...
+        stiff = stiffness_first_order(x, dx, s, loads, nd, shifted, fft.forward, fft.inverse,
+                                      interior=False, fft_factory=fft_factory)
+        u_hat = u_hat + a * stiff.u_hat
+        w_hat = w_hat + a * stiff.w_hat
+        # ... plus the rest of the series, smooth, on the grid of half the points (same domain)
+        n_c = n // 2
+        dx_c = 2.0 * dx
+        x_c = dx_c * (np.arange(n_c) - n_c // 2)
+        corr = full_modulus_correction(x_c, dx_c, s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
+                                       shifted, a, fft_factory, tol=solver_tol, warm=warm)
+        kc = corr.delta_u.size
+        u_hat = u_hat.copy()
+        w_hat = w_hat.copy()
+        u_hat[:kc] += corr.delta_u
+        w_hat[:kc] += corr.delta_w
+        moduli = tuple(float(1.0 + a * v) for v in shifted(np.array([-r, r])))
+        parts = SingularParts.from_local_tensions(loads, (nd.sigma, nd.sigma), nd.k2, p_n, p_t,
+                                                  moduli)
+        full = corr
     elif isinstance(graded, GradedModulus) and graded.amplitude != 0.0:
         a = graded.amplitude
         profile = graded.profile
@@ -248,7 +276,11 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
 
     drag_paper = drag_work = 0.0
     e_boundary = np.nan
-    if full is not None:
+    if isinstance(full, ModulusCorrection):
+        e_el = elastic_energy_modulus(ds, s, t_hat, n_hat, u_hat, w_hat, nd.sigma, nd.kappa,
+                                      parts, moduli, nk - 1)
+        e_vol = e_boundary = e_el
+    elif full is not None:
         e_el = elastic_energy_local(ds, s, u_hat, w_hat, parts, nk - 1)
         e_vol = e_el
         e_boundary = e_el

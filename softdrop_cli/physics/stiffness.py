@@ -264,15 +264,70 @@ class EigenstressResponse:
     sweep_surface: tuple | None = None
 
 
-def _sweeps(s, f, nodes: ZNodes):
+class SweepOperator:
+    """The product-integration sweeps of ``_sweeps`` at fixed wavenumbers and nodes, with the
+    moments and the node-to-local-polynomial maps contracted once:
+    W[s, (dir, m, i), j] = width_i sum_k M_m(lam_is)[k] coef_dir[i, k, j], so that one batched
+    matrix product per application gives every interval's local integrals (4x fewer operations
+    than contracting per call, for repeated solves at the same wavenumbers)."""
+
+    def __init__(self, s, nodes: ZNodes):
+        nint, q = nodes.coef_down.shape[:2]
+        self.nint, self.nz = nint, nodes.nz
+        lam = nodes.widths[:, None] * s[None, :]                  # (nint, ns)
+        mom = np.moveaxis(exp_moments(lam, q), -1, 1)             # (nint, q+1, ns)
+        m0 = mom[:, :q]
+        m1 = lam[:, None, :] * mom[:, 1:]
+        w = nodes.widths[:, None, None]
+        blocks = [np.einsum("iks,ikj->sij", mk, coef) * w.reshape(1, -1, 1)
+                  for coef in (nodes.coef_down, nodes.coef_up) for mk in (m0, m1)]
+        self.weights = np.concatenate(blocks, axis=1)             # (ns, 4 nint, nz)
+        self.ex = np.exp(-lam)[..., None]
+        self.lam = lam[..., None]
+
+    def __call__(self, f):
+        """``_sweeps`` of f (ns, nz, nc)."""
+        ns, nz, nc = f.shape
+        nint = self.nint
+        fr = np.ascontiguousarray(f).view(np.float64)             # (ns, nz, 2 nc)
+        loc = np.matmul(self.weights, fr)                         # (ns, 4 nint, 2 nc)
+        loc = loc.view(complex).reshape(ns, 4, nint, nc)
+        loc = np.ascontiguousarray(loc.transpose(1, 2, 0, 3))    # (4, nint, ns, nc)
+        return _recursions(loc[0], loc[1], loc[2], loc[3], self.ex, self.lam, ns, nz, nc)
+
+
+def _recursions(l0d, l1d, l0u, l1u, ex, lamc, ns, nz, nc):
+    """The two exponential recursions over the intervals (upward J^-, downward J^+).
+
+    ``l*`` (nint, ns, nc) local integrals, ``ex`` = e^{-lam}, ``lamc`` = lam, (nint, ns, 1).
+    Edge values are stored interval-major (contiguous writes) and moved to (ns, nz, nc) once.
+    """
+    nint = ex.shape[0]
+    out = np.empty((4, nz + 2, ns, nc), dtype=complex)             # values at the edges
+    out[0, 0] = out[1, 0] = 0.0
+    out[2, -1] = out[3, -1] = 0.0
+    for i in range(nint):                                          # upward: J^-
+        out[1, i + 1] = ex[i] * (out[1, i] + lamc[i] * out[0, i]) + l1d[i]
+        out[0, i + 1] = ex[i] * out[0, i] + l0d[i]
+    for i in range(nint - 1, -1, -1):                              # downward: J^+
+        out[3, i] = ex[i] * (out[3, i + 1] + lamc[i] * out[2, i + 1]) + l1u[i]
+        out[2, i] = ex[i] * out[2, i + 1] + l0u[i]
+    inner = np.moveaxis(out[:, 1:-1], 1, 2)                        # (4, ns, nz, nc)
+    return inner, (out[0, -1], out[1, -1]), (out[2, 0], out[3, 0])
+
+
+def _sweeps(s, f, nodes: ZNodes, operator: SweepOperator | None = None):
     """Exponential-kernel integrals of f (ns, nz, nc) at the nodes:
     J_m^-(z) = int_0^z e^{-s(z-xi)} (s(z-xi))^m f d xi,  J_m^+(z) = int_z^1 e^{-s(xi-z)} (s(xi-z))^m f d xi,
     m = 0, 1.  Product integration: on each interval f is the degree-(q-1) polynomial through the
     global interpolant (in u) at q Chebyshev points; the kernel is integrated exactly
     (``exp_moments``), so the rule is exact for e^{-s t} times polynomials for every s.
     Returns (J0m, J1m, J0p, J1p) at the nodes, each (ns, nz, nc), and (J0m, J1m) at z = 1,
-    (J0p, J1p) at z = 0, each (ns, nc).
+    (J0p, J1p) at z = 0, each (ns, nc).  ``operator``: a ``SweepOperator`` for these s and
+    nodes (repeated solves), else the contraction is done here.
     """
+    if operator is not None:
+        return operator(f)
     ns, nz, nc = f.shape
     nint, q = nodes.coef_down.shape[:2]
     lam = nodes.widths[:, None] * s[None, :]                      # (nint, ns), interval-major
@@ -290,27 +345,12 @@ def _sweeps(s, f, nodes: ZNodes):
 
     l0d, l1d = local(c_all[0], m0), local(c_all[0], m1)
     l0u, l1u = local(c_all[1], m0), local(c_all[1], m1)
-    ex = np.exp(-lam)[..., None]
-    lamc = lam[..., None]
-    out = np.zeros((4, ns, nz + 2, nc), dtype=complex)            # values at the edges
-    j0 = np.zeros((ns, nc), dtype=complex)
-    j1 = np.zeros((ns, nc), dtype=complex)
-    for i in range(nint):                                          # upward: J^-
-        j1 = ex[i] * (j1 + lamc[i] * j0) + l1d[i]
-        j0 = ex[i] * j0 + l0d[i]
-        out[0, :, i + 1], out[1, :, i + 1] = j0, j1
-    j0 = np.zeros((ns, nc), dtype=complex)
-    j1 = np.zeros((ns, nc), dtype=complex)
-    for i in range(nint - 1, -1, -1):                              # downward: J^+
-        j1 = ex[i] * (j1 + lamc[i] * j0) + l1u[i]
-        j0 = ex[i] * j0 + l0u[i]
-        out[2, :, i], out[3, :, i] = j0, j1
-    inner = out[:, :, 1:-1]
-    return inner, (out[0, :, -1], out[1, :, -1]), (out[2, :, 0], out[3, :, 0])
+    return _recursions(l0d, l1d, l0u, l1u, np.exp(-lam)[..., None], lam[..., None], ns, nz, nc)
 
 
 def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: float,
-                         interior: bool = True) -> EigenstressResponse:
+                         interior: bool = True,
+                         sweeps: SweepOperator | None = None) -> EigenstressResponse:
     """Solve the uniform layer loaded by the eigenstress tau* (trace-free) at one set of s.
 
     Unknowns per wavenumber Y = (U, W, S, Q) = (u^, w^, Sigma_xz^, Sigma_zz^) with Sigma the total
@@ -330,7 +370,9 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     ``kappa`` scalars or (ns,) arrays (``stiffness_moving`` divides a complex modulus out per s).
     Surface values
     use the end-point integrals J^-(1), J^+(0) by the nodes' Gauss rule (smooth integrands in u,
-    spectrally accurate); interior strains use the product-integration sweeps (``_sweeps``).
+    spectrally accurate); interior strains use the product-integration sweeps (``_sweeps``;
+    ``sweeps`` a ``SweepOperator`` for the positive wavenumbers among ``s``, for repeated
+    solves).
     """
     s = np.asarray(s, dtype=float)
     t_xz = np.asarray(t_xz, dtype=complex)
@@ -371,7 +413,7 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     if not interior:
         return EigenstressResponse(u_hat, w_hat)
     a_, b_, c_, d_ = (v[:, None] for v in coeffs)
-    inner, top_j, bot_j = _sweeps(sp, np.stack([fx, fz], axis=-1), nodes)
+    inner, top_j, bot_j = _sweeps(sp, np.stack([fx, fz], axis=-1), nodes, sweeps)
     j0m, j1m, j0p, j1p = (bd(v[..., 0], v[..., 1]) for v in inner)   # each (B, D)
     ezz_p = s1 * ((j0m[1] - j1m[1]) - (j0p[0] - j1p[0]))
     s_p = 2j * s1 * (j1m[1] - j0m[1] + j1p[0] - j0p[0])

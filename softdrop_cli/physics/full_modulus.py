@@ -1,0 +1,175 @@
+"""Graded shear modulus at all orders in the amplitude: the full variable-modulus problem.
+
+Nondimensional (lengths / h, stresses / Gbar; uniform tensions sigma, kappa = k^2 sigma), as
+``stiffness``.  With G(x) = 1 + a g~(x) the stress is tau = 2 G eps - p I = (2 eps - p I) + tau*,
+tau* = 2 a g~ eps: the uniform layer loaded by the contact-line loads and by the eigenstress of
+the *whole* strain ([inc_stress_tensor], [modeleq] with G(x) kept exactly).  Writing
+eps = eps0 + d, eps0 the uniform layer's strain under the loads, the correction d solves
+
+    d - E[2 a g~ d] = E[2 a g~ eps0],                                                 (1)
+
+E the strain of the uniform layer under an eigenstress (``stiffness.eigenstress_response``:
+Green's function per wavenumber on the log-graded z nodes).  The right-hand side is a times the
+first-order strain eps1 of ``stiffness``; one Jacobi step of (1) is the paper's O(a) model.
+(1) is solved by GMRES on the real-packed transforms of d at the z nodes (the map is real-linear:
+the product with g~ is formed in physical space).  E[2 a g~ .] is self-adjoint in the energy
+inner product of the uniform layer and has norm < |a| max|g~| (the modulus stays positive), so
+the iteration converges for |a| < 1, at least like ((sqrt(k) - 1)/(sqrt(k) + 1))^j with
+k = (1 + |a|)/(1 - |a|).
+
+Products.  eps0 is known in closed form at every wavenumber: its part of tau* is formed on the
+grid twice as dense (no aliasing, as the first-order code does); d lives on the solution grid's
+modes and is zero-padded to the dense grid for the product.
+
+Surface fields and energies.  The surface displacement is v0 + (the surface part of the
+eigenstress response); with a uniform surface tension the elastic energy of the full field is
+the Clapeyron form 1/2 int (tau.n).v dx = (1/2pi) int Re[(L^ - s^2 D v^).conj(v^)] ds, which for
+the full model equals the volume form 2 int int G(x) |eps|^2 exactly (nothing is truncated).
+Beyond the last mode the displacement is that of a half-space with the *local* modulus
+G(x_l) = 1 + a g~(x_l) at each contact line: the kink functions of
+``surface.SingularParts.from_local_tensions`` with the local moduli, whose elastic traction is
+2 G(x_l) s v^ (``_tail``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..numerics.krylov import gmres
+from .loads import ContactLoads
+from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
+                        eigenstress_forcing, eigenstress_response, layer_strain_at_nodes,
+                        seam_window, z_nodes)
+from .surface import SingularParts
+
+@dataclass
+class ModulusCorrection:
+    """The all-orders part of the surface displacement beyond first order on one grid:
+    ``delta_u``, ``delta_w`` = (u^, w^)_full - (u^, w^)_first order at the grid's modes
+    0..K-1 (the Nyquist mode excluded), with GMRES ``iterations`` and relative ``residual``,
+    ``nz`` nodes."""
+
+    delta_u: np.ndarray
+    delta_w: np.ndarray
+    iterations: int
+    residual: float
+    nz: int
+
+
+class _Packing:
+    """Real packing of complex node transforms (kk, nz) x 2: Re of modes 0..kk-1, Im of 1..kk-1."""
+
+    def __init__(self, kk: int, nz: int):
+        self.kk, self.nz = kk, nz
+        self.size = 2 * nz * (2 * kk - 1)
+
+    def pack(self, a, b):
+        kk = self.kk
+        return np.concatenate([a[:kk].real.ravel(), a[1:kk].imag.ravel(),
+                               b[:kk].real.ravel(), b[1:kk].imag.ravel()])
+
+    def unpack(self, v):
+        kk, nz = self.kk, self.nz
+        half = nz * (2 * kk - 1)
+        out = []
+        for part in (v[:half], v[half:]):
+            f = np.zeros((kk, nz), dtype=complex)
+            f.real = part[:kk * nz].reshape(kk, nz)
+            f[1:].imag = part[kk * nz:].reshape(kk - 1, nz)
+            out.append(f)
+        return out
+
+
+def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: float, profile,
+                            amplitude: float, fft_factory, *, nz: int | None = None,
+                            delta_scale: float = DEFAULT_DELTA_SCALE, tol: float = 1e-10,
+                            warm: dict | None = None, max_iter: int = 400) -> ModulusCorrection:
+    """Solve (1) for G(x) = 1 + a g~(x) on the grid x (wavenumbers s) and return the surface
+    displacement beyond first order, the response to the eigenstress 2 a g~ d.
+
+    ``profile``: the callable g~(x) (evaluated on the dense grid too); ``fft_factory(n)``: a
+    ``RealFFT`` of size n.  The contact lines need not be grid nodes here (no kink functions
+    are used).  ``warm``: dict with the previous state's solution (same sizes), used as the
+    initial guess and updated.  Raises RuntimeError if GMRES does not converge or the modulus
+    is not positive.
+    """
+    a = amplitude
+    kappa = k2 * sigma
+    n, nk = x.size, s.size
+    kk = nk - 1
+    ds = s[1]
+    half = 0.5 * n * dx
+    taper = min(2.0, 0.1 * half, 0.5 * (half - loads.half_width))
+    if 1.0 - abs(a) * np.max(np.abs(profile(x))) <= 0.0:
+        raise RuntimeError("the shear modulus must stay positive: |a| max|g~| < mean")
+    if nz is None:
+        nz = default_nz(s[-1], delta_scale)
+    nodes = z_nodes(int(nz), float(delta_scale / s[-1]))
+    n_f = 2 * n
+    dx_f = dx / 2
+    s_f = ds * np.arange(n_f // 2 + 1)
+    fft_f = fft_factory(n_f)
+    x_f = dx_f * (np.arange(n_f) - n_f // 2)
+    g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
+    e0zz_f, e0xz_f = layer_strain_at_nodes(s_f, *loads.transforms(s_f), sigma, kappa, nodes)
+    t0zz, t0xz, _ = eigenstress_forcing(e0zz_f, e0xz_f, nodes, g_f, dx_f, fft_f)
+    del e0zz_f, e0xz_f
+    pack = _Packing(kk, nodes.nz)
+    pad = np.zeros((s_f.size, nodes.nz), dtype=complex)
+    sweeps = SweepOperator(s[1:kk], nodes)
+
+    def forcing_of(dzz, dxz):
+        pz, px = pad.copy(), pad.copy()
+        pz[:kk], px[:kk] = dzz, dxz
+        tzz, txz, _ = eigenstress_forcing(pz, px, nodes, g_f, dx_f, fft_f)
+        return a * tzz[:kk], a * txz[:kk]
+
+    def respond(txz, tzz, interior=True):
+        res = eigenstress_response(s[:kk], txz, tzz, nodes, sigma, kappa, interior, sweeps)
+        return res
+
+    # right-hand side: a eps1 (the first-order strain)
+    first = respond(a * t0xz[:kk], a * t0zz[:kk])
+    rhs = pack.pack(first.e_zz, first.e_xz)
+
+    def apply(v):
+        res = respond(*forcing_of(*pack.unpack(v))[::-1])
+        return v - pack.pack(res.e_zz, res.e_xz)
+
+    x0 = warm.get("d") if warm is not None and warm.get("size") == pack.size else None
+    sol = gmres(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
+    if not sol.converged:
+        raise RuntimeError(f"GMRES for the graded modulus did not converge "
+                           f"({sol.iterations} iterations, residual {sol.residual:.2e})")
+    if warm is not None:
+        warm["size"], warm["d"] = pack.size, sol.x
+    tzz, txz = forcing_of(*pack.unpack(sol.x))
+    res = respond(txz, tzz, interior=False)
+    return ModulusCorrection(res.u_hat, res.w_hat, sol.iterations, sol.residual, nodes.nz)
+
+
+def elastic_energy_modulus(ds, s, t_hat, n_hat, u_hat, w_hat, sigma, kappa, parts: SingularParts,
+                           moduli, n_modes: int) -> float:
+    """Clapeyron elastic energy (1/2pi) int Re[(L^ - s^2 D v^).conj(v^)] ds of the full field,
+    trapezoid over the first ``n_modes`` modes plus the local half-space tail (traction
+    2 G(x_l) s v^ line by line)."""
+    from .full_tension import _kink_lines
+
+    sl = slice(0, n_modes)
+    s_, t_, n_, u_, w_ = s[sl], t_hat[sl], n_hat[sl], u_hat[sl], w_hat[sl]
+    s2 = s_ * s_
+    dens = np.real((t_ - kappa * s2 * u_) * np.conj(u_) + (n_ - sigma * s2 * w_) * np.conj(w_))
+    body = ds * (np.sum(dens) - 0.5 * dens[0]) / (2.0 * np.pi)
+
+    def pair(sv):
+        out = []
+        for (x0, ul, wl), mod in zip(_kink_lines(parts, sv), moduli):
+            out.append((x0, (ul, wl), (mod * sv * ul, mod * sv * wl)))
+        return out
+
+    return float(body + _tail(pair, s_[-1], ds))
+
+
+__all__ = ["ModulusCorrection", "full_modulus_correction", "elastic_energy_modulus"]
