@@ -109,13 +109,35 @@ def _get_pyfftw():
         with _import_lock:
             if not _pyfftw_tried:
                 try:
-                    import pyfftw  # noqa: PLC0415
-
-                    _pyfftw_module = pyfftw
+                    _pyfftw_module = _import_pyfftw_core()
                 except Exception as exc:  # ImportError, or a broken shared lib
                     _pyfftw_error = exc
                 _pyfftw_tried = True
     return _pyfftw_module
+
+
+def _import_pyfftw_core():
+    """``import pyfftw`` without its optional dask interface.
+
+    pyfftw's package __init__ imports ``pyfftw.interfaces``, which imports ``dask.array.fft``
+    whenever dask is installed (it is, with distributed): 0.6 s of every process start spent on
+    modules softdrop never uses (measured: a cold equilibrium 1.06 s, of which 0.61 s that
+    import).  Marking ``dask.array.fft`` as absent for the duration of the import makes pyfftw
+    skip that interface (its own ``except ImportError``); nothing else changes, and a dask that
+    was already imported is left alone.
+    """
+    import sys
+
+    if "pyfftw" in sys.modules or "dask.array.fft" in sys.modules:
+        import pyfftw  # noqa: PLC0415
+
+        return pyfftw
+    sys.modules["dask.array.fft"] = None          # import of it raises ImportError
+    try:
+        import pyfftw  # noqa: PLC0415
+    finally:
+        del sys.modules["dask.array.fft"]
+    return pyfftw
 
 
 def _resolve_backend(backend: str) -> str:

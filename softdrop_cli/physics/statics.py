@@ -34,9 +34,13 @@ import numpy as np
 from ..numerics.fft import real_fft
 from ..numerics.krylov import single_blas_thread
 from ..numerics.resolution import choose_resolution, richardson_error
+from scipy.optimize import brentq
+
 from .geometry import droplet_arc
+from .loads import ContactLoads
 from .params import StaticScene
 from .profiles import PROFILES, profile_values
+from .basis import BasisSettings, LoadBasis, angles_at, build_basis, load_coefficients
 from .state import (GradedModulus, GradedTension, Grid, Nondim, StateFields, contact_tensions,
                     evaluate)
 
@@ -162,21 +166,51 @@ class _Problem:
         if isinstance(self.graded, GradedTension) and self.graded.model == "full":
             self.kink_tension = min(contact_tensions(self.nd, self.graded, r90))
             sig_fine, sig_decay = self.kink_tension, self.nd.sigma + abs(self.graded.amplitude)
+        # uniform layers and the full models go through load bases (``basis``); the paper's
+        # first-order expansion state by state
+        self.uses_bases = self.graded is None or self.graded.model == "full"
+        self.bases: dict = {}
+        self.basis_solves = 0
+        self.krylov_iterations = 0
+        # Krylov tolerance: the fields enter the energies linearly, so 1e-3 of the tolerance
+        # keeps the solver's part of every energy below it; never looser than 1e-7
+        self.solver_tol = min(1e-7, max(1e-13, 1e-3 * tolerance))
         factor = 1.0
         for _ in range(4):
             self.resolution = choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tolerance,
                                                 domain_factor=factor, profile_length=length,
                                                 decay_sigma=sig_decay,
                                                 decay_kappa=self.nd.k2 * sig_decay)
-            probe = self.fields(math.pi / 2, math.pi / 2)
-            if probe.edge_amplitude < tolerance:
+            if self.uses_bases:
+                self.bases.clear()
+                b = self.basis(r90)
+                c = load_coefficients(math.pi / 2, math.pi / 2, self.nd.gamma,
+                                      droplet_arc(math.pi / 2, math.pi / 2, self.nd.area,
+                                                  self.nd.gamma).pressure)
+                edge = b.energies(c)[2]
+            else:
+                edge = self.fields(math.pi / 2, math.pi / 2).edge_amplitude
+            if edge < tolerance:
                 break
             factor *= 2.0
-        self.edge_amplitude = probe.edge_amplitude
+        self.edge_amplitude = edge
 
     @property
     def grid(self) -> Grid:
         return Grid(self.resolution.n, self.resolution.m)
+
+    def basis(self, half_width: float, grid: Grid | None = None) -> LoadBasis:
+        """The load basis at R = ``half_width`` on ``grid`` (cached per grid and R)."""
+        grid = grid or self.grid
+        key = (grid.n, grid.m, float(half_width))
+        if key not in self.bases:
+            settings = BasisSettings(grid.n, grid.m, self.kink_tension, self.solver_tol)
+            b = build_basis(self.nd, self.graded, half_width, settings, self.fft_factory,
+                            warm=self.warm)
+            self.basis_solves += 1
+            self.krylov_iterations += b.iterations
+            self.bases[key] = b
+        return self.bases[key]
 
     def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False,
                rheology=None, shift=0.0, work_check=False) -> StateFields:
@@ -210,14 +244,21 @@ class _Problem:
 
 
 def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0, 0.0),
-            status="ok", message="", dtheta_error: float | None = None) -> StaticState:
-    """Energies, profile and error estimates of a state on the fine and the coarse grid."""
+            status="ok", message="", dtheta_error: float | None = None,
+            states: tuple | None = None) -> StaticState:
+    """Energies, profile and error estimates of a state on the fine and the coarse grid.
+
+    ``states``: the (fine, coarse, coarser) ``StateFields`` when the caller has them (from load
+    bases); otherwise they are evaluated here."""
     scene, nd = problem.scene, problem.nd
     h = scene.thickness_m
     e_scale = scene.shear_modulus_Pa * h * h      # J/m per nondimensional energy
-    fine = problem.fields(theta_l, theta_r, volume=True, keep=True)
-    grids = (problem.grid.coarsened(), problem.grid.coarsened().coarsened())
-    coarse, coarser = (problem.fields(theta_l, theta_r, g, volume=True, keep=True) for g in grids)
+    if states is None:
+        fine = problem.fields(theta_l, theta_r, volume=True, keep=True)
+        grids = (problem.grid.coarsened(), problem.grid.coarsened().coarsened())
+        coarse, coarser = (problem.fields(theta_l, theta_r, g, volume=True, keep=True) for g in grids)
+    else:
+        fine, coarse, coarser = states
     edge = problem.edge_amplitude
 
     def err(name):
@@ -263,6 +304,223 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
         domain_width_m=problem.grid.n * fine.dx * h, _profile=profile)
 
 
+# --------------------------------------------------------------------------------------------
+# equilibrium through load bases: exact along each curve R = const, interpolated between them
+# --------------------------------------------------------------------------------------------
+
+_T_STEP = 1e-3               # rad: step of the 4th-order differences along a curve R = const
+
+
+def _liquid(nd: Nondim, half_width: float):
+    """Liquid energy gamma L_drop of the symmetric state with half-width R, and dL/dR
+    (closed form: R = rho sin(Theta/2), L = gamma rho Theta, rho = sqrt(2A/(Theta - sin Theta)))."""
+    th = angles_at(half_width, 0.0, nd.area)[0]
+    big = 2.0 * th
+    tms = big - math.sin(big)
+    rho = math.sqrt(2.0 * nd.area / tms)
+    drho = -0.5 * rho * (1.0 - math.cos(big)) / tms
+    dl = nd.gamma * (rho + big * drho)
+    dr = drho * math.sin(0.5 * big) + 0.5 * rho * math.cos(0.5 * big)
+    return nd.gamma * rho * big, dl / dr
+
+
+def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = False):
+    """E_total on the curve of ``b`` at asymmetry t: (E, theta_l, theta_r, parts...)."""
+    nd = problem.nd
+    tl, tr = angles_at(b.half_width, t, nd.area)
+    arc = droplet_arc(tl, tr, nd.area, nd.gamma)
+    c = load_coefficients(tl, tr, nd.gamma, arc.pressure)
+    problem.n_evaluations += 1
+    out = b.energies(c, keep=keep)
+    e_total = out[0] + out[1] + nd.gamma * arc.arc_length
+    return e_total, tl, tr, arc, out
+
+
+def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bool):
+    """t* minimising E_total along the curve R = const of basis ``b`` (Newton on 4th-order
+    differences of the exact, smooth E(t); t = 0 by symmetry on a uniform layer).  Returns
+    (t*, E*, last Newton step)."""
+    if symmetric:
+        return 0.0, _state_on_basis(problem, b, 0.0)[0], 0.0
+    h = _T_STEP
+    t = t0
+    step = np.inf
+    for _ in range(40):
+        e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-2, -1, 0, 1, 2)]
+        g = (8.0 * (e[3] - e[1]) - (e[4] - e[0])) / (12.0 * h)
+        c = (-e[4] + 16.0 * e[3] - 30.0 * e[2] + 16.0 * e[1] - e[0]) / (12.0 * h * h)
+        step = -g / c if c > 0 else -math.copysign(0.05, g)
+        step = max(-0.2, min(0.2, step))
+        t += step
+        if abs(step) < 1e-13:
+            break
+    return t, _state_on_basis(problem, b, t)[0], abs(step)
+
+
+def _model_minimum(nd: Nondim, pts):
+    """Minimise L(R) + P(R), P the polynomial through the points' D = E* - L (degree
+    len(pts) - 1 <= 3): the liquid part exactly, the layer's part interpolated.  None when the
+    model has no minimum near the points."""
+    rs = np.array([p[0] for p in pts])
+    ds_ = np.array([p[1] for p in pts])
+    r0 = rs[-1]
+    coef = np.polyfit(rs / r0 - 1.0, ds_, len(pts) - 1)
+    dcoef = np.polyder(coef)
+
+    def slope(r):
+        extra = np.polyval(dcoef, r / r0 - 1.0) / r0 if dcoef.size else 0.0
+        return _liquid(nd, r)[1] + extra
+
+    lo, hi = 0.7 * rs.min(), 1.3 * rs.max()
+    if slope(lo) * slope(hi) > 0:
+        return None
+    return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
+
+
+_STENCIL = 1e-4              # relative half-spacing of the final three bases in R
+
+
+def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20):
+    """Equilibrium on ``grid`` through load bases.
+
+    Per basis the minimum along its curve R = const is exact (``_minimise_on_curve``); between
+    bases E*(R) = L(R) + D(R) with the liquid part L in closed form and the layer's part D
+    interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-4 R;
+    then three bases at R -+ 1e-4 R and R give a quadratic D whose minimum R* gets the final
+    basis (a cubic through all four estimates how far R* may still be off).  Returns
+    (R*, t*, samples, status, message, R* error, t* Newton step)."""
+    nd = problem.nd
+    symmetric = problem.graded is None or problem.graded.amplitude == 0.0
+    samples = []
+
+    def predict_t(rr):
+        if symmetric or not samples:
+            return 0.0 if symmetric else start[1]
+        if len(samples) == 1:
+            return samples[-1][2]
+        (r1, _, t1, _), (r2, _, t2, _) = sorted(samples[-2:])
+        return t2 + (t2 - t1) * (rr - r2) / (r2 - r1) if r2 != r1 else t2
+
+    def sample(rr):
+        b = problem.basis(rr, grid)
+        tt, e, ts = _minimise_on_curve(problem, b, predict_t(rr), symmetric)
+        samples.append((rr, e - _liquid(nd, rr)[0], tt, ts))
+        return samples[-1]
+
+    r = start[0]
+    if search:
+        sample(r)
+        r_next = r * (1.0 - 0.02)
+        for _ in range(max_outer):
+            sample(r_next)
+            r_new = _model_minimum(nd, samples[-3:])
+            if r_new is None:
+                return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
+                        "half-widths", np.inf, 0.0)
+            done = abs(r_new - r_next) < _STENCIL * r_next
+            r_next = r_new
+            if done:
+                break
+        else:
+            return (r_next, samples[-1][2], samples, "not_converged",
+                    f"no convergence with {max_outer} load bases", np.inf, 0.0)
+        r = r_next
+    for _ in range(4):
+        d = _STENCIL * r
+        stencil = [sample(rr) for rr in (r - d, r, r + d)]
+        r_star = _model_minimum(nd, stencil)
+        if r_star is None:
+            return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
+                    "half-widths", np.inf, 0.0)
+        if abs(r_star - r) <= d:
+            break
+        r = r_star
+    final = sample(r_star)
+    # the same quadratic with the middle point replaced by R*: their difference measures the
+    # interpolation error of R* (both are near-exact when D is quadratic on the stencil)
+    other = _model_minimum(nd, [stencil[0], final, stencil[2]])
+    r_err = abs(other - r_star) if other is not None else d
+    return (r_star, final[2], samples, "ok", f"converged with {len(samples)} load bases",
+            r_err, final[3])
+
+
+def _basis_fields(problem: _Problem, b: LoadBasis, t: float) -> StateFields:
+    """The state at asymmetry t on basis ``b`` as ``StateFields`` (fields kept)."""
+    e_total, tl, tr, arc, (e_el, e_s, edge, (u, w, u_x, w_x)) = _state_on_basis(
+        problem, b, t, keep=True)
+    nd = problem.nd
+    loads = ContactLoads.from_angles(tl, tr, nd.gamma, arc.pressure, b.half_width)
+    c = load_coefficients(tl, tr, nd.gamma, arc.pressure)
+    return StateFields(tl, tr, loads, arc.arc_length, Grid(b.n, b.m), b.dx, b.x, u, w, u_x, w_x,
+                       e_el, e_el, e_s, nd.gamma * arc.arc_length, edge, b.s,
+                       np.tensordot(c, b.spectra[:, 0], 1), np.tensordot(c, b.spectra[:, 1], 1),
+                       energy_elastic_boundary=e_el)
+
+
+def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float) -> StaticState:
+    """``solve_equilibrium`` for uniform layers and the full models (load bases).
+
+    The minimum is found on the grids with 1/4, 1/2 and all the points in turn, each starting
+    from the coarser one's (so the fine grid needs few bases); the three minima give the
+    discretisation error of the angles by Richardson extrapolation (observed order), the same
+    curve on a domain twice as wide (half the points' spacing) the periodic-image error."""
+    nd = problem.nd
+    symmetric = problem.graded is None or problem.graded.amplitude == 0.0
+    tl0, tr0 = initial
+    start = (droplet_arc(tl0, tr0, nd.area, nd.gamma).half_width, 0.0 if symmetric else tr0 - tl0)
+    fine = problem.grid
+    grid1 = fine.coarsened()
+    grid2 = grid1.coarsened()
+    levels = []
+    for grid in (grid2, grid1, fine):
+        r, t, samples, status, message, r_step, t_step = _solve_on_bases(
+            problem, grid, start, search=not levels)
+        if status != "ok":
+            out = _failed(message)
+            out.status = status
+            out.n_evaluations = problem.n_evaluations
+            return out
+        levels.append((grid, r, t, samples, r_step, t_step))
+        start = (r, t)
+    states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
+    fine_state, c1, c2 = states
+    angles = [np.array([st.theta_left, st.theta_right]) for st in states]
+    rich = richardson_error(angles[0], angles[1], angles[2])[0]
+    dts = [st.theta_right - st.theta_left for st in states]
+    dt_rich = float(richardson_error(dts[0], dts[1], dts[2])[0])
+    # periodic images: grid1's curve at its minimum on a domain twice as wide
+    g1, r1, t1 = levels[1][0], levels[1][1], levels[1][2]
+    bw = problem.basis(r1, Grid(2 * g1.n, g1.m))
+    tw = _minimise_on_curve(problem, bw, t1, symmetric)[0]
+    domain = abs(tw - t1)
+    _, _, _, samples, r_step, t_step = levels[-1]
+    r, t = levels[-1][1], levels[-1][2]
+    dmean = abs(0.5 * sum(angles_at(r * (1 + 1e-7), t, nd.area)) -
+                0.5 * sum(angles_at(r * (1 - 1e-7), t, nd.area))) / (2e-7 * r)
+    minimiser = dmean * r_step + 0.5 * t_step
+    noise = 0.0
+    if not symmetric:
+        e_f = fine_state.energy_total
+        noise = np.finfo(float).eps * abs(e_f) / _T_STEP / max(
+            abs(_curve_curvature(problem, problem.basis(r), t)), 1e-300)
+    dtheta_err = dt_rich + domain + t_step + 2.0 * noise
+    import os
+    if os.environ.get("SOFTDROP_DEBUG"):
+        print("debug: rich", rich, "dt_rich", dt_rich, "domain", domain, "minimiser", minimiser,
+              "r_step", r_step, "noise", noise, "angles", angles)
+    angle_err = tuple(float(v) + domain + minimiser + noise for v in rich)
+    status = "ok"
+    message = f"converged with {sum(len(lv[3]) for lv in levels)} load bases on 3 grids"
+    return _record(problem, fine_state.theta_left, fine_state.theta_right, angle_err, status,
+                   message, dtheta_err, states=(fine_state, c1, c2))
+
+
+def _curve_curvature(problem, b, t):
+    h = _T_STEP
+    e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-1, 0, 1)]
+    return (e[2] - 2.0 * e[1] + e[0]) / (h * h)
+
+
 @single_blas_thread
 def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
                    tolerance: float = 1e-8, fft_options: dict | None = None,
@@ -299,6 +557,11 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
         problem = _Problem(scene, tolerance, fft_options, gradient_model)
     except ValueError as exc:
         return _failed(str(exc))
+    if problem.uses_bases:
+        start = initial if initial is not None else (math.pi / 2, math.pi / 2)
+        state = _equilibrium_on_bases(problem, start, angle_tolerance_rad)
+        state.wall_time_s = time.perf_counter() - t0
+        return state
     x = np.array(initial if initial is not None else (math.pi / 2, math.pi / 2), dtype=float)
     hess = np.array(hessian, dtype=float) if hessian is not None else problem.hessian(x)
     status, message = "not_converged", f"no convergence in {max_iterations} Newton steps"

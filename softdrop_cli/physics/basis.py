@@ -1,0 +1,280 @@
+"""The layer's response at fixed contact lines: linear in the five contact-line loads.
+
+Nondimensional, as ``state``.  At a fixed contact half-width R (fixed grid, dx = R/m) the layer
+answers linearly to the loads c = (f_l, f_r, n_l, n_r, Pi) of [stressBCstatic]: the surface
+displacement is v = sum_j c_j v_j with v_j the response to the j-th unit load, for the uniform
+layer and for the full models of a graded surface energy or modulus alike (the graded
+coefficients do not depend on the loads).  So one set of five solves per R (a ``LoadBasis``)
+gives every droplet state whose contact lines are at +-R:
+
+* the elastic energy is a quadratic form, E_el = c^T Q c (Q from the model's own energy
+  functional by polarisation, so it is exactly what a direct evaluation gives);
+* the solid surface energy needs the combined slopes on the grid, an O(n) sum;
+* the liquid energy gamma L_drop is closed form.
+
+The angle pairs with a given R form one curve, parametrised here by t = theta_r - theta_l (the
+asymmetry) with the mean angle from the geometry (``angles_at``).  Along it the energy is an
+exact, smooth function of t; only moving R needs new solves.  ``statics`` minimises over t per
+basis and over R between bases.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import energy, layer
+from .full_modulus import elastic_energy_modulus, full_modulus_correction
+from .full_tension import elastic_energy_local, solve_full_tension
+from .geometry import _theta_minus_sin, droplet_arc
+from .loads import ContactLoads
+from .stiffness import stiffness_first_order
+from .surface import LineKink, SingularParts
+
+UNIT_LOADS = ("f_left", "f_right", "n_left", "n_right", "pressure")
+
+
+def unit_loads(half_width: float) -> list[ContactLoads]:
+    """The five unit loads at +-R (each ContactLoads has one component equal to 1)."""
+    zero = dict.fromkeys(UNIT_LOADS, 0.0)
+    return [ContactLoads(**{**zero, name: 1.0}, half_width=half_width) for name in UNIT_LOADS]
+
+
+def load_coefficients(theta_left: float, theta_right: float, gamma: float, pressure: float):
+    """c = (gamma cos theta_l, gamma cos theta_r, gamma sin theta_l, gamma sin theta_r, Pi)."""
+    return np.array([gamma * math.cos(theta_left), gamma * math.cos(theta_right),
+                     gamma * math.sin(theta_left), gamma * math.sin(theta_right), pressure])
+
+
+def combine_parts(parts: list[SingularParts], c) -> SingularParts:
+    """The kink functions of sum_j c_j (load j): jumps, log coefficients and box terms add."""
+    p0 = parts[0]
+
+    def lines(attr, i):
+        ks = [getattr(p, attr)[i] for p in parts]
+        return LineKink(ks[0].x0, float(sum(cj * k.jump for cj, k in zip(c, ks))),
+                        float(sum(cj * k.log for cj, k in zip(c, ks))))
+
+    return SingularParts(p0.p_normal, p0.p_tangential,
+                         (lines("w_lines", 0), lines("w_lines", 1)),
+                         (lines("u_lines", 0), lines("u_lines", 1)), p0.half_width,
+                         float(sum(cj * p.box0 for cj, p in zip(c, parts))),
+                         float(sum(cj * p.box1 for cj, p in zip(c, parts))))
+
+
+def combine_loads(loads: list[ContactLoads], c) -> ContactLoads:
+    out = loads[0].scaled(c[0])
+    for cj, ld in zip(c[1:], loads[1:]):
+        out = out + ld.scaled(cj)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# geometry of the curve R = const
+# --------------------------------------------------------------------------------------------
+
+def half_width_of(theta_mean: float, t: float, area: float) -> float:
+    """R = (rho/2)(sin theta_l + sin theta_r) = rho sin(theta_mean) cos(t/2)."""
+    big = 2.0 * theta_mean
+    return math.sqrt(2.0 * area / _theta_minus_sin(big)) * math.sin(theta_mean) * math.cos(0.5 * t)
+
+
+def angles_at(half_width: float, t: float, area: float) -> tuple[float, float]:
+    """(theta_l, theta_r) with theta_r - theta_l = t and contact half-width R (MODEL.md 2).
+
+    R decreases monotonically with the mean angle at fixed t (from infinity at theta -> 0 to 0
+    at theta_l + theta_r -> 2 pi), so the mean angle is the unique root in (|t|/2, pi - |t|/2).
+    Raises ValueError when no droplet of this area has that R and t.
+    """
+    lo, hi = 0.5 * abs(t) + 1e-12, math.pi - 0.5 * abs(t) - 1e-12
+    if not lo < hi:
+        raise ValueError("asymmetry beyond pi")
+    f = lambda th: half_width_of(th, t, area) - half_width    # noqa: E731
+    if f(lo) * f(hi) > 0:
+        raise ValueError(f"no droplet state with R = {half_width:g} h and asymmetry {t:g} rad")
+    th = brentq(f, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200)
+    return th - 0.5 * t, th + 0.5 * t
+
+
+# --------------------------------------------------------------------------------------------
+# the basis
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class LoadBasis:
+    """Responses to the five unit loads at half-width ``half_width`` on one grid.
+
+    ``fields`` (5, 4, n): u, w, u_x, w_x on the grid x (kink functions + spectral remainder);
+    ``spectra`` (5, 2, nk): u^, w^; ``parts``: the unit loads' kink functions; ``quadratic``
+    (5, 5): E_el = c^T Q c; ``tension``: Upsilon on the grid (or a number); ``iterations``:
+    Krylov iterations spent on the five solves.  Nondimensional.
+    """
+
+    half_width: float
+    n: int
+    m: int
+    dx: float
+    x: np.ndarray
+    s: np.ndarray
+    fields: np.ndarray
+    spectra: np.ndarray
+    parts: list
+    quadratic: np.ndarray
+    tension: object
+    iterations: int = 0
+    evaluations: int = field(default=0)
+
+    @property
+    def line_nodes(self):
+        return (self.n // 2 - self.m, self.n // 2 + self.m)
+
+    def energies(self, c, keep: bool = False):
+        """(E_el, E_solid, edge amplitude[, (u, w, u_x, w_x)]) of the load vector c."""
+        self.evaluations += 1
+        c = np.asarray(c, dtype=float)
+        e_el = float(c @ self.quadratic @ c)
+        comb = np.tensordot(c, self.fields, axes=1)           # (4, n)
+        parts = combine_parts(self.parts, c)
+        e_s = energy.solid_surface_energy(self.dx, comb[2], comb[3], self.tension,
+                                          self.line_nodes, parts.half_jumps(),
+                                          parts.log_coefficients())
+        u, w = comb[0], comb[1]
+        edge = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
+        if keep:
+            return e_el, e_s, edge, tuple(comb)
+        return e_el, e_s, edge
+
+
+@dataclass(frozen=True)
+class BasisSettings:
+    """How a basis is solved: the grid, the kink tension, the Krylov tolerance."""
+
+    n: int
+    m: int
+    kink_tension: float | None = None
+    solver_tol: float = 1e-12
+
+
+def _add(p, q):
+    """Sum of two responses (loads, t^, n^, u^, w^, parts); None entries stay None."""
+    out = [p[0] + q[0]]
+    out += [None if a is None else a + b for a, b in zip(p[1:5], q[1:5])]
+    out.append(combine_parts([p[5], q[5]], (1.0, 1.0)))
+    return tuple(out)
+
+
+def _polarised(energy_of, items):
+    """Q with E(sum c_j item_j) = c^T Q c for a quadratic E, from 15 evaluations."""
+    k = len(items)
+    diag = [energy_of(it) for it in items]
+    q = np.diag(diag)
+    for i in range(k):
+        for j in range(i + 1, k):
+            q[i, j] = q[j, i] = 0.5 * (energy_of(_add(items[i], items[j])) - diag[i] - diag[j])
+    return q
+
+
+def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_factory,
+                warm: dict | None = None) -> LoadBasis:
+    """The five unit-load responses at R = ``half_width`` (nondimensional ``nd``, ``graded`` a
+    ``state.GradedTension`` / ``GradedModulus`` with model "full", or None)."""
+    from .state import GradedModulus, GradedTension, kink_widths
+    from dataclasses import replace
+
+    n, m = settings.n, settings.m
+    dx = half_width / m
+    r = m * dx
+    nk = n // 2 + 1
+    big_x = n * dx
+    ds = 2.0 * np.pi / big_x
+    s = ds * np.arange(nk)
+    x = dx * (np.arange(n) - n // 2)
+    fft = fft_factory(n)
+    nd_k = nd if settings.kink_tension is None else replace(nd, sigma=settings.kink_tension)
+    p_n, p_t = kink_widths(nd_k, 0.5 * big_x, r)
+    loads = unit_loads(r)
+    warm = {} if warm is None else warm
+    cache: dict = {}
+    a = 0.0 if graded is None else graded.amplitude
+    tension = nd.sigma
+    iterations = 0
+    items = []
+    if graded is None or a == 0.0:
+        response = layer.SurfaceResponse(s, nd.sigma, nd.kappa)
+        for ld in loads:
+            t_hat, n_hat = ld.transforms(s)
+            u_hat, w_hat = response(t_hat, n_hat)
+            parts = SingularParts.from_loads(ld, nd.sigma, nd.kappa, p_n, p_t)
+            items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
+
+        def energy_of(p):
+            return energy.elastic_energy_boundary(ds, s, p[1], p[2], p[3], p[4], nd.sigma,
+                                                  nd.kappa, p[0], nk)
+    elif isinstance(graded, GradedTension):
+        g = graded.profile(x)
+        g_lr = graded.profile(np.array([-r, r]))
+        tension = nd.sigma + a * g
+        for j, ld in enumerate(loads):
+            sol = solve_full_tension(x, dx, s, ld, nd.sigma, nd.k2, g, g_lr, a, p_n, p_t, fft,
+                                     tol=settings.solver_tol, cache=cache,
+                                     warm=warm.setdefault(("tension", n, j), {}))
+            iterations += sol.iterations
+            k_u, k_w = sol.parts.spectra(s)
+            items.append((ld, None, None, k_u + sol.rem_u, k_w + sol.rem_w, sol.parts))
+
+        def energy_of(p):
+            return elastic_energy_local(ds, s, p[3], p[4], p[5], nk - 1)
+    elif isinstance(graded, GradedModulus):
+        profile = graded.profile
+        moduli = tuple(float(1.0 + a * v) for v in profile(np.array([-r, r])))
+        response = layer.SurfaceResponse(s, nd.sigma, nd.kappa)
+        n_c = n // 2
+        dx_c = 2.0 * dx
+        x_c = dx_c * (np.arange(n_c) - n_c // 2)
+        for j, ld in enumerate(loads):
+            t_hat, n_hat = ld.transforms(s)
+            u_hat, w_hat = response(t_hat, n_hat)
+            stiff = stiffness_first_order(x, dx, s, ld, nd, profile, fft.forward, fft.inverse,
+                                          interior=False, fft_factory=fft_factory)
+            u_hat = u_hat + a * stiff.u_hat
+            w_hat = w_hat + a * stiff.w_hat
+            corr = full_modulus_correction(x_c, dx_c, s[: n_c // 2 + 1], ld, nd.sigma, nd.k2,
+                                           profile, a, fft_factory, tol=settings.solver_tol,
+                                           warm=warm.setdefault(("modulus", n, j), {}))
+            iterations += corr.iterations
+            kc = corr.delta_u.size
+            u_hat[:kc] += corr.delta_u
+            w_hat[:kc] += corr.delta_w
+            parts = SingularParts.from_local_tensions(ld, (nd.sigma, nd.sigma), nd.k2, p_n, p_t,
+                                                      moduli)
+            items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
+
+        def energy_of(p):
+            return elastic_energy_modulus(ds, s, p[1], p[2], p[3], p[4], nd.sigma, nd.kappa,
+                                          p[5], moduli, nk - 1)
+    else:
+        raise ValueError(f"no load basis for {graded!r}")
+    quad = _polarised(energy_of, items)
+    phase = (-1.0) ** np.arange(nk) / dx
+    fields = np.empty((5, 4, n))
+    spectra = np.empty((5, 2, nk), dtype=complex)
+    specs = []
+    for j, (_, _, _, u_hat, w_hat, parts) in enumerate(items):
+        k_u, k_w = parts.spectra(s)
+        ru, rw = u_hat - k_u, w_hat - k_w
+        specs.append(np.stack([ru, rw, 1j * s * ru, 1j * s * rw]) * phase)
+        spectra[j] = (u_hat, w_hat)
+    specs = np.concatenate(specs)
+    specs[:, -1] = 0.0
+    rem = fft.inverse(specs).reshape(5, 4, n)
+    for j, (_, _, _, _, _, parts) in enumerate(items):
+        fields[j] = rem[j] + np.stack(parts.fields(x, cache))
+    return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
+                     tension, iterations)
+
+
+__all__ = ["UNIT_LOADS", "unit_loads", "load_coefficients", "combine_parts", "angles_at",
+           "half_width_of", "LoadBasis", "BasisSettings", "build_basis"]
