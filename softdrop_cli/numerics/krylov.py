@@ -86,7 +86,6 @@ def gmres(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1
     return KrylovResult(x, count, res, bool(res <= 10.0 * rtol))
 
 
-__all__ = ["KrylovResult", "gmres"]
 
 
 def single_blas_thread(func):
@@ -104,3 +103,76 @@ def single_blas_thread(func):
             return func(*args, **kwargs)
 
     return wrapper
+
+
+def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1e-12,
+                max_iter: int = 300, restart: int = 60) -> list[KrylovResult]:
+    """k independent systems A x_i = b_i (rows of ``b``, shape (k, N)) with one operator,
+    solved in lockstep: ``apply`` maps a (k, N) block to A applied row by row, so the k
+    products share one call (batched transforms).  Each system has its own Krylov basis and
+    stopping test; a converged system stops being updated.  Returns one ``KrylovResult`` each.
+    """
+    b = np.asarray(b, dtype=float)
+    k, size = b.shape
+    bnorm = np.linalg.norm(b, axis=1)
+    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
+    target = rtol * bnorm
+    count = 0
+    r = b - apply(x) if x0 is not None else b.copy()
+    count += x0 is not None
+    active = bnorm > 0.0
+    while True:
+        beta = np.linalg.norm(r, axis=1)
+        active &= (beta > target) & np.isfinite(beta)
+        if not active.any() or count >= max_iter:
+            break
+        m = min(restart, max_iter - count)
+        basis = np.zeros((m + 1, k, size))
+        safe = np.where(beta > 0, beta, 1.0)
+        basis[0] = r / safe[:, None]
+        hess = np.zeros((k, m + 1, m))
+        cs, sn = np.zeros((k, m)), np.zeros((k, m))
+        g = np.zeros((k, m + 1))
+        g[:, 0] = beta
+        steps = np.zeros(k, dtype=int)
+        running = active.copy()
+        for j in range(m):
+            w = apply(basis[j])
+            count += 1
+            v = basis[: j + 1]                                   # (j+1, k, N)
+            h = np.einsum("jkn,kn->kj", v, w)
+            w = w - np.einsum("kj,jkn->kn", h, v)
+            h2 = np.einsum("jkn,kn->kj", v, w)
+            w = w - np.einsum("kj,jkn->kn", h2, v)
+            h += h2
+            hn = np.linalg.norm(w, axis=1)
+            for i in np.flatnonzero(running):
+                col = np.concatenate([h[i], [hn[i]]])
+                for p in range(j):
+                    t = cs[i, p] * col[p] + sn[i, p] * col[p + 1]
+                    col[p + 1] = -sn[i, p] * col[p] + cs[i, p] * col[p + 1]
+                    col[p] = t
+                rho = np.hypot(col[j], col[j + 1])
+                cs[i, j], sn[i, j] = (1.0, 0.0) if rho == 0.0 else (col[j] / rho, col[j + 1] / rho)
+                col[j], col[j + 1] = rho, 0.0
+                hess[i, : j + 2, j] = col
+                g[i, j + 1] = -sn[i, j] * g[i, j]
+                g[i, j] = cs[i, j] * g[i, j]
+                steps[i] = j + 1
+                if abs(g[i, j + 1]) <= target[i] or hn[i] == 0.0:
+                    running[i] = False
+            if not running.any():
+                break
+            basis[j + 1] = w / np.where(hn > 0, hn, 1.0)[:, None]
+        for i in np.flatnonzero(active):
+            s_i = steps[i]
+            if s_i:
+                y = np.linalg.solve(np.triu(hess[i, :s_i, :s_i]), g[i, :s_i])
+                x[i] = x[i] + y @ basis[:s_i, i]
+        r = b - apply(x)
+        count += 1
+    res = np.linalg.norm(r, axis=1) / np.where(bnorm > 0, bnorm, 1.0)
+    return [KrylovResult(x[i], count, float(res[i]), bool(res[i] <= 10.0 * rtol)) for i in range(k)]
+
+
+__all__ = ["KrylovResult", "gmres", "gmres_batch", "single_blas_thread"]

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import energy, layer
-from .full_modulus import elastic_energy_modulus, full_modulus_correction
+from .full_modulus import elastic_energy_modulus, full_modulus_corrections
 from .full_tension import elastic_energy_local, solve_full_tension
 from .geometry import _theta_minus_sin, droplet_arc
 from .loads import ContactLoads
@@ -234,17 +234,17 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         n_c = n // 2
         dx_c = 2.0 * dx
         x_c = dx_c * (np.arange(n_c) - n_c // 2)
-        for j, ld in enumerate(loads):
+        corrs = full_modulus_corrections(x_c, dx_c, s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
+                                         profile, a, fft_factory, tol=settings.solver_tol,
+                                         warm=warm.setdefault(("modulus", n), {}))
+        iterations = corrs[0].iterations
+        for j, (ld, corr) in enumerate(zip(loads, corrs)):
             t_hat, n_hat = ld.transforms(s)
             u_hat, w_hat = response(t_hat, n_hat)
             stiff = stiffness_first_order(x, dx, s, ld, nd, profile, fft.forward, fft.inverse,
                                           interior=False, fft_factory=fft_factory)
             u_hat = u_hat + a * stiff.u_hat
             w_hat = w_hat + a * stiff.w_hat
-            corr = full_modulus_correction(x_c, dx_c, s[: n_c // 2 + 1], ld, nd.sigma, nd.k2,
-                                           profile, a, fft_factory, tol=settings.solver_tol,
-                                           warm=warm.setdefault(("modulus", n, j), {}))
-            iterations += corr.iterations
             kc = corr.delta_u.size
             u_hat[:kc] += corr.delta_u
             w_hat[:kc] += corr.delta_w

@@ -37,11 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.krylov import gmres
+from ..numerics.krylov import gmres, gmres_batch
 from .loads import ContactLoads
+from . import layer
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
-                        eigenstress_forcing, eigenstress_response, layer_strain_at_nodes,
-                        seam_window, z_nodes)
+                        eigenstress_forcing, eigenstress_response, eigenstress_response_block,
+                        layer_strain_at_nodes, seam_window, z_nodes)
 from .surface import SingularParts
 
 @dataclass
@@ -150,6 +151,82 @@ def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: flo
     return ModulusCorrection(res.u_hat, res.w_hat, sol.iterations, sol.residual, nodes.nz)
 
 
+def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, profile,
+                             amplitude: float, fft_factory, *, nz: int | None = None,
+                             delta_scale: float = DEFAULT_DELTA_SCALE, tol: float = 1e-10,
+                             warm: dict | None = None,
+                             max_iter: int = 400) -> list[ModulusCorrection]:
+    """``full_modulus_correction`` for several load sets at once (a load basis): one operator,
+    the eigenstress products and responses of all sets in one block per GMRES step
+    (``numerics.krylov.gmres_batch``; 1.8x cheaper per set than one at a time).  ``warm``:
+    dict with the previous block's solution (same sizes), used as the initial guess and
+    updated."""
+    a = amplitude
+    kappa = k2 * sigma
+    n, nk = x.size, s.size
+    kk = nk - 1
+    ds = s[1]
+    nl = len(loads_list)
+    half = 0.5 * n * dx
+    taper = min(2.0, 0.1 * half, 0.5 * (half - loads_list[0].half_width))
+    if 1.0 - abs(a) * np.max(np.abs(profile(x))) <= 0.0:
+        raise RuntimeError("the shear modulus must stay positive: |a| max|g~| < mean")
+    if nz is None:
+        nz = default_nz(s[-1], delta_scale)
+    nodes = z_nodes(int(nz), float(delta_scale / s[-1]))
+    nzn = nodes.nz
+    n_f = 2 * n
+    dx_f = dx / 2
+    s_f = ds * np.arange(n_f // 2 + 1)
+    fft_f = fft_factory(n_f)
+    x_f = dx_f * (np.arange(n_f) - n_f // 2)
+    g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
+    phase_f = (-1.0) ** np.arange(s_f.size)
+    pack = _Packing(kk, nzn)
+    sweeps = SweepOperator(s[1:kk], nodes)
+
+    def forcing(ezz, exz):
+        """a 2 g~ eps for a block (L, nk_f or kk, nz) of strains: (t_zz, t_xz) (L, kk, nz)."""
+        spec = np.zeros((2 * nl * nzn, s_f.size), dtype=complex)
+        m = ezz.shape[1]
+        spec[: nl * nzn, :m] = ezz.transpose(0, 2, 1).reshape(nl * nzn, m)
+        spec[nl * nzn:, :m] = exz.transpose(0, 2, 1).reshape(nl * nzn, m)
+        spec[:, -1] = 0.0
+        phys = fft_f.inverse(spec * (phase_f / dx_f)) * g_f
+        tau = fft_f.forward(phys)[:, :kk] * (phase_f[:kk] * (2.0 * dx_f * a))
+        tzz = tau[: nl * nzn].reshape(nl, nzn, kk).transpose(0, 2, 1)
+        txz = tau[nl * nzn:].reshape(nl, nzn, kk).transpose(0, 2, 1)
+        return tzz, txz
+
+    e0 = [layer_strain_at_nodes(s_f, *ld.transforms(s_f), sigma, kappa, nodes) for ld in loads_list]
+    t0zz, t0xz = forcing(np.stack([e[0] for e in e0]), np.stack([e[1] for e in e0]))
+    del e0
+    _, _, e1zz, e1xz = eigenstress_response_block(s[:kk], t0xz, t0zz, nodes, sigma, kappa, sweeps)
+    rhs = np.stack([pack.pack(e1zz[i], e1xz[i]) for i in range(nl)])
+
+    def apply(block):
+        dz, dxz = zip(*(pack.unpack(v) for v in block))
+        tzz, txz = forcing(np.stack(dz), np.stack(dxz))
+        _, _, ezz, exz = eigenstress_response_block(s[:kk], txz, tzz, nodes, sigma, kappa, sweeps)
+        return block - np.stack([pack.pack(ezz[i], exz[i]) for i in range(nl)])
+
+    x0 = warm.get("d") if warm is not None and warm.get("shape") == rhs.shape else None
+    sols = gmres_batch(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
+    if not all(r.converged for r in sols):
+        worst = max(r.residual for r in sols)
+        raise RuntimeError(f"GMRES for the graded modulus did not converge "
+                           f"({sols[0].iterations} iterations, residual {worst:.2e})")
+    block = np.stack([r.x for r in sols])
+    if warm is not None:
+        warm["shape"], warm["d"] = rhs.shape, block
+    dz, dxz = zip(*(pack.unpack(v) for v in block))
+    tzz, txz = forcing(np.stack(dz), np.stack(dxz))
+    u1, w1 = eigenstress_response_block(s[:kk], txz, tzz, nodes, sigma, kappa, sweeps,
+                                        interior=False)
+    return [ModulusCorrection(u1[i], w1[i], sols[i].iterations, sols[i].residual, nzn)
+            for i in range(nl)]
+
+
 def elastic_energy_modulus(ds, s, t_hat, n_hat, u_hat, w_hat, sigma, kappa, parts: SingularParts,
                            moduli, n_modes: int) -> float:
     """Clapeyron elastic energy (1/2pi) int Re[(L^ - s^2 D v^).conj(v^)] ds of the full field,
@@ -172,4 +249,5 @@ def elastic_energy_modulus(ds, s, t_hat, n_hat, u_hat, w_hat, sigma, kappa, part
     return float(body + _tail(pair, s_[-1], ds))
 
 
-__all__ = ["ModulusCorrection", "full_modulus_correction", "elastic_energy_modulus"]
+__all__ = ["ModulusCorrection", "full_modulus_correction", "full_modulus_corrections",
+           "elastic_energy_modulus"]

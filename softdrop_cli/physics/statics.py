@@ -182,8 +182,10 @@ class _Problem:
                                                 decay_sigma=sig_decay,
                                                 decay_kappa=self.nd.k2 * sig_decay)
             if self.uses_bases:
+                # the periodic images are a property of the domain: probe it on the grid with a
+                # quarter of the points (the first grid the minimiser uses anyway)
                 self.bases.clear()
-                b = self.basis(r90)
+                b = self.basis(r90, self.grid.coarsened().coarsened())
                 c = load_coefficients(math.pi / 2, math.pi / 2, self.nd.gamma,
                                       droplet_arc(math.pi / 2, math.pi / 2, self.nd.area,
                                                   self.nd.gamma).pressure)

@@ -429,6 +429,62 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     return EigenstressResponse(u_hat, w_hat, e_zz, e_xz, (sw_u, sw_w))
 
 
+def eigenstress_response_block(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: float,
+                               sweeps: SweepOperator | None = None, interior: bool = True):
+    """``eigenstress_response`` for a block of L eigenstresses at once (static layer, scalar
+    tensions): ``t_xz``, ``t_zz`` (L, ns, nz).  The L sources share the wavenumber work and
+    ride in the sweeps' column axis.  Returns (u^, w^) (L, ns) and, with ``interior``,
+    (e_zz^, e_xz^) (L, ns, nz).
+    """
+    s = np.asarray(s, dtype=float)
+    fx_all = np.moveaxis(np.asarray(t_xz, dtype=complex), 0, -1)     # (ns, nz, L)
+    fz_all = np.moveaxis(np.asarray(t_zz, dtype=complex), 0, -1)
+    ns, nz, nl = fx_all.shape
+    u_hat = np.zeros((ns, nl), dtype=complex)
+    w_hat = np.zeros((ns, nl), dtype=complex)
+    e_zz = np.zeros((ns, nz, nl), dtype=complex) if interior else None
+    e_xz = np.zeros((ns, nz, nl), dtype=complex) if interior else None
+    zero = s == 0.0
+    if np.any(zero):                      # s = 0: W = S = 0, U' = -t_xz
+        u_hat[zero] = -np.einsum("snl,n->sl", fx_all[zero], nodes.weight)
+        if interior:
+            e_xz[zero] = -0.5 * fx_all[zero]
+    pos = ~zero
+    sp = s[pos]
+    s1 = sp[:, None]
+    fx, fz = fx_all[pos], fz_all[pos]
+    zt, zb = s1 * nodes.depth, s1 * nodes.z
+    kt0, kb0 = nodes.weight * np.exp(-zt), nodes.weight * np.exp(-zb)
+    kt1, kb1 = kt0 * zt, kb0 * zb
+
+    def bd(jx, jz):
+        return 0.5 * (1j * jx + jz), 0.5 * (1j * jx - jz)
+
+    def zsum(k, f):
+        return np.einsum("sn,snl->sl", k, f)
+
+    _, d0 = bd(zsum(kt0, fx), zsum(kt0, fz))
+    _, d1 = bd(zsum(kt1, fx), zsum(kt1, fz))
+    b0, _ = bd(zsum(kb0, fx), zsum(kb0, fz))
+    b1, _ = bd(zsum(kb1, fx), zsum(kb1, fz))
+    u_p, w_p, coeffs = _close(s1, d0, d1, b0, b1, sigma, kappa)
+    u_hat[pos], w_hat[pos] = u_p, w_p
+    if not interior:
+        return u_hat.T, w_hat.T
+    a_, b_, c_, d_ = (v[:, None, :] for v in coeffs)
+    f = np.stack([fx, fz], axis=-1).reshape(sp.size, nz, 2 * nl)
+    inner, _, _ = _sweeps(sp, f, nodes, sweeps)
+    inner = inner.reshape(4, sp.size, nz, nl, 2)
+    j0m, j1m, j0p, j1p = (bd(v[..., 0], v[..., 1]) for v in inner)
+    s3 = sp[:, None, None]
+    ezz_p = s3 * ((j0m[1] - j1m[1]) - (j0p[0] - j1p[0]))
+    s_p = 2j * s3 * (j1m[1] - j0m[1] + j1p[0] - j0p[0])
+    top, bot = _top_bottom_parts(s3, a_, b_, c_, d_, zt[..., None], zb[..., None])
+    e_zz[pos] = ezz_p + s3 * (top - bot)
+    e_xz[pos] = 0.5 * (s_p - fx) + 1j * s3 * (top + bot)
+    return u_hat.T, w_hat.T, np.moveaxis(e_zz, -1, 0), np.moveaxis(e_xz, -1, 0)
+
+
 def _close(s, d0, d1, b0, b1, sigma, kappa):
     """Surface displacement and homogeneous coefficients from the particular solution's end
     values: d_m = J_m^-[D](1), b_m = J_m^+[B](0)."""
