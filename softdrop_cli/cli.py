@@ -19,6 +19,7 @@ from softdrop_cli.store import (
     RESULT_FIELDS,
     OutputPathError,
     check_output_path,
+    model_error_to_user,
     state_to_user,
     write_scene_file,
 )
@@ -90,7 +91,8 @@ def _statics() -> Any:
 def _solve(scene: Scene, angles_rad: tuple[float, float] | None) -> Any:
     """One call into the physics kernel: equilibrium, or the state at given angles."""
     statics = _statics()
-    kwargs = dict(tolerance=scene.numerics.tolerance, fft_options=scene.numerics.fft_options())
+    kwargs = dict(tolerance=scene.numerics.tolerance, fft_options=scene.numerics.fft_options(),
+                  gradient_model=scene.numerics.gradient_model)
     if angles_rad is None:
         return statics.solve_equilibrium(scene.static_scene(), **kwargs)
     return statics.evaluate_state(scene.static_scene(), *angles_rad, **kwargs)
@@ -101,6 +103,8 @@ def _report_json(file: str, mode: str, state: Any, wall_time_s: float) -> str:
     record: dict[str, Any] = {"config_file": file, "mode": mode}
     record.update(values)
     record["error_estimate"] = errors
+    record["gradient_model_used"] = str(getattr(state, "gradient_model_used", "uniform"))
+    record["model_error_estimate"] = model_error_to_user(state)
     record.update(
         status=str(state.status),
         message=str(state.message),
@@ -238,7 +242,8 @@ def threshold(
 
     sc, static = _graded(file)
     res = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
-                       tolerance=sc.numerics.tolerance, fft_options=sc.numerics.fft_options())
+                       tolerance=sc.numerics.tolerance, fft_options=sc.numerics.fft_options(),
+                       gradient_model=sc.numerics.gradient_model)
     out = threshold_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
@@ -270,7 +275,8 @@ def asymmetry(
     rels = _parse_range(relative_variation)
     start = time.perf_counter()
     pts = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
-                       fft_options=sc.numerics.fft_options())
+                       fft_options=sc.numerics.fft_options(),
+                       gradient_model=sc.numerics.gradient_model)
     rows = asymmetry_to_user(pts, static.gradient.property)
     payload = {"config_file": file, "property": static.gradient.property, "points": rows,
                "wall_time_s": time.perf_counter() - start}

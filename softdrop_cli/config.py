@@ -270,6 +270,11 @@ PARAMETERS: tuple[Param, ...] = (
           "FFTW planning effort", "our choice"),
     Param("numerics", "fft_threads", int, NONE, Range(1, None, False), 1, "fft_threads",
           "FFT threads", "our choice"),
+    Param("numerics", "gradient_model", str, NONE, Choice(("auto", "first_order", "full")),
+          "auto", "gradient_model",
+          "graded substrate: auto (first order only where its truncation is far below the "
+          "tolerance), first_order (the paper's expansion in a), full (all orders in a)",
+          "our choice"),
 )
 
 # graded property -> the [substrate] key holding its mean (and therefore the amplitude's unit)
@@ -342,6 +347,7 @@ class Numerics:
     fft_backend: str
     fft_effort: str
     fft_threads: int
+    gradient_model: str = "auto"
 
     def fft_options(self) -> dict[str, Any]:
         """The ``fft_options`` mapping the physics functions take."""

@@ -53,6 +53,13 @@ def threshold_to_user(res) -> dict[str, Any]:
             "threshold_max_slope_per_um": _num(err.get("threshold_max_slope", math.nan) * f * 1e-6),
             "delta_theta_at_threshold_deg": _num(err.get("delta_theta_at_threshold_rad", math.nan) * DEG),
         },
+        "gradient_model_used": res.gradient_model_used,
+        "model_error_estimate": {
+            "threshold_amplitude": _num(res.model_error_estimate.get("threshold_amplitude", math.nan) * f),
+            "threshold_relative_variation": _num(res.model_error_estimate.get("threshold_relative_variation", math.nan)),
+            "threshold_max_slope_per_um": _num(res.model_error_estimate.get("threshold_max_slope", math.nan) * f * 1e-6),
+            "delta_theta_at_threshold_deg": _num(res.model_error_estimate.get("delta_theta_at_threshold_rad", math.nan) * DEG),
+        },
         "samples": [{"amplitude": a * f, "delta_theta_deg": d * DEG} for a, d in res.samples],
         "n_solves": res.n_solves,
         "wall_time_s": res.wall_time_s,
@@ -68,6 +75,8 @@ def asymmetry_to_user(points, prop: str) -> list[dict[str, Any]]:
         "delta_theta_error_deg": _num(p.delta_theta_error_rad * DEG),
         "theta_left_deg": _num(p.state.theta_left_rad * DEG),
         "theta_right_deg": _num(p.state.theta_right_rad * DEG),
+        "gradient_model_used": p.state.gradient_model_used,
+        "model_error_delta_theta_deg": _num(p.state.model_error_estimate.get("delta_theta_rad", math.nan) * DEG),
         "status": p.state.status, "message": p.state.message,
     } for p in points]
 

@@ -112,9 +112,10 @@ def _finite_or_none(x: Any) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _error_of(field: ResultField, state: Any) -> float | None:
-    """The solver's absolute error estimate for a field, in SI; None if it gave none."""
-    errors = getattr(state, "error_estimate", None) or {}
+def _error_of(field: ResultField, state: Any, attr: str = "error_estimate") -> float | None:
+    """The solver's absolute error estimate for a field, in SI; None if it gave none
+    (``attr`` = "model_error_estimate": the modelling error of a first-order result)."""
+    errors = getattr(state, attr, None) or {}
     if field.si_attr is not None:
         return _finite_or_none(errors.get(field.si_attr))
     # delta_theta: the solver's own estimate if given, else the triangle-inequality bound
@@ -139,6 +140,17 @@ def state_to_user(state: Any) -> tuple[dict[str, float | None], dict[str, float 
         err = _error_of(f, state)
         errors[f.user_key] = None if err is None else abs(err) * f.factor
     return values, errors
+
+
+def model_error_to_user(state: Any) -> dict[str, float | None]:
+    """The modelling-error estimate of a result (first order: what the expansion in a
+    neglects; 0 for the full model and uniform layers), keyed and scaled as the error
+    estimates of ``state_to_user``."""
+    out: dict[str, float | None] = {}
+    for f in RESULT_FIELDS:
+        err = _error_of(f, state, "model_error_estimate")
+        out[f.user_key] = None if err is None else abs(err) * f.factor
+    return out
 
 
 def check_output_path(path: str | os.PathLike, force: bool = False) -> Path:

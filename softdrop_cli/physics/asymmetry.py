@@ -45,15 +45,18 @@ class AsymmetryPoint:
 
 
 def asymmetry_curve(scene: StaticScene, relative_variations, *, tolerance: float = 1e-8,
-                    fft_options: dict | None = None) -> list[AsymmetryPoint]:
-    """Delta theta at each relative variation a/mean (signed), warm-started along the list."""
+                    fft_options: dict | None = None,
+                    gradient_model: str = "auto") -> list[AsymmetryPoint]:
+    """Delta theta at each relative variation a/mean (signed), warm-started along the list;
+    ``gradient_model`` as ``statics.solve_equilibrium`` (each point's record says which model
+    gave it)."""
     if scene.gradient is None or scene.gradient.property == "none":
         raise ValueError("the scene has no [gradient]: nothing to vary")
     mean = mean_of(scene)
     points, warm = [], {}
     for rel in relative_variations:
         st = solve_equilibrium(with_amplitude(scene, rel * mean), tolerance=tolerance,
-                               fft_options=fft_options, **warm)
+                               fft_options=fft_options, gradient_model=gradient_model, **warm)
         points.append(AsymmetryPoint(rel, rel * mean, st.delta_theta_rad,
                                      st.error_estimate.get("delta_theta_rad", math.nan), st))
         if st.status == "ok":
@@ -77,12 +80,21 @@ class ThresholdResult:
     samples: list = field(default_factory=list)    # (a, Delta theta) evaluated, for plots/tests
     n_solves: int = 0
     wall_time_s: float = 0.0
+    gradient_model_used: str = ""    # the model of the equilibrium that gave the answer
+    model_error_estimate: dict = field(default_factory=dict)   # first order: its truncation
 
 
 def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolerance: float = 1e-8,
                        fft_options: dict | None = None, max_solves: int = 25,
-                       amplitude_fraction_max: float = 1.0 - 1e-3) -> ThresholdResult:
-    """Smallest a > 0 with |Delta theta(a)| = threshold (MODEL.md 7)."""
+                       amplitude_fraction_max: float = 1.0 - 1e-3,
+                       gradient_model: str = "auto") -> ThresholdResult:
+    """Smallest a > 0 with |Delta theta(a)| = threshold (MODEL.md 7).
+
+    ``gradient_model`` as ``statics.solve_equilibrium``, per equilibrium (``auto`` may use the
+    expansion at the small amplitudes of the search and the full model at the answer; the
+    record's ``gradient_model_used`` is the answer's).  For an explicit "first_order" the
+    modelling error of the answer comes from a full-model equilibrium at that amplitude,
+    carried to the amplitude through the local slope dDelta theta/da."""
     t0 = time.perf_counter()
     grad = scene.gradient
     nan = math.nan
@@ -101,22 +113,30 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
 
     def dtheta(a):
         nonlocal warm
-        st = solve_equilibrium(with_amplitude(scene, a), tolerance=tolerance, fft_options=fft_options, **warm)
+        st = solve_equilibrium(with_amplitude(scene, a), tolerance=tolerance, fft_options=fft_options,
+                               gradient_model=gradient_model, model_error=False, **warm)
         if st.status != "ok":
             raise RuntimeError(f"equilibrium at a = {a:g} failed: {st.message}")
         warm = {"initial": (st.theta_left_rad, st.theta_right_rad), "hessian": st._hessian}
         samples.append((a, st))
         return abs(st.delta_theta_rad) - target, st
 
-    def result(status, message, a=nan, st=None, a_err=nan):
+    def result(status, message, a=nan, st=None, a_err=nan, model=None):
         dth = st.delta_theta_rad if st else nan
-        errors = {"threshold_amplitude": a_err, "threshold_relative_variation": a_err / mean,
-                  "threshold_max_slope": a_err * slope_factor,
-                  "delta_theta_at_threshold_rad": st.error_estimate.get("delta_theta_rad", nan) if st else nan}
+        model = model or {}
+
+        def keyed(v, dth_err):
+            return {"threshold_amplitude": v, "threshold_relative_variation": v / mean,
+                    "threshold_max_slope": v * slope_factor, "delta_theta_at_threshold_rad": dth_err}
+
+        errors = keyed(a_err, st.error_estimate.get("delta_theta_rad", nan) if st else nan)
+        model_err = keyed(model.get("a", 0.0), model.get("dth", 0.0))
+        errors = {k: v + model_err[k] for k, v in errors.items()}
         return ThresholdResult(status, message, grad.property, a, a / mean, a * slope_factor, dth,
                                threshold_deg, errors,
                                [(s_a, s.delta_theta_rad) for s_a, s in samples], len(samples),
-                               time.perf_counter() - t0)
+                               time.perf_counter() - t0,
+                               st.gradient_model_used if st else "", model_err)
 
     try:
         a_lo = 0.01 * mean
@@ -177,6 +197,18 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
         msg = f"|Delta theta| = {threshold_deg:g} deg at a = {a_star:.6g} after {len(samples)} equilibria"
         if not monotone:
             msg += "; warning: |Delta theta| is not monotone in a on the samples"
-        return result("ok", msg, a_star, st_star, a_err)
+        model = None
+        if gradient_model == "first_order" and st_star.gradient_model_used == "first_order":
+            full = solve_equilibrium(with_amplitude(scene, a_star), tolerance=tolerance,
+                                     fft_options=fft_options, gradient_model="full",
+                                     initial=(st_star.theta_left_rad, st_star.theta_right_rad))
+            if full.status == "ok":
+                dth_model = (abs(full.delta_theta_rad - st_star.delta_theta_rad)
+                             + full.error_estimate.get("delta_theta_rad", 0.0))
+                model = {"dth": dth_model, "a": dth_model / abs(slope) if slope else nan}
+            else:
+                model = {"dth": nan, "a": nan}
+                msg += f"; no modelling-error estimate (the full model: {full.message})"
+        return result("ok", msg, a_star, st_star, a_err, model)
     except RuntimeError as exc:
         return result("failed", str(exc))

@@ -27,8 +27,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import energy, layer
-from .full_modulus import elastic_energy_modulus, full_modulus_corrections
-from .full_tension import elastic_energy_local, solve_full_tension
+from .full_modulus import (elastic_energy_modulus, elastic_energy_modulus_many,
+                           full_modulus_corrections)
+from .full_tension import elastic_energy_local, elastic_energy_local_many, solve_full_tension
 from .geometry import _theta_minus_sin, droplet_arc
 from .loads import ContactLoads
 from .stiffness import stiffness_first_order
@@ -166,15 +167,36 @@ def _add(p, q):
     return tuple(out)
 
 
-def _polarised(energy_of, items):
-    """Q with E(sum c_j item_j) = c^T Q c for a quadratic E, from 15 evaluations."""
+def _polarised(energy_of, items, many=None):
+    """Q with E(sum c_j item_j) = c^T Q c for a quadratic E, from 15 evaluations (``many``:
+    a function evaluating a list of items at once, when that is cheaper)."""
     k = len(items)
-    diag = [energy_of(it) for it in items]
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    combos = list(items) + [_add(items[i], items[j]) for i, j in pairs]
+    values = many(combos) if many is not None else [energy_of(c) for c in combos]
+    diag = values[:k]
     q = np.diag(diag)
-    for i in range(k):
-        for j in range(i + 1, k):
-            q[i, j] = q[j, i] = 0.5 * (energy_of(_add(items[i], items[j])) - diag[i] - diag[j])
+    for (i, j), v in zip(pairs, values[k:]):
+        q[i, j] = q[j, i] = 0.5 * (v - diag[i] - diag[j])
     return q
+
+
+def stacked_parts(parts: list[SingularParts]) -> SingularParts:
+    """Several kink sets as one with array-valued coefficients (shape (len, 1)), so that their
+    spectra broadcast to (len, ns): the tails of many energies in one vectorised pass."""
+    p0 = parts[0]
+
+    def col(values):
+        return np.array(values, dtype=float)[:, None]
+
+    def lines(attr, i):
+        ks = [getattr(p, attr)[i] for p in parts]
+        return LineKink(ks[0].x0, col([k.jump for k in ks]), col([k.log for k in ks]))
+
+    return SingularParts(p0.p_normal, p0.p_tangential,
+                         (lines("w_lines", 0), lines("w_lines", 1)),
+                         (lines("u_lines", 0), lines("u_lines", 1)), p0.half_width,
+                         col([p.box0 for p in parts]), col([p.box1 for p in parts]))
 
 
 def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_factory,
@@ -202,6 +224,7 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     tension = nd.sigma
     iterations = 0
     items = []
+    many = None
     if graded is None or a == 0.0:
         response = layer.SurfaceResponse(s, nd.sigma, nd.kappa)
         for ld in loads:
@@ -227,6 +250,10 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
 
         def energy_of(p):
             return elastic_energy_local(ds, s, p[3], p[4], p[5], nk - 1)
+
+        def many(combos):
+            return elastic_energy_local_many(ds, s, [c[3] for c in combos], [c[4] for c in combos],
+                                             [c[5] for c in combos], nk - 1)
     elif isinstance(graded, GradedModulus):
         profile = graded.profile
         moduli = tuple(float(1.0 + a * v) for v in profile(np.array([-r, r])))
@@ -255,9 +282,15 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         def energy_of(p):
             return elastic_energy_modulus(ds, s, p[1], p[2], p[3], p[4], nd.sigma, nd.kappa,
                                           p[5], moduli, nk - 1)
+
+        def many(combos):
+            return elastic_energy_modulus_many(ds, s, [c[1] for c in combos], [c[2] for c in combos],
+                                               [c[3] for c in combos], [c[4] for c in combos],
+                                               nd.sigma, nd.kappa, [c[5] for c in combos],
+                                               moduli, nk - 1)
     else:
         raise ValueError(f"no load basis for {graded!r}")
-    quad = _polarised(energy_of, items)
+    quad = _polarised(energy_of, items, many)
     phase = (-1.0) ** np.arange(nk) / dx
     fields = np.empty((5, 4, n))
     spectra = np.empty((5, 2, nk), dtype=complex)

@@ -118,7 +118,10 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         return out("failed", f"relaxation_time_s = {relaxation_time_s!r}: must be > 0")
     if not (math.isfinite(exponent) and 0.0 < exponent < 1.0):
         return out("failed", f"exponent = {exponent!r}: must lie in (0, 1)")
-    st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options)
+    # the moving droplet is solved to first order in the gradient (the paper's model); its
+    # static equilibrium likewise, so that the two are the same model
+    st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options,
+                                     gradient_model="first_order", model_error=False)
     if st.status != "ok":
         return out("failed", f"static equilibrium failed: {st.message}", st=st)
     dth = st.delta_theta_rad

@@ -232,22 +232,33 @@ def elastic_energy_modulus(ds, s, t_hat, n_hat, u_hat, w_hat, sigma, kappa, part
     """Clapeyron elastic energy (1/2pi) int Re[(L^ - s^2 D v^).conj(v^)] ds of the full field,
     trapezoid over the first ``n_modes`` modes plus the local half-space tail (traction
     2 G(x_l) s v^ line by line)."""
+    return float(elastic_energy_modulus_many(ds, s, [t_hat], [n_hat], [u_hat], [w_hat], sigma,
+                                             kappa, [parts], moduli, n_modes)[0])
+
+
+def elastic_energy_modulus_many(ds, s, t_hats, n_hats, u_hats, w_hats, sigma, kappa, parts_list,
+                                moduli, n_modes: int):
+    """``elastic_energy_modulus`` of several fields at once (one vectorised tail)."""
+    from .basis import stacked_parts
     from .full_tension import _kink_lines
 
-    sl = slice(0, n_modes)
-    s_, t_, n_, u_, w_ = s[sl], t_hat[sl], n_hat[sl], u_hat[sl], w_hat[sl]
+    s_ = s[:n_modes]
     s2 = s_ * s_
-    dens = np.real((t_ - kappa * s2 * u_) * np.conj(u_) + (n_ - sigma * s2 * w_) * np.conj(w_))
-    body = ds * (np.sum(dens) - 0.5 * dens[0]) / (2.0 * np.pi)
+    bodies = []
+    for t_, n_, u_, w_ in zip(t_hats, n_hats, u_hats, w_hats):
+        t_, n_, u_, w_ = t_[:n_modes], n_[:n_modes], u_[:n_modes], w_[:n_modes]
+        dens = np.real((t_ - kappa * s2 * u_) * np.conj(u_) + (n_ - sigma * s2 * w_) * np.conj(w_))
+        bodies.append(ds * (np.sum(dens) - 0.5 * dens[0]) / (2.0 * np.pi))
+    stacked = stacked_parts(parts_list)
 
     def pair(sv):
         out = []
-        for (x0, ul, wl), mod in zip(_kink_lines(parts, sv), moduli):
+        for (x0, ul, wl), mod in zip(_kink_lines(stacked, sv), moduli):
             out.append((x0, (ul, wl), (mod * sv * ul, mod * sv * wl)))
         return out
 
-    return float(body + _tail(pair, s_[-1], ds))
+    return np.array(bodies) + np.atleast_1d(_tail(pair, s_[-1], ds))
 
 
 __all__ = ["ModulusCorrection", "full_modulus_correction", "full_modulus_corrections",
-           "elastic_energy_modulus"]
+           "elastic_energy_modulus", "elastic_energy_modulus_many"]

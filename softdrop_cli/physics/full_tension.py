@@ -248,17 +248,28 @@ def elastic_energy_local(ds, s, u_hat, w_hat, parts: SingularParts, n_modes: int
     integrated analytically (``stiffness._tail``: smooth part by Gauss-Legendre, the
     oscillating cross terms between the lines on complex rays).
     """
+    return float(elastic_energy_local_many(ds, s, [u_hat], [w_hat], [parts], n_modes)[0])
+
+
+def elastic_energy_local_many(ds, s, u_hats, w_hats, parts_list, n_modes: int):
+    """``elastic_energy_local`` of several fields at once (one vectorised tail)."""
+    from .basis import stacked_parts
     from .stiffness import _tail
 
-    s, u_hat, w_hat = (v[:n_modes] for v in (s, u_hat, w_hat))
+    s = s[:n_modes]
     c_tt, c_tn, c_nn = layer.surface_compliance(s[1:])
     det = c_tt * c_nn + c_tn * c_tn
-    tu = (c_nn * u_hat[1:] - c_tn * w_hat[1:]) / det
-    tw = (c_tn * u_hat[1:] + c_tt * w_hat[1:]) / det
-    dens = np.real(np.conj(u_hat[1:]) * tu + np.conj(w_hat[1:]) * tw) / (2.0 * np.pi)
-    body = ds * (0.5 * abs(u_hat[0]) ** 2 / (2.0 * np.pi) + np.sum(dens))
+    bodies = []
+    for u_hat, w_hat in zip(u_hats, w_hats):
+        u_hat, w_hat = u_hat[:n_modes], w_hat[:n_modes]
+        tu = (c_nn * u_hat[1:] - c_tn * w_hat[1:]) / det
+        tw = (c_tn * u_hat[1:] + c_tt * w_hat[1:]) / det
+        dens = np.real(np.conj(u_hat[1:]) * tu + np.conj(w_hat[1:]) * tw) / (2.0 * np.pi)
+        bodies.append(ds * (0.5 * abs(u_hat[0]) ** 2 / (2.0 * np.pi) + np.sum(dens)))
+    stacked = stacked_parts(parts_list)
 
     def pair(sv):
-        return [(x0, (ul, wl), (sv * ul, sv * wl)) for x0, ul, wl in _kink_lines(parts, sv)]
+        return [(x0, (ul, wl), (sv * ul, sv * wl)) for x0, ul, wl in _kink_lines(stacked, sv)]
 
-    return float(body + _tail(pair, s[-1], ds))
+    tails = np.atleast_1d(_tail(pair, s[-1], ds))
+    return np.array(bodies) + tails

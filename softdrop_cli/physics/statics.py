@@ -71,6 +71,8 @@ class StaticState:
     grid_points: int = 0
     domain_width_m: float = float("nan")
     wall_time_s: float = 0.0
+    gradient_model_used: str = "uniform"   # "uniform" | "first_order" | "full"
+    model_error_estimate: dict = field(default_factory=dict)   # same keys as error_estimate
     _profile: tuple | None = field(default=None, repr=False)
     _hessian: np.ndarray | None = field(default=None, repr=False)   # nondimensional, for warm starts
 
@@ -108,6 +110,38 @@ def _failed(message: str, theta_l=float("nan"), theta_r=float("nan")) -> StaticS
 
 
 GRADIENT_MODELS = ("first_order", "full")
+GRADIENT_MODEL_CHOICES = ("auto",) + GRADIENT_MODELS
+AUTO_FIRST_ORDER = 1e-2      # auto: first order where (|a|/mean)^2 <= AUTO_FIRST_ORDER * tolerance
+MODEL_BOUND = 10.0           # ... and its model error is then at most MODEL_BOUND (|a|/mean)^2 |value|
+
+
+def relative_variation(scene: StaticScene) -> float:
+    """|a| / mean of the graded property (0 for a uniform scene)."""
+    grad = scene.gradient
+    if grad is None or grad.property == "none" or grad.amplitude == 0.0:
+        return 0.0
+    mean = scene.surface_energy_N_m if grad.property == "surface_energy" else scene.shear_modulus_Pa
+    return abs(grad.amplitude) / mean
+
+
+def resolve_gradient_model(scene: StaticScene, gradient_model: str, tolerance: float) -> str:
+    """The model a scene is solved with: "uniform" (no gradient, or a = 0: no gradient work
+    at all), "first_order" (the paper's expansion) or "full" (all orders).
+
+    ``auto`` takes the expansion only where its truncation, O((a/mean)^2) relative, is two
+    orders below the tolerance ((|a|/mean)^2 <= 1e-2 tolerance), and the full model elsewhere.
+    The full model costs about as much as the expansion here (both are solved through the same
+    machinery), so the expansion is never chosen for speed at the price of accuracy.
+    """
+    if gradient_model not in GRADIENT_MODEL_CHOICES:
+        raise ValueError(f"gradient model {gradient_model!r}: allowed "
+                         f"{', '.join(GRADIENT_MODEL_CHOICES)}")
+    rel = relative_variation(scene)
+    if rel == 0.0:
+        return "uniform"
+    if gradient_model == "auto":
+        return "first_order" if rel * rel <= AUTO_FIRST_ORDER * tolerance else "full"
+    return gradient_model
 
 
 def graded_tension(scene: StaticScene, model: str = "first_order") -> GradedTension | GradedModulus | None:
@@ -346,7 +380,7 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
         return 0.0, _state_on_basis(problem, b, 0.0)[0], 0.0
     h = _T_STEP
     t = t0
-    step = np.inf
+    step = previous = np.inf
     for _ in range(40):
         e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-2, -1, 0, 1, 2)]
         g = (8.0 * (e[3] - e[1]) - (e[4] - e[0])) / (12.0 * h)
@@ -354,8 +388,11 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
         step = -g / c if c > 0 else -math.copysign(0.05, g)
         step = max(-0.2, min(0.2, step))
         t += step
-        if abs(step) < 1e-13:
+        # Newton converges quadratically until the rounding of the differences (~eps E/h)
+        # takes over: stop there (a step that no longer halves is noise)
+        if abs(step) < 1e-13 or (abs(step) < 1e-9 and abs(step) > 0.5 * previous):
             break
+        previous = abs(step)
     return t, _state_on_basis(problem, b, t)[0], abs(step)
 
 
@@ -523,10 +560,9 @@ def _curve_curvature(problem, b, t):
     return (e[2] - 2.0 * e[1] + e[0]) / (h * h)
 
 
-@single_blas_thread
-def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
-                   tolerance: float = 1e-8, fft_options: dict | None = None,
-                   gradient_model: str = "first_order") -> StaticState:
+def _evaluate_state_model(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
+                         tolerance: float = 1e-8, fft_options: dict | None = None,
+                         gradient_model: str = "first_order") -> StaticState:
     """Energies and surface profile of the state (theta_l, theta_r) [Edef], no minimising."""
     t0 = time.perf_counter()
     for name, th in (("theta_left_rad", theta_left_rad), ("theta_right_rad", theta_right_rad)):
@@ -541,12 +577,11 @@ def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: f
     return state
 
 
-@single_blas_thread
-def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
-                      angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
-                      fft_options: dict | None = None, max_iterations: int = 30,
-                      initial: tuple | None = None, hessian: np.ndarray | None = None,
-                      gradient_model: str = "first_order") -> StaticState:
+def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
+                             angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
+                             fft_options: dict | None = None, max_iterations: int = 30,
+                             initial: tuple | None = None, hessian: np.ndarray | None = None,
+                             gradient_model: str = "first_order") -> StaticState:
     """Contact angles minimising E_total(theta_l, theta_r) [Edef], uniform or graded substrate.
 
     Quasi-Newton iteration from theta_l = theta_r = 90 deg (or ``initial``, with the Hessian of a
@@ -621,3 +656,106 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     state.wall_time_s = time.perf_counter() - t0
     state._hessian = hess
     return state
+
+
+# --------------------------------------------------------------------------------------------
+# public entry points: the model choice and the first-order model's own error
+# --------------------------------------------------------------------------------------------
+
+_MODEL_KEYS = ("theta_left_rad", "theta_right_rad", "delta_theta_rad", "contact_half_width_m",
+               "pressure_Pa", "energy_elastic_J_m", "energy_elastic_volume_J_m",
+               "energy_solid_surface_J_m", "energy_liquid_J_m", "energy_total_J_m",
+               "ridge_height_left_m", "ridge_height_right_m")
+
+
+def _value(state: StaticState, key: str) -> float:
+    return state.delta_theta_rad if key == "delta_theta_rad" else getattr(state, key)
+
+
+def _with_model_error(state: StaticState, reference: StaticState | None, rel: float,
+                      used: str) -> StaticState:
+    """Add the first-order model's modelling error to ``state`` (in place) and return it.
+
+    With a full-model ``reference`` of the same scene (same tolerance): |first - full| plus
+    the reference's own discretisation error, key by key.  Without one (auto's expansion at
+    tiny amplitudes): the bound MODEL_BOUND (|a|/mean)^2 |value| (the truncation is
+    O((a/mean)^2) relative; the measured coefficients are below 2, see docs/method.md).
+    The estimate is added to ``error_estimate`` and kept on its own in
+    ``model_error_estimate`` (same keys)."""
+    state.gradient_model_used = used
+    if used != "first_order":
+        state.model_error_estimate = {k: 0.0 for k in state.error_estimate}
+        return state
+    model: dict = {}
+    for key in _MODEL_KEYS:
+        mine = _value(state, key)
+        if reference is not None and reference.status == "ok":
+            ref = _value(reference, key)
+            model[key] = abs(mine - ref) + reference.error_estimate.get(key, 0.0)
+        elif reference is not None:
+            model[key] = float("nan")
+        else:
+            model[key] = MODEL_BOUND * rel * rel * abs(mine)
+    state.model_error_estimate = model
+    state.error_estimate = {k: v + model.get(k, 0.0) for k, v in state.error_estimate.items()}
+    if reference is not None and reference.status != "ok":
+        state.message += f"; no modelling-error estimate (the full model: {reference.message})"
+    return state
+
+
+@single_blas_thread
+def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
+                      angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
+                      fft_options: dict | None = None, max_iterations: int = 30,
+                      initial: tuple | None = None, hessian: np.ndarray | None = None,
+                      gradient_model: str = "auto", model_error: bool = True) -> StaticState:
+    """Contact angles minimising E_total(theta_l, theta_r) [Edef], uniform or graded substrate.
+
+    ``gradient_model``: "auto" (default: ``resolve_gradient_model``), "first_order" (the
+    paper's expansion) or "full" (all orders in a); the record says which was used
+    (``gradient_model_used``).  A first-order result carries its modelling error in
+    ``model_error_estimate`` (added to ``error_estimate``): when asked for explicitly, from a
+    full-model solve of the same scene (``model_error=False`` skips it).
+    Uniform layers and the full models go through load bases (``_equilibrium_on_bases``),
+    the expansion through the quasi-Newton iteration on states.  ``initial``: angles to start
+    from (warm start); ``hessian``: the expansion's previous Hessian.  Non-finite or
+    non-positive parameters give status "failed"; no convergence "not_converged".
+    """
+    try:
+        used = resolve_gradient_model(scene, gradient_model, tolerance)
+    except ValueError as exc:
+        return _failed(str(exc))
+    kwargs = dict(tolerance=tolerance, angle_tolerance_rad=angle_tolerance_rad,
+                  fft_options=fft_options, max_iterations=max_iterations, initial=initial,
+                  hessian=hessian)
+    state = _solve_equilibrium_model(scene, gradient_model="full" if used == "full" else "first_order",
+                                     **kwargs)
+    reference = None
+    if used == "first_order" and gradient_model == "first_order" and model_error and state.status == "ok":
+        kwargs.update(initial=(state.theta_left_rad, state.theta_right_rad), hessian=None)
+        reference = _solve_equilibrium_model(scene, gradient_model="full", **kwargs)
+        state.wall_time_s += reference.wall_time_s
+        state.n_evaluations += reference.n_evaluations
+    return _with_model_error(state, reference, relative_variation(scene), used)
+
+
+@single_blas_thread
+def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
+                   tolerance: float = 1e-8, fft_options: dict | None = None,
+                   gradient_model: str = "auto", model_error: bool = True) -> StaticState:
+    """Energies and surface profile of the state (theta_l, theta_r) [Edef], no minimising;
+    ``gradient_model`` and the first-order model's error as ``solve_equilibrium``."""
+    try:
+        used = resolve_gradient_model(scene, gradient_model, tolerance)
+    except ValueError as exc:
+        return _failed(str(exc))
+    kwargs = dict(tolerance=tolerance, fft_options=fft_options)
+    state = _evaluate_state_model(scene, theta_left_rad, theta_right_rad,
+                                  gradient_model="full" if used == "full" else "first_order",
+                                  **kwargs)
+    reference = None
+    if used == "first_order" and gradient_model == "first_order" and model_error and state.status == "ok":
+        reference = _evaluate_state_model(scene, theta_left_rad, theta_right_rad,
+                                          gradient_model="full", **kwargs)
+        state.wall_time_s += reference.wall_time_s
+    return _with_model_error(state, reference, relative_variation(scene), used)

@@ -576,7 +576,8 @@ def _tail(pair, s_last: float, ds: float) -> float:
     real axis, F0 = sum_l Xbar_l Y_l, P = Xbar_l Y_r, Q = Xbar_r Y_l.  The smooth part is
     integrated by Gauss-Legendre in t = s0/s; the oscillating parts on the rays s0 -+ i y, where
     e^{-+2isR} decays (Gauss-Laguerre): the factors' poles lie at Re s <= 0.  Vectorised and
-    accurate to round-off for the rational factors here.
+    accurate to round-off for the rational factors here.  The factors may carry leading batch
+    axes (several line-factored integrands at once): the result then has those axes.
     """
     s0 = s_last + 0.5 * ds
 
@@ -593,21 +594,22 @@ def _tail(pair, s_last: float, ds: float) -> float:
     t, wt = _GL_T
     t = 0.5 * (t + 1.0)
     f0 = parts(s0 / t)[0]
-    total = np.real(np.sum(0.5 * wt * f0 * s0 / (t * t)))
+    total = np.real(np.sum(0.5 * wt * f0 * s0 / (t * t), axis=-1))
     y, wy = _GLAG
     r = parts(np.array([s0]))[3]
     om = 2.0 * r
     up, dn = s0 + 1j * y / om, s0 - 1j * y / om
     q = parts(up)[2]                       # int e^{+i om s} Q: s = s0 + i y/om
     p = parts(dn)[1]                       # int e^{-i om s} P: s = s0 - i y/om
-    total += np.real(np.exp(1j * om * s0) * (1j / om) * np.sum(wy * q)
-                     + np.exp(-1j * om * s0) * (-1j / om) * np.sum(wy * p))
+    total += np.real(np.exp(1j * om * s0) * (1j / om) * np.sum(wy * q, axis=-1)
+                     + np.exp(-1j * om * s0) * (-1j / om) * np.sum(wy * p, axis=-1))
     eps = 1e-3 * s0
     se = np.array([s0 - eps, s0 + eps])
     f0e, pe, qe, _ = parts(se)
     dens = np.real(f0e + np.exp(-1j * om * se) * pe + np.exp(1j * om * se) * qe)
-    slope = (dens[1] - dens[0]) / (2.0 * eps)
-    return float(total + ds * ds / 24.0 * slope) / np.pi
+    slope = (dens[..., 1] - dens[..., 0]) / (2.0 * eps)
+    out = (total + ds * ds / 24.0 * slope) / np.pi
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def _tails(loads, g_lines, dg_lines, sigma, kappa, s_last, ds, kinds="ABCD"):

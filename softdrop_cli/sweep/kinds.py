@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from softdrop_cli.config import PARAMETERS, ConfigError, Scene, scene_from_data
-from softdrop_cli.store import RESULT_FIELDS, state_to_user
+from softdrop_cli.store import RESULT_FIELDS, model_error_to_user, state_to_user
 
 __all__ = [
     "Status",
@@ -153,6 +153,17 @@ def _nan_if_none(x: float | None) -> float:
     return math.nan if x is None else float(x)
 
 
+# numerics.gradient_model as used per point, stored as a code (one float dataset per field)
+GRADIENT_MODEL_CODES = {"uniform": 0.0, "first_order": 1.0, "full": 2.0}
+_MODEL_FIELD = ResultVar("gradient_model_used", "1",
+                         "gradient model used: 0 uniform (no gradient work), 1 first order "
+                         "(the paper's expansion), 2 full (all orders)", error=False)
+
+
+def _model_code(used: str) -> float:
+    return GRADIENT_MODEL_CODES.get(used, math.nan)
+
+
 # --------------------------------------------------------------------------------------------
 # kind "scene": the static equilibrium of each point (as `softdrop scene`)
 # --------------------------------------------------------------------------------------------
@@ -163,10 +174,14 @@ def _run_scene(point: dict[str, Any]) -> dict[str, Any]:
 
     scene = point_scene(point)
     state = solve_equilibrium(scene.static_scene(), tolerance=scene.numerics.tolerance,
-                              fft_options=scene.numerics.fft_options())
+                              fft_options=scene.numerics.fft_options(),
+                              gradient_model=scene.numerics.gradient_model)
     values, errors = state_to_user(state)
     out: dict[str, Any] = {key: _nan_if_none(v) for key, v in values.items()}
     out["n_evaluations"] = float(state.n_evaluations)
+    out["gradient_model_used"] = _model_code(state.gradient_model_used)
+    out["delta_theta_model_error_deg"] = _nan_if_none(
+        model_error_to_user(state).get("delta_theta_deg"))
     out["error_estimate"] = {key: _nan_if_none(e) for key, e in errors.items()}
     out["status"] = str(state.status)
     out["message"] = str(state.message)
@@ -184,6 +199,10 @@ register_kind(Kind(
     # units and long names come from the colleague's table used by `softdrop scene`
     fields=tuple(ResultVar(f.user_key, f.unit, f.long_name) for f in RESULT_FIELDS) + (
         ResultVar("n_evaluations", "1", "energy evaluations by the static solver", error=False),
+        _MODEL_FIELD,
+        ResultVar("delta_theta_model_error_deg", "deg",
+                  "modelling error of the asymmetry (first order: what the expansion neglects; "
+                  "included in delta_theta_deg_error)", error=False),
     ),
     check=_check_scene,
 ))
@@ -207,13 +226,16 @@ def _run_asymmetry(point: dict[str, Any]) -> dict[str, Any]:
     scene = point_scene(point)
     static = scene.static_scene()
     state = solve_equilibrium(static, tolerance=scene.numerics.tolerance,
-                              fft_options=scene.numerics.fft_options())
+                              fft_options=scene.numerics.fft_options(),
+                              gradient_model=scene.numerics.gradient_model)
     deg = 180.0 / math.pi
     err = state.error_estimate
     return {
         "delta_theta_deg": state.delta_theta_rad * deg,
         "theta_left_deg": state.theta_left_rad * deg,
         "theta_right_deg": state.theta_right_rad * deg,
+        "gradient_model_used": _model_code(state.gradient_model_used),
+        "delta_theta_model_error_deg": state.model_error_estimate.get("delta_theta_rad", math.nan) * deg,
         "error_estimate": {"delta_theta_deg": err.get("delta_theta_rad", math.nan) * deg,
                            "theta_left_deg": err.get("theta_left_rad", math.nan) * deg,
                            "theta_right_deg": err.get("theta_right_rad", math.nan) * deg},
@@ -228,7 +250,11 @@ register_kind(Kind(
     # the amplitude / relative variation is the grid's own axis (and the stored amplitude)
     fields=(ResultVar("delta_theta_deg", "deg", "contact-angle asymmetry theta_r - theta_l"),
             ResultVar("theta_left_deg", "deg", "left equilibrium contact angle"),
-            ResultVar("theta_right_deg", "deg", "right equilibrium contact angle")),
+            ResultVar("theta_right_deg", "deg", "right equilibrium contact angle"),
+            _MODEL_FIELD,
+            ResultVar("delta_theta_model_error_deg", "deg",
+                      "modelling error of the asymmetry (first order: what the expansion "
+                      "neglects; included in delta_theta_deg_error)", error=False)),
     check=_check_graded,
 ))
 
@@ -240,7 +266,8 @@ def _run_threshold(point: dict[str, Any]) -> dict[str, Any]:
     scene = point_scene(point)
     res = threshold_gradient(scene.static_scene(), scene.motion.threshold_deg,
                              tolerance=scene.numerics.tolerance,
-                             fft_options=scene.numerics.fft_options())
+                             fft_options=scene.numerics.fft_options(),
+                             gradient_model=scene.numerics.gradient_model)
     d = threshold_to_user(res)
     unit = "mN_m" if res.property == "surface_energy" else "kPa"
 
@@ -258,6 +285,9 @@ def _run_threshold(point: dict[str, Any]) -> dict[str, Any]:
     out = split(d)
     out["n_solves"] = float(res.n_solves)
     out["error_estimate"] = split(d["error_estimate"])
+    out["gradient_model_used"] = _model_code(res.gradient_model_used)
+    out["threshold_relative_variation_model_error"] = _nan_if_none(
+        d["model_error_estimate"]["threshold_relative_variation"])
     out["status"], out["message"] = res.status, res.message
     return out
 
@@ -274,7 +304,11 @@ register_kind(Kind(
             ResultVar("threshold_max_slope_kPa_per_um", "kPa/um",
                       "threshold maximum slope of a stiffness gradient (2a/(pi L) for arctan)"),
             ResultVar("delta_theta_at_threshold_deg", "deg", "asymmetry at the threshold"),
-            ResultVar("n_solves", "1", "equilibria solved by the threshold search", error=False)),
+            ResultVar("n_solves", "1", "equilibria solved by the threshold search", error=False),
+            _MODEL_FIELD,
+            ResultVar("threshold_relative_variation_model_error", "1",
+                      "modelling error of the threshold (first order: what the expansion "
+                      "neglects; included in the _error datasets)", error=False)),
     check=_check_graded,
 ))
 
