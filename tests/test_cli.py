@@ -199,7 +199,8 @@ def test_scene_equilibrium_json(fake):
     assert name == "solve_equilibrium"
     assert static_scene.thickness_m == 5e-5 and static_scene.shear_modulus_Pa == 1000.0
     assert kwargs == {"tolerance": 1e-8,
-                      "fft_options": {"backend": "pyfftw", "effort": "estimate", "threads": 1}}
+                      "fft_options": {"backend": "pyfftw", "effort": "estimate", "threads": 1},
+                      "gradient_model": "auto"}
 
 
 def test_scene_at_given_angles_passes_radians(fake):

@@ -139,7 +139,8 @@ def test_stiffness_velocity_balance_conventions_and_mirror():
     """Above the threshold the droplet moves: release = dissipation at v, the work-rate check
     within the O(a^2) bound above (0.1 a^2), the paper's convention 2^(1/n) faster at small v,
     and the mirror image (same static state, mirrored) the other way at the same speed."""
-    st = solve_equilibrium(SCENE, tolerance=1e-3)
+    # the moving droplet is the first-order model: its static state too
+    st = solve_equilibrium(SCENE, tolerance=1e-3, gradient_model="first_order", model_error=False)
     full = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-3, static=st)
     paper = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-3,
                              dissipation="paper", static=st)

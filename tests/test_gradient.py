@@ -131,15 +131,17 @@ def test_inadmissible_amplitude_gives_clear_status():
 STIFF = dataclasses.replace(SCENE, gradient=Gradient("shear_modulus", 0.0, 50e-6))
 
 
-def stiff(rel, tol=1e-4):
-    st = solve_equilibrium(with_amplitude(STIFF, rel * SCENE.shear_modulus_Pa), tolerance=tol)
+def stiff(rel, tol=1e-4, model="first_order"):
+    st = solve_equilibrium(with_amplitude(STIFF, rel * SCENE.shear_modulus_Pa), tolerance=tol,
+                           gradient_model=model, model_error=False)
     assert st.status == "ok", st.message
     return st
 
 
 def test_stiffness_gradient_asymmetry_is_odd_linear_and_zero_at_zero():
-    """The stiffness gradient's O(a) eigenstress solution inside the equilibrium: a = 0 is the
-    uniform solution, Delta theta is odd in a and linear for small a (cubic correction)."""
+    """The stiffness gradient's O(a) eigenstress solution (the paper's expansion) inside the
+    equilibrium: a = 0 is the uniform solution, Delta theta is odd in a and linear for small a
+    (cubic correction)."""
     zero = stiff(0.0)
     uniform = solve_equilibrium(dataclasses.replace(SCENE, gradient=None), tolerance=1e-4)
     assert zero.theta_left_rad == uniform.theta_left_rad

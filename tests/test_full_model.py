@@ -1,0 +1,135 @@
+"""The full model (all orders in the gradient amplitude) against the paper's expansion.
+
+Claims tested (docs/method.md, "Full model"):
+* the full fields are the first-order fields plus O(a^2): their difference falls like a^2;
+* a load basis reproduces a direct state evaluation to round-off (the equilibrium search
+  rests on that);
+* a = 0 is the uniform solution, and the mirrored gradient mirrors the answer;
+* the first-order result's modelling-error estimate is never below its true distance to the
+  full model, and within a factor 10 of it where the modelling error dominates;
+* ``auto`` gives the full-model answer within the tolerance where the expansion would not.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from softdrop_cli.numerics.fft import real_fft
+from softdrop_cli.physics.basis import BasisSettings, build_basis, load_coefficients
+from softdrop_cli.physics.geometry import droplet_arc
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.profiles import profile_values
+from softdrop_cli.physics.state import GradedModulus, GradedTension, Grid, Nondim, evaluate
+from softdrop_cli.physics.statics import resolve_gradient_model, solve_equilibrium
+
+H, AREA, GAMMA = 50e-6, 600 * math.pi * 1e-12, 0.064
+ARCTAN = lambda x: profile_values("arctan", x, 1.0)[0]          # noqa: E731  (L = h)
+THETA = (math.radians(94.0), math.radians(98.0))
+
+
+def nondim(g_pa, gs=0.04):
+    return Nondim(gs / (g_pa * H), 1.0, GAMMA / (g_pa * H), AREA / H**2)
+
+
+def scene(g_pa=1000.0, prop="surface_energy", rel=0.0, gs=0.04):
+    mean = gs if prop == "surface_energy" else g_pa
+    return StaticScene(H, g_pa, gs, 1.0, AREA, GAMMA, Gradient(prop, rel * mean, 50e-6))
+
+
+def fields(nd, graded, n=1536, m=24):
+    st = evaluate(nd, *THETA, Grid(n, m), real_fft, graded=graded, solver_tol=1e-13)
+    return st
+
+
+@pytest.mark.parametrize("kind", ["surface_energy", "shear_modulus"])
+def test_full_minus_first_order_falls_like_a_squared(kind):
+    """Oracle 4 at all orders: |v_full - v_first| ~ C a^2 over three amplitudes (observed
+    slope 2 within 0.1), and the first-order field itself is O(a) away from the uniform one."""
+    if kind == "surface_energy":
+        nd = nondim(1000.0)
+        make = lambda a, model: GradedTension(a * nd.sigma, ARCTAN, model)     # noqa: E731
+    else:
+        nd = nondim(5000.0)
+        make = lambda a, model: GradedModulus(a, ARCTAN, model)                 # noqa: E731
+    rels = [0.025, 0.05, 0.1]
+    k = 60                                                        # s h <= ~9: the fields' bulk
+    diffs = []
+    for rel in rels:
+        full, first = fields(nd, make(rel, "full")), fields(nd, make(rel, "first_order"))
+        diffs.append(np.max(np.abs(full.w_hat[:k] - first.w_hat[:k]))
+                     + np.max(np.abs(full.u_hat[:k] - first.u_hat[:k])))
+    slope = np.polyfit(np.log(rels), np.log(diffs), 1)[0]
+    assert abs(slope - 2.0) < 0.1, (slope, diffs)
+
+
+@pytest.mark.parametrize("graded", [None, "tension", "modulus"])
+def test_load_basis_reproduces_the_direct_state(graded):
+    """E(theta) from five unit-load solves equals the direct evaluation of that state (the
+    models are linear in the loads at fixed contact lines): to 1e-13 relative."""
+    g_pa = 5000.0 if graded == "modulus" else 1000.0
+    nd = nondim(g_pa)
+    model = {None: None, "tension": GradedTension(0.3 * nd.sigma, ARCTAN, "full"),
+             "modulus": GradedModulus(0.5, ARCTAN, "full")}[graded]
+    n, m = 1536, 24
+    arc = droplet_arc(*THETA, nd.area, nd.gamma)
+    basis = build_basis(nd, model, arc.half_width, BasisSettings(n, m, solver_tol=1e-13), real_fft)
+    e_el, e_s, _ = basis.energies(load_coefficients(*THETA, nd.gamma, arc.pressure))
+    direct = evaluate(nd, *THETA, Grid(n, m), real_fft, graded=model, solver_tol=1e-13)
+    assert e_el == pytest.approx(direct.energy_elastic, rel=1e-12, abs=1e-15)
+    assert e_s == pytest.approx(direct.energy_solid, rel=1e-12, abs=1e-15)
+
+
+def test_zero_amplitude_is_the_uniform_solution_and_mirror_mirrors():
+    uniform = solve_equilibrium(dataclasses.replace(scene(), gradient=None), tolerance=1e-4)
+    zero = solve_equilibrium(scene(rel=0.0), tolerance=1e-4, gradient_model="full")
+    assert zero.gradient_model_used == "uniform"
+    assert zero.theta_left_rad == uniform.theta_left_rad and zero.delta_theta_rad == 0.0
+    plus = solve_equilibrium(scene(rel=0.3), tolerance=1e-4, gradient_model="full")
+    minus = solve_equilibrium(scene(rel=-0.3), tolerance=1e-4, gradient_model="full")
+    err = plus.error_estimate["delta_theta_rad"] + minus.error_estimate["delta_theta_rad"]
+    assert plus.delta_theta_rad > 0
+    assert abs(plus.delta_theta_rad + minus.delta_theta_rad) <= err
+    assert abs(plus.theta_left_rad - minus.theta_right_rad) <= err
+
+
+@pytest.mark.parametrize("rel", [0.05, 0.2, 0.6])
+def test_first_order_modelling_error_bounds_the_truth(rel):
+    """The first-order result's model_error_estimate (surface energy, G = 1 kPa): never below
+    the distance to a tighter full-model solve, and within 10x of it where the modelling error
+    dominates the discretisation error."""
+    sc = scene(rel=rel)
+    first = solve_equilibrium(sc, tolerance=1e-5, gradient_model="first_order")
+    truth = solve_equilibrium(sc, tolerance=1e-7, gradient_model="full")
+    assert first.gradient_model_used == "first_order"
+    for key in ("delta_theta_rad", "theta_left_rad", "theta_right_rad"):
+        true = abs((first.delta_theta_rad if key == "delta_theta_rad" else getattr(first, key))
+                   - (truth.delta_theta_rad if key == "delta_theta_rad" else getattr(truth, key)))
+        est = first.model_error_estimate[key]
+        assert est >= true, (key, est, true)
+        if true > 100 * truth.error_estimate[key]:
+            assert est <= 10 * true, (key, est, true)
+        assert first.error_estimate[key] >= est                    # included in the total
+
+
+def test_auto_gives_the_full_answer_where_first_order_would_not():
+    """At 20 % the expansion is off by ~0.07 deg (far beyond tolerance 1e-5): auto uses the
+    full model; at a relative variation of 1e-4 it may use the expansion, whose answer is
+    then within its error of the full one."""
+    assert resolve_gradient_model(scene(rel=0.2), "auto", 1e-5) == "full"
+    assert resolve_gradient_model(scene(rel=0.0), "auto", 1e-5) == "uniform"
+    assert resolve_gradient_model(scene(rel=1e-4), "auto", 1e-5) == "first_order"
+    sc = scene(rel=0.2)
+    auto = solve_equilibrium(sc, tolerance=1e-5)
+    full = solve_equilibrium(sc, tolerance=1e-5, gradient_model="full")
+    first = solve_equilibrium(sc, tolerance=1e-5, gradient_model="first_order", model_error=False)
+    assert auto.gradient_model_used == "full"
+    assert auto.delta_theta_rad == full.delta_theta_rad
+    assert abs(first.delta_theta_rad - full.delta_theta_rad) > 100 * full.error_estimate["delta_theta_rad"]
+    tiny = scene(rel=1e-4)
+    auto_t = solve_equilibrium(tiny, tolerance=1e-5)
+    full_t = solve_equilibrium(tiny, tolerance=1e-5, gradient_model="full")
+    assert auto_t.gradient_model_used == "first_order"
+    assert abs(auto_t.delta_theta_rad - full_t.delta_theta_rad) <= (
+        auto_t.error_estimate["delta_theta_rad"] + full_t.error_estimate["delta_theta_rad"])
