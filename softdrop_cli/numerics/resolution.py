@@ -38,12 +38,14 @@ def decay_rate_estimate(sigma: float, kappa: float) -> float:
     """Lower estimate of the spatial decay rate of the surface fields (units 1/h).
 
     Long-wave poles of the response: normal, 1 + sigma s^4/3 = 0 (bending-like), decay
-    sin(pi/4)(3/sigma)^{1/4}; tangential, 1 + kappa s^2 = 0 (simple shear against the surface
-    stiffness), decay 1/sqrt(kappa); capped at the free-layer value ~1, times a 0.7 margin.
-    The domain-width test asserts the observed decay of the energy error against this.
+    sin(pi/4)(3/sigma)^{1/4}; tangential, 1/c_tt + kappa s^2 = 1 + (kappa + 5/3) s^2 = 0
+    (simple shear against the surface stiffness; 1/c_tt = 1 + 5 s^2/3 + ... is the bare
+    layer's long-wave shear compliance), decay 1/sqrt(kappa + 5/3); capped at the free-layer
+    value ~1, times a 0.7 margin.  The domain-width test asserts the observed decay of the
+    energy error against this.
     """
     normal = math.sin(math.pi / 4.0) * (3.0 / sigma) ** 0.25
-    tangential = 1.0 / math.sqrt(kappa)
+    tangential = 1.0 / math.sqrt(kappa + 5.0 / 3.0)
     return 0.7 * min(normal, tangential, 1.0)
 
 
@@ -86,7 +88,8 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
                       domain_factor: float = 1.0, refine: int = 1,
                       max_points: int = MAX_POINTS, profile_length: float = math.inf,
                       decay_sigma: float | None = None,
-                      decay_kappa: float | None = None) -> Resolution:
+                      decay_kappa: float | None = None,
+                      far_field_power: float = 1.0) -> Resolution:
     """Grid with relative energy error ~ tolerance for contact half-width ``half_width``.
 
     ``domain_factor`` and ``refine`` (powers of two) enlarge the domain or refine the spacing when
@@ -94,6 +97,8 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
     property (the O(a) loads vary on it), infinite for a uniform scene.  ``decay_sigma``,
     ``decay_kappa``: the tensions that set the decay of the fields beyond the droplet (default
     sigma, kappa; a graded surface energy decays most slowly where the tension is largest).
+    ``far_field_power``: 2 where an energy depends linearly on the far field (a graded surface
+    energy's solid energy holds int Upsilon' u dx), so the fields must decay to tolerance^2.
     """
     if not (0.0 < tolerance < 1.0):
         raise ValueError("tolerance must lie in (0, 1)")
@@ -101,7 +106,7 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
     dx_target = scale * (tolerance / ERROR_CONSTANT) ** (1.0 / 3.0) / refine
     decay = decay_rate_estimate(sigma if decay_sigma is None else decay_sigma,
                                 kappa if decay_kappa is None else decay_kappa)
-    half_x = domain_factor * (half_width + math.log(1.0 / tolerance) / decay + 2.0)
+    half_x = domain_factor * (half_width + far_field_power * math.log(1.0 / tolerance) / decay + 2.0)
     m = max(8, 4 * math.ceil(half_width / dx_target / 4.0))     # /4 keeps two coarsenings exact
     dx = half_width / m
     n_needed = max(2 * math.ceil(half_x / dx), 4 * m)

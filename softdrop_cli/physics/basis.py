@@ -29,7 +29,8 @@ from scipy.optimize import brentq
 from . import energy, layer
 from .full_modulus import (elastic_energy_modulus, elastic_energy_modulus_many,
                            full_modulus_corrections)
-from .full_tension import elastic_energy_local, elastic_energy_local_many, solve_full_tension
+from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
+                           solve_full_tension)
 from .geometry import _theta_minus_sin, droplet_arc
 from .loads import ContactLoads
 from .stiffness import stiffness_first_order
@@ -237,7 +238,7 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
             return energy.elastic_energy_boundary(ds, s, p[1], p[2], p[3], p[4], nd.sigma,
                                                   nd.kappa, p[0], nk)
     elif isinstance(graded, GradedTension):
-        g = graded.profile(x)
+        g = seam_tapered_profile(graded.profile, x, 0.5 * big_x, r)
         g_lr = graded.profile(np.array([-r, r]))
         tension = nd.sigma + a * g
         for j, ld in enumerate(loads):

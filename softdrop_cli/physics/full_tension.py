@@ -52,6 +52,18 @@ from .loads import ContactLoads, box_moment_transforms
 from .surface import SingularParts, box_kink_fields
 
 
+def seam_tapered_profile(profile, x, half_width_domain: float, half_width: float):
+    """g~ on the periodic grid x, taken smoothly to 0 over the last 2 h before the seam
+    (``stiffness.seam_window``).  A profile like arctan jumps at the seam (+1 to -1); with the
+    tension Upsilon = sigma + a g~ that jump made E_solid converge only like 1/X in the domain
+    width X (1.7e-9 of it between X/2 = 37 h and 73 h at 60 %, against 3e-11 with the taper).
+    The taper changes the problem only where the fields have decayed."""
+    from .stiffness import seam_window
+
+    taper = min(2.0, 0.1 * half_width_domain, 0.5 * (half_width_domain - half_width))
+    return np.asarray(profile(x), dtype=float) * seam_window(x, half_width_domain, taper)
+
+
 def box_quadratic_transform(s, r):
     """F[x^2 H(R - |x|)](s) = 2 (R^2 sin(sR)/s + 2R cos(sR)/s^2 - 2 sin(sR)/s^3), s >= 0,
     with its series 2 (R^3/3 - s^2 R^5/10 + s^4 R^7/168) near s = 0 (no cancellation)."""
@@ -216,7 +228,7 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
 
 
 __all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",
-           "box_quadratic_transform"]
+           "box_quadratic_transform", "seam_tapered_profile"]
 
 
 def _kink_lines(parts: SingularParts, s):

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import energy, layer
 from .full_modulus import ModulusCorrection, elastic_energy_modulus, full_modulus_correction
-from .full_tension import elastic_energy_local, solve_full_tension
+from .full_tension import elastic_energy_local, seam_tapered_profile, solve_full_tension
 from .geometry import droplet_arc
 from .loads import ContactLoads
 from .perturbation import graded_tension_loads
@@ -246,7 +246,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
             raise ValueError("the travelling droplet on a graded surface energy is solved to "
                              "first order only (gradient_model = 'first_order')")
         a = graded.amplitude
-        g = graded.profile(x + shift)
+        g = seam_tapered_profile(lambda xx: graded.profile(xx + shift), x, 0.5 * big_x, r)
         g_lr = graded.profile(np.array([-r, r]) + shift)
         full = solve_full_tension(x, dx, s, loads, nd.sigma, nd.k2, g, g_lr, a, p_n, p_t, fft,
                                   tol=solver_tol, cache=cache, warm=warm)

@@ -206,15 +206,23 @@ class _Problem:
         self.bases: dict = {}
         self.basis_solves = 0
         self.krylov_iterations = 0
-        # Krylov tolerance: the fields enter the energies linearly, so 1e-3 of the tolerance
-        # keeps the solver's part of every energy below it; never looser than 1e-7
-        self.solver_tol = min(1e-7, max(1e-13, 1e-3 * tolerance))
+        # Krylov tolerance: the bases' energies enter the R model through differences over
+        # 1e-3 R, so the solver's error in them must be far below 1e-3 of the curvature that
+        # sets R (measured: 1e-9 moved Delta theta by 2e-4 deg at 60 % on a graded surface
+        # energy); the surface-energy solves are cheap, the modulus ones dearer per digit
+        modulus = isinstance(self.graded, GradedModulus)
+        self.solver_tol = max(1e-12, min(1e-10, 1e-6 * tolerance)) if modulus else 1e-12
+        # the solid energy of a graded surface energy holds int Upsilon' u dx, linear in the
+        # far field: the fields must decay to tolerance^2 there (measured: at 60 % the domain
+        # of the tolerance-1e-6 grid moved Delta theta by 1.4e-4 deg)
+        far_power = 2.0 if isinstance(self.graded, GradedTension) else 1.0
         factor = 1.0
         for _ in range(4):
             self.resolution = choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tolerance,
                                                 domain_factor=factor, profile_length=length,
                                                 decay_sigma=sig_decay,
-                                                decay_kappa=self.nd.k2 * sig_decay)
+                                                decay_kappa=self.nd.k2 * sig_decay,
+                                                far_field_power=far_power)
             if self.uses_bases:
                 # the periodic images are a property of the domain: probe it on the grid with a
                 # quarter of the points (the first grid the minimiser uses anyway)
@@ -416,7 +424,7 @@ def _model_minimum(nd: Nondim, pts):
     return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
 
 
-_STENCIL = 1e-4              # relative half-spacing of the final three bases in R
+_STENCIL = 1e-3              # relative half-spacing of the final three bases in R
 
 
 def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20):
@@ -424,8 +432,8 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
 
     Per basis the minimum along its curve R = const is exact (``_minimise_on_curve``); between
     bases E*(R) = L(R) + D(R) with the liquid part L in closed form and the layer's part D
-    interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-4 R;
-    then three bases at R -+ 1e-4 R and R give a quadratic D whose minimum R* gets the final
+    interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-3 R;
+    then three bases at R -+ 1e-3 R and R give a quadratic D whose minimum R* gets the final
     basis (a cubic through all four estimates how far R* may still be off).  Returns
     (R*, t*, samples, status, message, R* error, t* Newton step)."""
     nd = problem.nd
