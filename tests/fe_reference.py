@@ -211,7 +211,7 @@ class _Response:
     unit loads (f_l, f_r, n_l, n_r, Pi); for loads c the field is v @ c.
     """
 
-    def __init__(self, nd: _Nd, p_ref, t, r0: float, r: float, half_width: float):
+    def __init__(self, nd: _Nd, p_ref, t, r0: float, r: float, half_width: float, lu=None):
         t0 = time.perf_counter()
         self.r = r
         p = p_ref.copy()
@@ -284,20 +284,28 @@ class _Response:
         mass_p = np.asarray(asm(_MASS, bp).sum(axis=1)).ravel()
         reg = sp.diags(np.concatenate([np.zeros(free_v.size), -_REGULARISATION * mass_p]))
         t1 = time.perf_counter()
-        lu = spla.splu((kff + reg).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                       options=dict(SymmetricMode=True))
+        if lu is None or lu.shape != kff.shape:
+            lu = self._factorise(kff + reg)
+        self.lu = lu
         rhs = np.zeros((nv + npr, 5))
         rhs[:nv] = loads
         sol = np.zeros((nv + npr, 5))
-        x = lu.solve(rhs[free])
-        scale = np.abs(x).max()
-        self.refinements = 0
-        for _ in range(8):
-            dx = lu.solve(rhs[free] - kff @ x)
-            x += dx
-            self.refinements += 1
-            if np.abs(dx).max() < 1e-12 * scale:
+        # (with the factors of a nearby R the same loop converges too: ~|dR|/R per step)
+        for attempt in range(2):
+            x = self.lu.solve(rhs[free])
+            scale = np.abs(x).max()
+            self.refinements, last = 0, np.inf
+            for _ in range(40):
+                dx = self.lu.solve(rhs[free] - kff @ x)
+                x += dx
+                self.refinements += 1
+                step = np.abs(dx).max()
+                if step < 1e-12 * scale or (step > 0.5 * last and step < 1e-10 * scale):
+                    break
+                last = step
+            if step < 1e-10 * scale:
                 break
+            self.lu = self._factorise(kff + reg)        # the borrowed factors were too far off
         sol[free] = x
         t2 = time.perf_counter()
         self.residual = float(np.abs(rhs[free] - kff @ x).max() / np.abs(rhs).max())
@@ -329,6 +337,11 @@ class _Response:
         self.time_assemble, self.time_factor = t1 - t0, t2 - t1
         self.time_total = time.perf_counter() - t0
 
+    @staticmethod
+    def _factorise(matrix):
+        return spla.splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                         options=dict(SymmetricMode=True))
+
     def solid(self, c) -> float:
         """E_solid = int Upsilon (sqrt((1 + u_x)^2 + w_x^2) - 1) dx, no cancellation."""
         ux, wx = c @ self.ux, c @ self.wx
@@ -341,3 +354,346 @@ def _loads(theta_l, theta_r, nd: _Nd):
     g = nd.gamma
     return np.array([g * math.cos(theta_l), g * math.cos(theta_r), g * math.sin(theta_l),
                      g * math.sin(theta_r), g / rho])
+
+
+# ------------------------------------------------------------------------------------------
+# states and equilibria
+# ------------------------------------------------------------------------------------------
+
+@dataclass
+class FeState:
+    """Energies of one droplet state (SI: J/m, m, rad) on one FE mesh."""
+
+    theta_left_rad: float
+    theta_right_rad: float
+    contact_half_width_m: float
+    pressure_Pa: float
+    energy_elastic_J_m: float            # (1/2) a(v, v) = int G eps:eps, the FE energy
+    energy_elastic_volume_J_m: float     # the paper's 2 int G (eps_zz^2 + eps_xz^2)
+    energy_elastic_clapeyron_J_m: float  # (1/2) int_top (tau_xz u + tau_zz w)
+    energy_solid_surface_J_m: float
+    energy_liquid_J_m: float
+    energy_total_J_m: float              # E_el + E_solid + E_liquid
+    ridge_height_left_m: float
+    ridge_height_right_m: float
+    level: float
+    n_dof: int
+    n_elements: int
+    wall_time_s: float = 0.0
+
+    @property
+    def delta_theta_rad(self) -> float:
+        return self.theta_right_rad - self.theta_left_rad
+
+
+@dataclass
+class FeEquilibrium:
+    """Equilibrium contact angles (rad) and energies on one FE mesh."""
+
+    theta_left_rad: float
+    theta_right_rad: float
+    delta_theta_rad: float
+    state: FeState
+    level: float
+    n_dof: int
+    n_fe_solves: int
+    n_factorisations: int
+    wall_time_s: float
+    gradient_norm: float                 # |dE/d(R, Delta)| at the end (layer units)
+    history: list = field(default_factory=list, repr=False)
+
+
+class FeModel:
+    """The full model of one scene on one mesh level, E_total as a function of the angles.
+
+    Parameters
+    ----------
+    scene : softdrop_cli.physics.params.StaticScene
+        SI parameters (h, G, Upsilon, k^2, A, gamma, optional gradient).
+    level : float
+        Mesh level: element sizes h0 / 2^level (dof count ~ 4^level).
+    spec : MeshSpec
+        Mesh knobs.
+    r_ref : float, optional
+        Contact half-width [m] the reference mesh is built for; default R at 90/90 deg.  Every
+        other R maps the same mesh (contact vertices moved to +-R, the lateral ends fixed), so
+        E_total is a smooth function of the angles.
+    """
+
+    def __init__(self, scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),
+                 r_ref: float | None = None):
+        self.scene, self.level, self.spec = scene, level, spec
+        self.nd = _Nd.of(scene)
+        h = scene.thickness_m
+        self.r_ref = (r_ref / h if r_ref is not None
+                      else _arc(math.pi / 2, math.pi / 2, self.nd.area)[2])
+        self.half_width = self.r_ref + spec.domain_c
+        self.p_ref, self.t = _reference_mesh(self.r_ref, self.half_width, level, self.nd, spec)
+        self._cache: dict[float, _Response] = {}
+        self._lu_near = None
+        self.n_fe_solves = 0
+        self.n_factorisations = 0
+
+    # -- the FE response at one R (layer units) ------------------------------------------
+    def response(self, r: float, reuse_factors: bool = False) -> _Response:
+        """Cached FE response at half-width r (layer units).  With ``reuse_factors`` the factors
+        of the last factorised R are borrowed (iterative refinement; exact to round-off)."""
+        if r in self._cache:
+            return self._cache[r]
+        lu = self._lu_near if reuse_factors else None
+        resp = _Response(self.nd, self.p_ref, self.t, self.r_ref, r, self.half_width, lu=lu)
+        self.n_fe_solves += 1
+        if resp.lu is not lu:
+            self.n_factorisations += 1
+            self._lu_near = resp.lu
+        if len(self._cache) >= 6:
+            self._cache.pop(next(iter(self._cache)))
+        self._cache[r] = resp
+        return resp
+
+    # -- energies -------------------------------------------------------------------------
+    def _energy(self, resp: _Response, theta_l: float, theta_r: float) -> float:
+        """E_total (layer units) at R = resp.r; the angles must give that R."""
+        c = _loads(theta_l, theta_r, self.nd)
+        rho, big, _ = _arc(theta_l, theta_r, self.nd.area)
+        return float(c @ resp.m_el @ c) + resp.solid(c) + self.nd.gamma * rho * big
+
+    def theta_sum(self, r: float, delta: float) -> float:
+        """Theta = theta_l + theta_r with R(theta_l, theta_r) = r and theta_r - theta_l = delta.
+
+        rho(Theta) sin(Theta/2) cos(delta/2) = R, and rho sin(Theta/2) decreases monotonically
+        in Theta on (0, 2 pi), so the root is unique."""
+        cd = math.cos(0.5 * delta)
+
+        def f(big):
+            return math.sqrt(2.0 * self.nd.area / (big - math.sin(big))) * math.sin(0.5 * big) * cd - r
+
+        lo, hi = max(abs(delta) + 1e-12, 1e-3), 2.0 * math.pi - abs(delta) - 1e-12
+        return brentq(f, lo, hi, xtol=1e-15, rtol=8.9e-16, maxiter=200)
+
+    def energy_r_delta(self, resp: _Response, delta: float) -> float:
+        big = self.theta_sum(resp.r, delta)
+        return self._energy(resp, 0.5 * (big - delta), 0.5 * (big + delta))
+
+    def state(self, theta_l: float, theta_r: float) -> FeState:
+        """All energies of the state (theta_l, theta_r) (SI)."""
+        t0 = time.perf_counter()
+        nd, sc = self.nd, self.scene
+        rho, big, r = _arc(theta_l, theta_r, nd.area)
+        resp = self.response(r)
+        c = _loads(theta_l, theta_r, nd)
+        e_scale = sc.shear_modulus_Pa * sc.thickness_m**2
+        h = sc.thickness_m
+        e_el = float(c @ resp.m_el @ c)
+        e_solid = resp.solid(c)
+        e_liq = nd.gamma * rho * big
+        return FeState(
+            theta_left_rad=theta_l, theta_right_rad=theta_r, contact_half_width_m=r * h,
+            pressure_Pa=sc.surface_tension_N_m / (rho * h),
+            energy_elastic_J_m=e_el * e_scale,
+            energy_elastic_volume_J_m=float(c @ resp.m_lit @ c) * e_scale,
+            energy_elastic_clapeyron_J_m=float(c @ resp.m_clap @ c) * e_scale,
+            energy_solid_surface_J_m=e_solid * e_scale, energy_liquid_J_m=e_liq * e_scale,
+            energy_total_J_m=(e_el + e_solid + e_liq) * e_scale,
+            ridge_height_left_m=float(resp.w_left @ c) * h,
+            ridge_height_right_m=float(resp.w_right @ c) * h,
+            level=self.level, n_dof=resp.n_dof, n_elements=resp.n_elements,
+            wall_time_s=time.perf_counter() - t0)
+
+    # -- minimisation -------------------------------------------------------------------
+    def inner_minimum(self, resp: _Response, delta0: float, step: float = 1e-3):
+        """(Delta*, E*) minimising E_total along R = resp.r: Newton on a 5-point central
+        difference of dE/dDelta (truncation ~step^4, no FE solves: cheap)."""
+        e = lambda d: self.energy_r_delta(resp, d)
+        d = delta0
+        for _ in range(60):
+            em2, em1, e0, ep1, ep2 = (e(d + k * step) for k in (-2, -1, 0, 1, 2))
+            g = (em2 - 8.0 * em1 + 8.0 * ep1 - ep2) / (12.0 * step)
+            hss = (-em2 + 16.0 * em1 - 30.0 * e0 + 16.0 * ep1 - ep2) / (12.0 * step * step)
+            if not hss > 0:
+                raise RuntimeError("E_total not convex along the R = const curve")
+            move = -g / hss
+            move = max(-0.2, min(0.2, move))
+            d += move
+            if abs(move) < 1e-12:
+                break
+        return d, e(d)
+
+    def equilibrium(self, start: tuple[float, float] | None = None, dr: float = 2e-4,
+                    r_tol: float = 1e-10) -> FeEquilibrium:
+        """Minimise E_total over (theta_l, theta_r) in the coordinates (R, Delta).
+
+        Outer: Newton in R on F(R) = min_Delta E(R, Delta), F' and F'' by central differences
+        (step dr in layer units: truncation ~dr^2/6 R, noise ~1e-14/dr); F' is the partial
+        derivative at fixed Delta* by the envelope theorem, but the inner minimum is taken at
+        every R.  The responses at R +- dr borrow the factors of the central R.
+        """
+        t0 = time.perf_counter()
+        nd = self.nd
+        if start is None:
+            start = (math.pi / 2, math.pi / 2)
+        _, _, r = _arc(start[0], start[1], nd.area)
+        delta = start[1] - start[0]
+        history = []
+        f2 = None
+        for it in range(30):
+            centre = self.response(r)
+            d0, e0 = self.inner_minimum(centre, delta)
+            dm, em = self.inner_minimum(self.response(r - dr, reuse_factors=True), d0)
+            dp, ep = self.inner_minimum(self.response(r + dr, reuse_factors=True), d0)
+            f1 = (ep - em) / (2.0 * dr)
+            f2 = (ep - 2.0 * e0 + em) / (dr * dr)
+            if not f2 > 0:
+                raise RuntimeError("F(R) not convex")
+            move = max(-0.05, min(0.05, -f1 / f2))
+            history.append((r, d0, e0, f1, f2))
+            delta = d0 + move * (dp - dm) / (2.0 * dr)
+            if abs(move) < r_tol:
+                break
+            r += move
+        big = self.theta_sum(r, d0)
+        tl, tr = 0.5 * (big - d0), 0.5 * (big + d0)
+        st = self.state(tl, tr)
+        return FeEquilibrium(tl, tr, tr - tl, st, self.level, st.n_dof, self.n_fe_solves,
+                             self.n_factorisations, time.perf_counter() - t0, abs(f1), history)
+
+
+# ------------------------------------------------------------------------------------------
+# public API
+# ------------------------------------------------------------------------------------------
+
+def fe_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float,
+             level: float = 1, spec: MeshSpec = MeshSpec()) -> FeState:
+    """Energies (J/m) and ridge heights (m) of a prescribed state on mesh ``level``.
+
+    The reference mesh is built for this state's own R, so no mapping is involved.
+    """
+    t0 = time.perf_counter()
+    r = _arc(theta_left_rad, theta_right_rad, scene.area_m2)[2]
+    model = FeModel(scene, level, spec, r_ref=r)
+    st = model.state(theta_left_rad, theta_right_rad)
+    st.wall_time_s = time.perf_counter() - t0
+    return st
+
+
+def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),
+                   start: tuple[float, float] | None = None) -> FeEquilibrium:
+    """Contact angles (rad) minimising E_total on mesh ``level``, with energies and cost.
+
+    Parameters
+    ----------
+    scene : StaticScene
+        SI parameters; ``scene.gradient`` None, or a Gradient of surface_energy (amplitude in
+        N/m) or shear_modulus (amplitude in Pa).
+    level : float
+        Mesh level (element sizes h0 / 2^level; fractional levels allowed).
+    start : (theta_l, theta_r) in rad, optional
+        Starting angles (e.g. a coarser level's result); default 90/90 deg.  The reference
+        mesh is built for the start's R, and the minimum is found on the mapped mesh.
+
+    Returns
+    -------
+    FeEquilibrium
+        ``theta_left_rad``, ``theta_right_rad``, ``delta_theta_rad``, the ``state`` at the
+        minimum (all energies in J/m), ``n_dof``, ``wall_time_s`` (mesh + all solves).
+    """
+    t0 = time.perf_counter()
+    start = start or (math.pi / 2, math.pi / 2)
+    r = _arc(start[0], start[1], scene.area_m2)[2]
+    model = FeModel(scene, level, spec, r_ref=r)
+    eq = model.equilibrium(start=start)
+    eq.wall_time_s = time.perf_counter() - t0
+    return eq
+
+
+@dataclass
+class Convergence:
+    """FE equilibria on successive levels and a Richardson estimate of the finest one's error."""
+
+    levels: list
+    results: list                       # FeEquilibrium per level
+    observed_order: float               # p in err ~ H^p (H = element size), from the last three
+    error_estimate: dict                # absolute error of the finest level's values
+    extrapolated: dict                  # Richardson-extrapolated values
+
+
+def _richardson(values, ratio):
+    """(order, error of the last value, extrapolated value) of a sequence at size ratio 1/ratio."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return float("nan"), float("nan"), float(v[-1])
+    if v.size >= 3 and (v[-2] - v[-3]) != 0 and (v[-1] - v[-2]) != 0:
+        q = (v[-2] - v[-3]) / (v[-1] - v[-2])
+        p = math.log(abs(q)) / math.log(ratio) if q > 0 else float("nan")
+    else:
+        p = float("nan")
+    pe = p if (p == p and p > 0.5) else 2.0
+    err = (v[-1] - v[-2]) / (ratio**pe - 1.0)
+    return p, abs(err), float(v[-1] + err)
+
+
+def fe_convergence(scene: StaticScene, levels=(0, 0.5, 1), spec: MeshSpec = MeshSpec(),
+                   warm: bool = True, log=None) -> Convergence:
+    """Equilibria on ``levels`` (equally spaced), each started from the previous result.
+
+    The error estimate of the finest level is Richardson's (v_n - v_{n-1}) / (r^p - 1) with
+    the observed order p from the last three levels (p = 2 assumed if it is not available or
+    below 0.5), r = 2^(level step) the size ratio.
+    """
+    results, start = [], None
+    for lev in levels:
+        eq = fe_equilibrium(scene, lev, spec, start=start if warm else None)
+        results.append(eq)
+        if log:
+            log(eq)
+        start = (eq.theta_left_rad, eq.theta_right_rad)
+    ratio = 2.0 ** (levels[-1] - levels[-2]) if len(levels) > 1 else 2.0
+    keys = {
+        "theta_left_rad": [r.theta_left_rad for r in results],
+        "theta_right_rad": [r.theta_right_rad for r in results],
+        "delta_theta_rad": [r.delta_theta_rad for r in results],
+        "energy_total_J_m": [r.state.energy_total_J_m for r in results],
+        "energy_elastic_J_m": [r.state.energy_elastic_J_m for r in results],
+        "energy_solid_surface_J_m": [r.state.energy_solid_surface_J_m for r in results],
+    }
+    order, err, extra = float("nan"), {}, {}
+    for k, vals in keys.items():
+        p, e, x = _richardson(vals, ratio)
+        err[k], extra[k] = e, x
+        if k == "delta_theta_rad" or (k == "theta_left_rad" and order != order):
+            order = p if k == "delta_theta_rad" else order
+    if order != order:
+        order = _richardson(keys["theta_left_rad"], ratio)[0]
+    return Convergence(list(levels), results, order, err, extra)
+
+
+def format_result(eq: FeEquilibrium) -> str:
+    """One table row: level, dof, time, angles (deg), Delta theta (deg), E_total (J/m)."""
+    d = math.degrees
+    return (f"{eq.level:5.2f} {eq.n_dof:8d} {eq.wall_time_s:7.1f}s {d(eq.theta_left_rad):13.8f} "
+            f"{d(eq.theta_right_rad):13.8f} {d(eq.delta_theta_rad):12.8f} "
+            f"{eq.state.energy_total_J_m:.10e}")
+
+
+PAPER = dict(thickness_m=50e-6, surface_stiffness_k2=1.0, area_m2=600 * math.pi * 1e-12,
+             surface_tension_N_m=0.064)
+
+
+def paper_scene(kind: str = "uniform", relative: float = 0.0, length_m: float = 50e-6,
+                profile: str = "arctan", modulus_Pa: float | None = None) -> StaticScene:
+    """The paper's scene: 'uniform' (G = 1 kPa, gamma_s = 40 mN/m), 'surface_energy'
+    (G = 1 kPa, a = relative * 40 mN/m) or 'stiffness' (G = 5 kPa unless given,
+    gamma_s = 40 mN/m, a = relative * G)."""
+    from softdrop_cli.physics.params import Gradient
+    if kind == "uniform":
+        return StaticScene(shear_modulus_Pa=modulus_Pa or 1000.0, surface_energy_N_m=0.040, **PAPER)
+    if kind == "surface_energy":
+        return StaticScene(shear_modulus_Pa=modulus_Pa or 1000.0, surface_energy_N_m=0.040,
+                           gradient=Gradient("surface_energy", relative * 0.040, length_m, profile),
+                           **PAPER)
+    if kind == "stiffness":
+        g = modulus_Pa or 5000.0
+        return StaticScene(shear_modulus_Pa=g, surface_energy_N_m=0.040,
+                           gradient=Gradient("shear_modulus", relative * g, length_m, profile),
+                           **PAPER)
+    raise ValueError(kind)
