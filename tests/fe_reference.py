@@ -111,13 +111,15 @@ class MeshSpec:
             (d the distance to it, l = min(1, 2 Upsilon_min / (2 G_max)) / h).  0.5 balances the
             r log r singularity of P2 fields.
         far_cap: largest element size far from the droplet [h].
-        domain_c: lateral half-width = R_ref + domain_c * h (u = w = 0 at the lateral ends).
+        domain_c: lateral half-width = R_ref + domain_c * h (u = w = 0 at the lateral ends);
+            the truncation error of Delta theta decays like exp(-0.63 c) on the 60 % surface-
+            energy scene (1.3e-3 deg at c = 10, 1e-4 at 14, ~3e-6 at 20): c = 30 is ~1e-8 deg.
     """
 
     h0: float = 0.25
     grading: float = 0.5
     far_cap: float = 1.0
-    domain_c: float = 20.0
+    domain_c: float = 30.0
 
 
 def _graded_nodes(a, b, h_start, growth, h_max):
@@ -697,3 +699,34 @@ def paper_scene(kind: str = "uniform", relative: float = 0.0, length_m: float = 
                            gradient=Gradient("shear_modulus", relative * g, length_m, profile),
                            **PAPER)
     raise ValueError(kind)
+
+
+def work_precision(levels=(-1, 0, 1), cases=(("surface_energy", 0.6), ("stiffness", 0.5)),
+                   spec: MeshSpec = MeshSpec(), out=print):
+    """Time against achieved error of Delta theta for the two large-gradient scenes.
+
+    For each case the equilibria on ``levels`` (each warm-started from the previous level),
+    the error of each level measured against the Richardson extrapolation of the finest two
+    (order from the last three), printed as a table (no pass/fail).  Returns the rows as dicts.
+    """
+    rows = []
+    for kind, rel in cases:
+        conv = fe_convergence(paper_scene(kind, rel), levels, spec)
+        best = conv.extrapolated["delta_theta_rad"]
+        out(f"{kind} a/mean = {rel:+.2f}: Delta theta extrapolated {math.degrees(best):.7f} deg"
+            f" (order {conv.observed_order:.2f}, finest-level error estimate "
+            f"{math.degrees(conv.error_estimate['delta_theta_rad']):.1e} deg)")
+        out(" level      dof  time [s]  Delta theta [deg]   error [deg]   E_total [J/m]")
+        for r in conv.results:
+            err = abs(r.delta_theta_rad - best)
+            out(f"{r.level:6.2f} {r.n_dof:8d} {r.wall_time_s:9.1f}  {math.degrees(r.delta_theta_rad):17.8f}"
+                f"   {math.degrees(err):.2e}   {r.state.energy_total_J_m:.10e}")
+            rows.append(dict(case=kind, relative=rel, level=r.level, n_dof=r.n_dof,
+                             wall_time_s=r.wall_time_s, delta_theta_deg=math.degrees(r.delta_theta_rad),
+                             error_deg=math.degrees(err), energy_total_J_m=r.state.energy_total_J_m))
+    return rows
+
+
+if __name__ == "__main__":          # python tests/fe_reference.py [levels...]
+    import sys
+    work_precision(tuple(float(a) for a in sys.argv[1:]) or (-1, 0, 1))
