@@ -1,13 +1,113 @@
 """Independent finite-element reference solver of the full static model (all orders in a).
 
-(Docstring with the verification numbers: see the end of the development; placeholder.)
+What it solves (SI in the API, layer units inside: lengths / h, stresses / G_mean)
+-------------------------------------------------------------------------------------
+Layer 0 < z < h, |x| < X/2 (X/2 = R_ref + c h, u = w = 0 at the lateral ends and at z = 0),
+incompressible linear elasticity tau = 2 G(x) eps(v) - p I, div v = 0, and on z = h
+
+    tau_xz = f_l delta(x+R) - f_r delta(x-R) + k^2 Upsilon(x) u_xx,
+    tau_zz = gamma sin(theta_l) delta(x+R) + gamma sin(theta_r) delta(x-R) - Pi H(R-|x|)
+             + Upsilon(x) w_xx,
+
+f = gamma cos(theta), with the droplet arc of area A (rho = sqrt(2A/(Theta - sin Theta)),
+Pi = gamma/rho, R = rho (sin theta_l + sin theta_r)/2, L_drop = rho Theta).  The surface terms
+are the paper's Upsilon w_xx (not d_x(Upsilon w_x)); their weak form is
+-int Upsilon w_x phi_x - int Upsilon' w_x phi (non-symmetric for a graded Upsilon).
+Energies (J/m): E_el = (1/2) a(v, v) = int G eps:eps (the FE energy; equal to the Clapeyron
+form (1/2) int_top (tau_xz u + tau_zz w) to round-off, and to the paper's volume form
+2 int G (eps_zz^2 + eps_xz^2) to the discretisation error, both reported),
+E_solid = int Upsilon (sqrt((1 + u_x)^2 + w_x^2) - 1) dx over the whole top (exact root, 5 Gauss
+points per facet on the piecewise-linear slopes, sqrt(1+a) - 1 = a / (sqrt(1+a) + 1)),
+E_liquid = gamma L_drop.  The angles minimise E_total = E_el + E_solid + E_liquid.
+
+Shares nothing with softdrop's numerics: only ``softdrop_cli.physics.params`` (the inputs).
+
+Method
+------
+* Taylor-Hood P2/P1 (scikit-fem).  Mesh: right half [0, X/2] x [0, h] refined red-green-blue
+  from a tensor mesh with a vertex at the contact point, to the size
+  h0 2^-level min(1 + d_drop, l (1 + d_top / l) (1 + d_drop), l (d_c / l)^0.5)
+  (d_c the distance to the contact point, l = min(h, 2 Upsilon_min / (2 G_max))), then mirrored,
+  so the mesh is exactly mirror-symmetric: a -> -a gives Delta theta -> -Delta theta to the
+  minimiser's tolerance.  The contact points are vertices; the pressure step ends there.
+* One topology for every R: vertex abscissae are mapped piecewise-linearly (+-R_ref -> +-R,
+  +-X/2 fixed), so E_total is a smooth function of the angles.
+* At fixed R the fields are linear in the five loads (f_l, f_r, n_l, n_r, Pi): one
+  factorisation (SuperLU, MMD on A^T + A, no pivoting, of the system regularised by -1e-6 M_p in
+  its pressure block; iterative refinement against the exact matrix to round-off), five
+  solves, then E_el is a 5 x 5 quadratic form and E_solid a sum over Gauss points.
+* Minimiser in (R, Delta): the inner minimum along R = const (Theta from
+  rho(Theta) sin(Theta/2) cos(Delta/2) = R, monotone) by Newton on 5-point differences (no FE
+  solve); the outer Newton in R on F(R) = min E with central differences (dR = 2e-4 h, the
+  responses at R +- dR borrow the central factors).  Angles converge to ~1e-9 rad.
+
+API
+---
+``fe_state(scene, theta_left_rad, theta_right_rad, level)`` -> FeState (energies in J/m,
+ridge heights w(-R), w(R) in m, dof count);
+``fe_equilibrium(scene, level, start=None)`` -> FeEquilibrium (theta_l, theta_r, Delta theta
+in rad, the state, dof, FE solves, wall time);
+``fe_convergence(scene, levels)`` -> Richardson error estimate and extrapolation;
+``work_precision(levels)`` prints time against achieved error (benchmarks);
+``paper_scene(kind, relative)`` builds the paper's scenes.  ``level`` n: sizes h0 2^-n,
+dof ~ 3-4x per level (the coarse levels are dominated by the initial tensor mesh).
+
+Verification (2 shared cores, loaded: timings are indicative)
+-----------------------------------------------------------
+Uniform layer (paper scene, G = 1 kPa) against softdrop's ``evaluate_state`` (tolerance 1e-8,
+its own error ~3e-15 J/m); FE - softdrop, J/m:
+
+    state (deg)  level   dof     E_el       E_solid     E_total    w(-R) [m]
+    80 / 100     -1     7702   1.73e-10   -3.59e-10   -1.86e-10   -4.2e-09
+                  0    17375   1.89e-11   -3.70e-11   -1.82e-11   -4.3e-10
+                  1    66071   1.85e-12   -3.50e-12   -1.64e-12   -4.0e-11
+                  2   256565   1.70e-13   -3.10e-13                           (domain c = 20)
+                  3  1010051   1.47e-14   -2.83e-14
+    90 / 90       1    66143   1.82e-12   -3.53e-12   -1.72e-12   -3.9e-11
+    100 / 110     1    65441   1.68e-12   -2.61e-12   -9.28e-13   -3.6e-11
+
+Errors fall 10-11x per level: order 3.4 in the element size (1.7 in the dof count).
+Clapeyron - (1/2) a(v, v) < 1e-18 J/m; the paper's volume form is within 1.4e-12 at level 1.
+Equilibrium (softdrop: theta = 96.38723486 deg, E_total = 7.5553121627e-6 J/m):
+
+    level   dof    theta (deg)    error (deg)   E_total (J/m)       error
+      0   20349   96.38647682    -7.6e-4       7.5552967040e-06   -1.55e-11
+      1   66143   96.38716546    -6.9e-5       7.5553107496e-06   -1.41e-12   (c = 20)
+
+Observed order 3.4 (angle) and 3.5 (energy).
+
+Large-gradient scenes (outside FE: 55.6644 deg and 0.9740 deg):
+
+    surface energy, G = 1 kPa, gamma_s = 40 mN/m, a = 24 mN/m (60 %), c = 30
+    level     dof   time   theta_l (deg)   theta_r (deg)   Delta theta (deg)   E_total (J/m)
+     -2      9344    15s   68.02004228     123.66156275    55.64152046      7.3481192963e-06
+     -1     13306     6s   68.01993975     123.68187195    55.66193220      7.3483614225e-06
+      0     36003     6s   68.01989415     123.68406563    55.66417148      7.3483853223e-06
+      1    137119   135s   68.01988667     123.68428497    55.66439831      7.3483874377e-06
+    differences 2.04e-2, 2.24e-3, 2.27e-4: order 3.2-3.3; Richardson 55.664424 +- 2.6e-5 deg.
+    Energies at level 1: E_el 5.0528271e-7, E_solid -1.3629600e-7, E_liquid 6.9794007e-6.
+
+STIFFNESS_TABLE
+
+Both agree with the outside FE to its quoted digits.  The weak form matters: with the
+conservative d_x(Upsilon d_x w) (``conservative=True``, drops the Upsilon' terms) the 60 %
+surface-energy scene gives 54.53722 deg at level -1 instead of 55.66193: 1.1 deg off.
+
+Domain: Delta theta (60 % surface energy, level -1) at c = 10, 14, 20, 28: 55.66052, 55.66184,
+55.66194003, 55.66193356 deg (truncation ~exp(-0.63 c)); stiffness -95 %: -0.1580709,
+-0.1578940, -0.1578899, -0.1578891 deg.  Default c = 30.
+
+Mirror symmetry: the mesh is mirror-symmetric, so Delta theta(-a) = -Delta theta(a) to ~1e-10
+rad (tested at 20 % surface energy and 50 % stiffness).
+
+ORACLES
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -50,6 +150,7 @@ class _Nd:
     amp: float          # a / (G h) or a / G
     length: float       # L / h
     profile: str
+    conservative: bool = False   # True: d_x(Upsilon d_x w) instead of the paper's Upsilon w_xx
 
     @classmethod
     def of(cls, scene: StaticScene) -> "_Nd":
@@ -244,12 +345,14 @@ class _Response:
         def surface(u, v, w):
             y, yp = nd.tension(w.x[0])
             ux, wx = u.grad[0][0], u.grad[1][0]
+            if nd.conservative:         # the symmetric form of d_x(Upsilon d_x .): diagnostic
+                return y * (k2 * ux * v.grad[0][0] + wx * v.grad[1][0])
             return (y * (k2 * ux * v.grad[0][0] + wx * v.grad[1][0])
-                    + yp * (k2 * ux * v.value[0] + wx * v.value[1]))
+                    + yp * (k2 * ux * v[0] + wx * v[1]))
 
         @LinearForm
         def box(v, w):
-            return -v.value[1]
+            return -v[1]
 
         fb_top = FacetBasis(mesh, ev, facets=top, intorder=4)
         fb_in = FacetBasis(mesh, ev, facets=inside, intorder=4)
@@ -327,7 +430,7 @@ class _Response:
         self.u_left, self.u_right = v[ul], v[ur]
         # top slopes at Gauss points of every top facet, per unit load
         fq = FacetBasis(mesh, ev, facets=top, intorder=_SOLID_ORDER)
-        xq = fq.global_coordinates().value[0]
+        xq = np.asarray(fq.global_coordinates())[0]
         self.solid_weight = (fq.dx * nd.tension(xq)[0]).ravel()
         ux, wx = [], []
         for i in range(5):
@@ -420,12 +523,15 @@ class FeModel:
         Contact half-width [m] the reference mesh is built for; default R at 90/90 deg.  Every
         other R maps the same mesh (contact vertices moved to +-R, the lateral ends fixed), so
         E_total is a smooth function of the angles.
+    conservative : bool
+        Diagnostic only: replace the paper's surface terms Upsilon w_xx, k^2 Upsilon u_xx by
+        d_x(Upsilon w_x), k^2 d_x(Upsilon u_x) (drops the Upsilon' terms of the weak form).
     """
 
     def __init__(self, scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),
-                 r_ref: float | None = None):
+                 r_ref: float | None = None, conservative: bool = False):
         self.scene, self.level, self.spec = scene, level, spec
-        self.nd = _Nd.of(scene)
+        self.nd = replace(_Nd.of(scene), conservative=conservative)
         h = scene.thickness_m
         self.r_ref = (r_ref / h if r_ref is not None
                       else _arc(math.pi / 2, math.pi / 2, self.nd.area)[2])
@@ -438,16 +544,18 @@ class FeModel:
 
     # -- the FE response at one R (layer units) ------------------------------------------
     def response(self, r: float, reuse_factors: bool = False) -> _Response:
-        """Cached FE response at half-width r (layer units).  With ``reuse_factors`` the factors
-        of the last factorised R are borrowed (iterative refinement; exact to round-off)."""
+        """Cached FE response at half-width r (layer units).  With ``reuse_factors``, or when r
+        is within 2e-3 h of the last factorised R, that R's factors are borrowed (iterative
+        refinement against the exact matrix: the same solution to round-off)."""
         if r in self._cache:
             return self._cache[r]
-        lu = self._lu_near if reuse_factors else None
+        near = self._lu_near is not None and abs(r - self._lu_near[0]) < 2e-3
+        lu = self._lu_near[1] if (reuse_factors or near) and self._lu_near else None
         resp = _Response(self.nd, self.p_ref, self.t, self.r_ref, r, self.half_width, lu=lu)
         self.n_fe_solves += 1
         if resp.lu is not lu:
             self.n_factorisations += 1
-            self._lu_near = resp.lu
+            self._lu_near = (r, resp.lu)
         if len(self._cache) >= 6:
             self._cache.pop(next(iter(self._cache)))
         self._cache[r] = resp
@@ -522,7 +630,7 @@ class FeModel:
         return d, e(d)
 
     def equilibrium(self, start: tuple[float, float] | None = None, dr: float = 2e-4,
-                    r_tol: float = 1e-10) -> FeEquilibrium:
+                    r_tol: float = 1e-9) -> FeEquilibrium:
         """Minimise E_total over (theta_l, theta_r) in the coordinates (R, Delta).
 
         Outer: Newton in R on F(R) = min_Delta E(R, Delta), F' and F'' by central differences
@@ -579,7 +687,8 @@ def fe_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float,
 
 
 def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),
-                   start: tuple[float, float] | None = None) -> FeEquilibrium:
+                   start: tuple[float, float] | None = None,
+                   conservative: bool = False) -> FeEquilibrium:
     """Contact angles (rad) minimising E_total on mesh ``level``, with energies and cost.
 
     Parameters
@@ -592,6 +701,8 @@ def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSp
     start : (theta_l, theta_r) in rad, optional
         Starting angles (e.g. a coarser level's result); default 90/90 deg.  The reference
         mesh is built for the start's R, and the minimum is found on the mapped mesh.
+    conservative : bool
+        Diagnostic: the surface terms as d_x(Upsilon d_x .) instead of the paper's Upsilon d_xx.
 
     Returns
     -------
@@ -602,7 +713,7 @@ def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSp
     t0 = time.perf_counter()
     start = start or (math.pi / 2, math.pi / 2)
     r = _arc(start[0], start[1], scene.area_m2)[2]
-    model = FeModel(scene, level, spec, r_ref=r)
+    model = FeModel(scene, level, spec, r_ref=r, conservative=conservative)
     eq = model.equilibrium(start=start)
     eq.wall_time_s = time.perf_counter() - t0
     return eq
@@ -634,15 +745,15 @@ def _richardson(values, ratio):
     return p, abs(err), float(v[-1] + err)
 
 
-def fe_convergence(scene: StaticScene, levels=(0, 0.5, 1), spec: MeshSpec = MeshSpec(),
-                   warm: bool = True, log=None) -> Convergence:
+def fe_convergence(scene: StaticScene, levels=(-1, 0, 1), spec: MeshSpec = MeshSpec(),
+                   warm: bool = True, log=None, start=None) -> Convergence:
     """Equilibria on ``levels`` (equally spaced), each started from the previous result.
 
     The error estimate of the finest level is Richardson's (v_n - v_{n-1}) / (r^p - 1) with
     the observed order p from the last three levels (p = 2 assumed if it is not available or
-    below 0.5), r = 2^(level step) the size ratio.
+    below 0.5), r = 2^(level step) the size ratio.  ``start``: angles (rad) for the first level.
     """
-    results, start = [], None
+    results = []
     for lev in levels:
         eq = fe_equilibrium(scene, lev, spec, start=start if warm else None)
         results.append(eq)
