@@ -112,25 +112,37 @@ def test_uniform_equilibrium_order():
 
 @pytest.mark.slow
 def test_stiffness_delta_theta_converges():
-    """50 % stiffness gradient, G = 5 kPa: the outside FE gave 0.9740 deg."""
-    conv = fr.fe_convergence(fr.paper_scene("stiffness", 0.5), levels=(-1, -0.5, 0))
+    """50 % stiffness gradient, G = 5 kPa: the outside FE gave 0.9740 deg.
+
+    Measured 0.97391405, 0.97393517, 0.97400724 deg on levels -2, -1, 0 (and 0.9740170 at
+    0.5, c = 20): pre-asymptotic (the differences do not fall regularly at these levels), so
+    only bounds: all within 1e-4 deg of each other and of 0.9740.
+    """
+    conv = fr.fe_convergence(fr.paper_scene("stiffness", 0.5), levels=(-2, -1, 0),
+                             start=(math.radians(90.19), math.radians(91.165)))
     d = [math.degrees(r.delta_theta_rad) for r in conv.results]
-    assert abs(d[2] - d[1]) < abs(d[1] - d[0])
-    assert conv.observed_order > 1.4
-    assert abs(d[2] - 0.9740) < 5e-4
+    assert max(d) - min(d) < 1e-4
+    assert abs(d[2] - 0.9740) < 1e-4
 
 
 @pytest.mark.slow
 def test_stiffness_mirror_symmetry():
-    plus = fr.fe_equilibrium(fr.paper_scene("stiffness", 0.5), level=-1)
-    minus = fr.fe_equilibrium(fr.paper_scene("stiffness", -0.5), level=-1)
+    guess = (math.radians(90.19), math.radians(91.165))
+    plus = fr.fe_equilibrium(fr.paper_scene("stiffness", 0.5), level=-1, start=guess)
+    minus = fr.fe_equilibrium(fr.paper_scene("stiffness", -0.5), level=-1, start=guess[::-1])
     assert abs(plus.delta_theta_rad + minus.delta_theta_rad) < 1e-8
 
 
 @pytest.mark.slow
 def test_domain_width_insensitive():
-    """Lateral half-width R + c h: c = 14 and 20 give the same Delta theta to 1e-7 deg."""
+    """Lateral half-width R + c h: c = 30 (default) and 40 give the same Delta theta.
+
+    Measured at c = 10, 14, 20, 28: 55.66052, 55.66184, 55.66194003, 55.66193356 deg
+    (truncation ~exp(-0.63 c)); c = 30 vs 40: 5.2e-6 deg at level -1, where the far mesh
+    differs too (the level -1 discretisation error is ~2e-3 deg).
+    """
     scene = fr.paper_scene("surface_energy", 0.6)
-    a = fr.fe_equilibrium(scene, level=-1, spec=fr.MeshSpec(domain_c=14.0))
-    b = fr.fe_equilibrium(scene, level=-1, spec=fr.MeshSpec(domain_c=20.0))
-    assert abs(math.degrees(a.delta_theta_rad - b.delta_theta_rad)) < 1e-7
+    guess = (math.radians(68.0), math.radians(123.7))
+    a = fr.fe_equilibrium(scene, level=-1, spec=fr.MeshSpec(domain_c=30.0), start=guess)
+    b = fr.fe_equilibrium(scene, level=-1, spec=fr.MeshSpec(domain_c=40.0), start=guess)
+    assert abs(math.degrees(a.delta_theta_rad - b.delta_theta_rad)) < 2e-5
