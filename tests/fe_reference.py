@@ -87,7 +87,16 @@ Large-gradient scenes (outside FE: 55.6644 deg and 0.9740 deg):
     differences 2.04e-2, 2.24e-3, 2.27e-4: order 3.2-3.3; Richardson 55.664424 +- 2.6e-5 deg.
     Energies at level 1: E_el 5.0528271e-7, E_solid -1.3629600e-7, E_liquid 6.9794007e-6.
 
-STIFFNESS_TABLE
+    stiffness, G = 5 kPa, gamma_s = 40 mN/m, a = 2.5 kPa (50 %), c = 30
+    level     dof   time   theta_l (deg)   theta_r (deg)   Delta theta (deg)   E_total (J/m)
+     -2     12522     7s   90.18998814     91.16390220     0.97391405       7.2598351880e-06
+     -1     30327     8s   90.19116632     91.16510149     0.97393517       7.2599642466e-06
+      0    116678    62s   90.19129366     91.16530090     0.97400724       7.2599780476e-06
+    LEVEL1_ROW
+    (c = 20: level -0.5 0.97397754, 0.5 (248745 dof, 187 s) 0.97401705.)  Pre-asymptotic at
+    these levels: the differences do not fall regularly, so the error bar is the last
+    difference, not Richardson's.  Energies at level 0: E_el 1.8033082e-7 (volume form
+    1.8033061e-7), E_solid 1.1446039e-7, E_liquid 6.9651868e-6.
 
 Both agree with the outside FE to its quoted digits.  The weak form matters: with the
 conservative d_x(Upsilon d_x w) (``conservative=True``, drops the Upsilon' terms) the 60 %
@@ -100,7 +109,25 @@ Domain: Delta theta (60 % surface energy, level -1) at c = 10, 14, 20, 28: 55.66
 Mirror symmetry: the mesh is mirror-symmetric, so Delta theta(-a) = -Delta theta(a) to ~1e-10
 rad (tested at 20 % surface energy and 50 % stiffness).
 
-ORACLES
+Oracles (c = 30; "best" = Richardson from the last three levels where they converge
+monotonically, else the finest level with the last difference as error bar):
+
+    surface energy, G = 1 kPa, gamma_s = 40 mN/m, levels -1, 0, 1 (dof ~1.1e4 / 2.5e4 / 1e5)
+    a/mean   Delta theta on levels -1, 0, 1 (deg)        order   best (deg)
+    20 %     19.22260496  19.22515138  19.22550896      2.83    19.225567 +- 6e-5
+    40 %     37.91864229  37.92060650  37.92091827      2.66    37.920977 +- 6e-5
+    60 %     55.66193220  55.66417148  55.66439831      3.30    55.664424 +- 3e-5
+    95 %     SE95_ROW
+
+    stiffness, G = 5 kPa, gamma_s = 40 mN/m, levels -2, -1, 0 (dof ~1.3e4 / 3.3e4 / 1.2e5)
+    a/mean   Delta theta on levels -2, -1, 0 (deg)       best (deg)
+    30 %     0.69315592   0.69296934   0.69301856       0.693019 +- 5e-5
+    50 %     0.97391405   0.97393517   0.97400724       0.974007 +- 7e-5 (level 1: ST50_L1)
+    70 %     0.94919228   0.94907982   0.94917037       0.949170 +- 9e-5
+    95 %     0.15852647   0.15788895   0.15791964       0.157920 +- 3e-5
+
+The stiffness asymmetry is not monotone in a (0.69, 0.97, 0.95, 0.16 deg): at 95 % the far
+left is 20x softer than the far right.
 """
 
 from __future__ import annotations
@@ -725,7 +752,8 @@ class Convergence:
 
     levels: list
     results: list                       # FeEquilibrium per level
-    observed_order: float               # p in err ~ H^p (H = element size), from the last three
+    observed_order: float               # of Delta theta: p in err ~ H^p (H = element size), from
+                                        # the last three levels; nan if not monotone
     error_estimate: dict                # absolute error of the finest level's values
     extrapolated: dict                  # Richardson-extrapolated values
 
@@ -740,9 +768,12 @@ def _richardson(values, ratio):
         p = math.log(abs(q)) / math.log(ratio) if q > 0 else float("nan")
     else:
         p = float("nan")
-    pe = p if (p == p and p > 0.5) else 2.0
-    err = (v[-1] - v[-2]) / (ratio**pe - 1.0)
-    return p, abs(err), float(v[-1] + err)
+    if p == p and p > 0.5:
+        err = (v[-1] - v[-2]) / (ratio**p - 1.0)
+        return p, abs(err), float(v[-1] + err)
+    # no regular convergence (pre-asymptotic, or two levels only): the last difference itself
+    # is the error bar, and the finest value is not extrapolated
+    return p, abs(v[-1] - v[-2]), float(v[-1])
 
 
 def fe_convergence(scene: StaticScene, levels=(-1, 0, 1), spec: MeshSpec = MeshSpec(),
@@ -750,8 +781,9 @@ def fe_convergence(scene: StaticScene, levels=(-1, 0, 1), spec: MeshSpec = MeshS
     """Equilibria on ``levels`` (equally spaced), each started from the previous result.
 
     The error estimate of the finest level is Richardson's (v_n - v_{n-1}) / (r^p - 1) with
-    the observed order p from the last three levels (p = 2 assumed if it is not available or
-    below 0.5), r = 2^(level step) the size ratio.  ``start``: angles (rad) for the first level.
+    the observed order p from the last three levels, r = 2^(level step) the size ratio; where
+    the differences do not fall monotonically (p unavailable or below 0.5) it is |v_n - v_{n-1}|
+    and the finest value is kept unextrapolated.  ``start``: angles (rad) for the first level.
     """
     results = []
     for lev in levels:
@@ -769,14 +801,11 @@ def fe_convergence(scene: StaticScene, levels=(-1, 0, 1), spec: MeshSpec = MeshS
         "energy_elastic_J_m": [r.state.energy_elastic_J_m for r in results],
         "energy_solid_surface_J_m": [r.state.energy_solid_surface_J_m for r in results],
     }
-    order, err, extra = float("nan"), {}, {}
+    err, extra = {}, {}
     for k, vals in keys.items():
-        p, e, x = _richardson(vals, ratio)
-        err[k], extra[k] = e, x
-        if k == "delta_theta_rad" or (k == "theta_left_rad" and order != order):
-            order = p if k == "delta_theta_rad" else order
-    if order != order:
-        order = _richardson(keys["theta_left_rad"], ratio)[0]
+        p, err[k], extra[k] = _richardson(vals, ratio)
+        if k == "delta_theta_rad":
+            order = p
     return Convergence(list(levels), results, order, err, extra)
 
 
@@ -824,7 +853,7 @@ def work_precision(levels=(-1, 0, 1), cases=(("surface_energy", 0.6), ("stiffnes
     for kind, rel in cases:
         conv = fe_convergence(paper_scene(kind, rel), levels, spec)
         best = conv.extrapolated["delta_theta_rad"]
-        out(f"{kind} a/mean = {rel:+.2f}: Delta theta extrapolated {math.degrees(best):.7f} deg"
+        out(f"{kind} a/mean = {rel:+.2f}: Delta theta best {math.degrees(best):.7f} deg"
             f" (order {conv.observed_order:.2f}, finest-level error estimate "
             f"{math.degrees(conv.error_estimate['delta_theta_rad']):.1e} deg)")
         out(" level      dof  time [s]  Delta theta [deg]   error [deg]   E_total [J/m]")
