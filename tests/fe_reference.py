@@ -92,7 +92,9 @@ Large-gradient scenes (outside FE: 55.6644 deg and 0.9740 deg):
      -2     12522     7s   90.18998814     91.16390220     0.97391405       7.2598351880e-06
      -1     30327     8s   90.19116632     91.16510149     0.97393517       7.2599642466e-06
       0    116678    62s   90.19129366     91.16530090     0.97400724       7.2599780476e-06
-    LEVEL1_ROW
+      1    453931   433s   90.19130526     91.16532601     0.97402075       7.2599794323e-06
+    levels -1, 0, 1: differences 7.21e-5, 1.35e-5 (ratio 5.3, order 2.4): Richardson
+    0.9740239 +- 3e-6 deg; we quote 0.974021 +- 1.4e-5 (the last difference).
     (c = 20: level -0.5 0.97397754, 0.5 (248745 dof, 187 s) 0.97401705.)  Pre-asymptotic at
     these levels: the differences do not fall regularly, so the error bar is the last
     difference, not Richardson's.  Energies at level 0: E_el 1.8033082e-7 (volume form
@@ -117,12 +119,13 @@ monotonically, else the finest level with the last difference as error bar):
     20 %     19.22260496  19.22515138  19.22550896      2.83    19.225567 +- 6e-5
     40 %     37.91864229  37.92060650  37.92091827      2.66    37.920977 +- 6e-5
     60 %     55.66193220  55.66417148  55.66439831      3.30    55.664424 +- 3e-5
-    95 %     SE95_ROW
+    95 %     levels -2, -1: 83.79511013, 83.79613120 (dof 26928, 92868; level 0 not run)
+             best 83.7961 +- 1e-3 (last difference)
 
     stiffness, G = 5 kPa, gamma_s = 40 mN/m, levels -2, -1, 0 (dof ~1.3e4 / 3.3e4 / 1.2e5)
     a/mean   Delta theta on levels -2, -1, 0 (deg)       best (deg)
     30 %     0.69315592   0.69296934   0.69301856       0.693019 +- 5e-5
-    50 %     0.97391405   0.97393517   0.97400724       0.974007 +- 7e-5 (level 1: ST50_L1)
+    50 %     0.97391405   0.97393517   0.97400724       0.974021 +- 1.4e-5 (level 1: 0.97402075)
     70 %     0.94919228   0.94907982   0.94917037       0.949170 +- 9e-5
     95 %     0.15852647   0.15788895   0.15791964       0.157920 +- 3e-5
 
