@@ -844,18 +844,25 @@ def paper_scene(kind: str = "uniform", relative: float = 0.0, length_m: float = 
     raise ValueError(kind)
 
 
+# best converged Delta theta (deg) of the docstring's tables, the benchmarks' error reference
+BEST_DELTA_THETA_DEG = {("surface_energy", 0.6): 55.664424, ("stiffness", 0.5): 0.974021}
+
+
 def work_precision(levels=(-1, 0, 1), cases=(("surface_energy", 0.6), ("stiffness", 0.5)),
                    spec: MeshSpec = MeshSpec(), out=print):
     """Time against achieved error of Delta theta for the two large-gradient scenes.
 
     For each case the equilibria on ``levels`` (each warm-started from the previous level),
-    the error of each level measured against the Richardson extrapolation of the finest two
-    (order from the last three), printed as a table (no pass/fail).  Returns the rows as dicts.
+    the error of each level measured against BEST_DELTA_THETA_DEG (+- 3e-5 / 1.4e-5 deg) or,
+    for other cases, the Richardson estimate of this run, printed as a table (no pass/fail).
+    Returns the rows as dicts.
     """
     rows = []
     for kind, rel in cases:
         conv = fe_convergence(paper_scene(kind, rel), levels, spec)
         best = conv.extrapolated["delta_theta_rad"]
+        if (kind, rel) in BEST_DELTA_THETA_DEG:
+            best = math.radians(BEST_DELTA_THETA_DEG[(kind, rel)])
         out(f"{kind} a/mean = {rel:+.2f}: Delta theta best {math.degrees(best):.7f} deg"
             f" (order {conv.observed_order:.2f}, finest-level error estimate "
             f"{math.degrees(conv.error_estimate['delta_theta_rad']):.1e} deg)")
