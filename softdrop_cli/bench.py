@@ -28,6 +28,7 @@ absolute times are reported alongside for reference only.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import gc
 import math
 import statistics
@@ -303,6 +304,113 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
                  "time_s": t_nm, "evaluations": int(nm.nfev),
                  "dtheta_err_deg": abs(math.degrees((nm.x[1] - nm.x[0]) - ref.delta_theta_rad)),
                  "dtheta_est_deg": "", "time x": t_nm / t_qn})
+    return rows
+
+
+# --------------------------------------------------------------------------
+# benchmark: the paper's procedure, and the full model against the uniform layer
+# --------------------------------------------------------------------------
+def paper_procedure_equilibrium(scene, n: int = 2**14, domain_h: float = 40.0, nz: int = 64):
+    """The paper's own procedure for a uniform layer, written plainly (no structure reused):
+    numpy's FFT on N = 2^14 points of a fixed domain, the closed-form layer response per mode,
+    the volume elastic energy [Eelastic_FT] by Gauss-Legendre quadrature in z of the strains,
+    the solid energy [Esurf] by the trapezoid rule of the exact arc length from spectral slopes
+    (no treatment of the contact-line kinks), and Nelder-Mead over (theta_l, theta_r) from
+    90 deg ([Edef], ``fminsearch``).  Returns (theta_l, theta_r) in rad and the evaluations."""
+    from scipy.optimize import minimize
+
+    from .physics import layer
+    from .physics.geometry import droplet_arc
+    from .physics.loads import ContactLoads
+
+    h, g = scene.thickness_m, scene.shear_modulus_Pa
+    sigma = scene.surface_energy_N_m / (g * h)
+    kappa = scene.surface_stiffness_k2 * sigma
+    gamma, area = scene.surface_tension_N_m / (g * h), scene.area_m2 / h**2
+    big_x = 2.0 * domain_h
+    dx = big_x / n
+    s = 2.0 * np.pi / big_x * np.arange(n // 2 + 1)
+    zq, wq = np.polynomial.legendre.leggauss(nz)
+    zq, wq = 0.5 * (zq + 1.0), 0.5 * wq
+    phase = (-1.0) ** np.arange(s.size)
+
+    def energy(th):
+        tl, tr = th
+        if not (0.0 < tl < np.pi and 0.0 < tr < np.pi):
+            return np.inf
+        arc = droplet_arc(tl, tr, area, gamma)
+        loads = ContactLoads.from_angles(tl, tr, gamma, arc.pressure, arc.half_width)
+        t_hat, n_hat = loads.transforms(s)
+        u_hat, w_hat = layer.surface_response(s, t_hat, n_hat, sigma, kappa)
+        a_, b_, c_, d_ = layer.interior_coefficients(s[1:], t_hat[1:], n_hat[1:], sigma, kappa)
+        sp = s[1:, None]
+        zeta, eta = sp * (1.0 - zq), sp * zq
+        top = (a_[:, None] - b_[:, None] + b_[:, None] * zeta) * np.exp(-zeta)
+        bot = (c_[:, None] - d_[:, None] + d_[:, None] * eta) * np.exp(-eta)
+        # int (|eps_zz^|^2 + |eps_xz^|^2) dz = int 2 s^2 (|top|^2 + |bot|^2) dz; s = 0 is simple
+        # shear, eps_xz^ = T^(0)/2; E = (2/pi) int_0^inf ds (trapezoid)
+        density = 2.0 * sp[:, 0] ** 2 * ((np.abs(top) ** 2 + np.abs(bot) ** 2) @ wq)
+        e_el = (2.0 / np.pi) * s[1] * (np.sum(density) + 0.5 * abs(t_hat[0]) ** 2 / 4.0)
+        ux = np.fft.irfft(1j * s * u_hat * phase / dx, n)
+        wx = np.fft.irfft(1j * s * w_hat * phase / dx, n)
+        e_s = sigma * dx * np.sum(np.sqrt((1.0 + ux) ** 2 + wx**2) - 1.0)
+        return e_el + e_s + gamma * arc.arc_length
+
+    res = minimize(energy, np.array([np.pi / 2, np.pi / 2]), method="Nelder-Mead",
+                   options={"xatol": 1e-7, "fatol": 1e-16, "maxfev": 4000})
+    return float(res.x[0]), float(res.x[1]), int(res.nfev)
+
+
+def _cold_equilibrium(scene, **kw):
+    """``solve_equilibrium`` counting everything a call costs in a running process: FFT plans
+    dropped first (they are built again), resolution, the search and the error estimates."""
+    from .numerics.fft import clear_cache
+    from .physics.statics import solve_equilibrium
+
+    clear_cache()
+    t0 = time.perf_counter()
+    st = solve_equilibrium(scene, **kw)
+    return st, time.perf_counter() - t0
+
+
+@register("models")
+def bench_models(*, quick: bool = False) -> list[Row]:
+    """The full model's cost: against the paper's procedure and against a uniform layer.
+
+    'paper procedure': numpy FFT N = 2^14, z-quadrature energy, Nelder-Mead (written plainly,
+    ``paper_procedure_equilibrium``) on the uniform paper scene; 'uniform 1e-6' our uniform
+    equilibrium at tolerance 1e-6, everything a call costs (plans rebuilt); 'time x' is the
+    paper procedure's time over ours (target >= 40).  'surface energy 60 %': the full model at
+    60 % of 40 mN/m on 1 kPa, tolerance 1e-6 (Delta theta to ~1e-5 deg), 'time x' over the
+    uniform equilibrium at the same tolerance (target <= 3).  Errors against tolerance-1e-8
+    (uniform: 1e-10) references; est = the solver's own estimate.
+    """
+    import math
+
+    from .physics.params import Gradient, StaticScene
+
+    uniform = StaticScene(50e-6, 1000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064)
+    rows = []
+    ref_u, _ = _cold_equilibrium(uniform, tolerance=1e-10)
+    t0 = time.perf_counter()
+    tl, tr, nfev = paper_procedure_equilibrium(uniform)
+    t_paper = time.perf_counter() - t0
+    ours, t_ours = _cold_equilibrium(uniform, tolerance=1e-6)
+    rows.append({"what": "paper procedure (uniform)", "time_s": t_paper, "evaluations": nfev,
+                 "err_deg": abs(math.degrees(tl - ref_u.theta_left_rad)), "est_deg": "",
+                 "time x": 1.0})
+    rows.append({"what": "uniform 1e-6", "time_s": t_ours, "evaluations": ours.n_evaluations,
+                 "err_deg": abs(math.degrees(ours.theta_left_rad - ref_u.theta_left_rad)),
+                 "est_deg": math.degrees(ours.error_estimate["theta_left_rad"]),
+                 "time x": t_paper / t_ours})
+    graded = dataclasses.replace(uniform, gradient=Gradient("surface_energy", 0.024, 50e-6))
+    ref_g, _ = _cold_equilibrium(graded, tolerance=1e-8, gradient_model="full")
+    full, t_full = _cold_equilibrium(graded, tolerance=1e-6, gradient_model="full")
+    rows.append({"what": "surface energy 60 % full 1e-6", "time_s": t_full,
+                 "evaluations": full.n_evaluations,
+                 "err_deg": abs(math.degrees(full.delta_theta_rad - ref_g.delta_theta_rad)),
+                 "est_deg": math.degrees(full.error_estimate["delta_theta_rad"]),
+                 "time x": t_full / t_ours})
     return rows
 
 

@@ -199,6 +199,7 @@ def write_scene_file(
 
     out = check_output_path(path, force)
     values, errors = state_to_user(state)
+    model_errors = model_error_to_user(state)
     x_m, u_m, w_m = (np.asarray(a, dtype=float) for a in state.surface_profile())
     profile = (x_m, u_m, w_m)
 
@@ -219,6 +220,7 @@ def write_scene_file(
             attrs["message"] = str(state.message)
             attrs["n_evaluations"] = int(state.n_evaluations)
             attrs["wall_time_s"] = float(wall_time_s)
+            attrs["gradient_model_used"] = str(getattr(state, "gradient_model_used", "uniform"))
             for key, value in _versions().items():
                 attrs[key] = value
             attrs["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -230,6 +232,8 @@ def write_scene_file(
                 ds.attrs["units"] = f.unit
                 ds.attrs["long_name"] = f.long_name
                 ds.attrs["error_estimate"] = math.nan if e is None else e
+                m = model_errors[f.user_key]
+                ds.attrs["model_error_estimate"] = math.nan if m is None else m
 
             prof = h5.create_group("profile")
             for index, name, unit, factor, long_name in PROFILE_FIELDS:

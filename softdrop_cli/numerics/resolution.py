@@ -68,7 +68,9 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
     With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
     the asymptotic regime (same sign, |d2| > 2 |d1|) the error of ``fine`` is |d1|/(2^p - 1), with
     p clipped to ``order_bounds``.  Outside it (round-off level, or a sign change) the estimate is
-    |d1|, the first-order bound (p = 1).  Returns (error, observed_order or nan).
+    |d1| + |d2|/8: the first-order bound (p = 1) plus what a third-order tail of the coarser
+    difference may still hold (with a sign change |d1| alone fell short: 4e-8 against a true
+    6.8e-8 rad on a graded surface energy).  Returns (error, observed_order or nan).
     """
     fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
     d1, d2 = fine - coarse, coarse - coarser
@@ -76,7 +78,7 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
         ratio = d2 / d1
         asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
-    err = np.where(asymptotic, np.abs(d1) / (2.0**p - 1.0), np.abs(d1))
+    err = np.where(asymptotic, np.abs(d1) / (2.0**p - 1.0), np.abs(d1) + np.abs(d2) / 8.0)
     return err, np.where(asymptotic, p, np.nan)
 
 

@@ -27,8 +27,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import energy, layer
-from .full_modulus import (elastic_energy_modulus, elastic_energy_modulus_many,
-                           full_modulus_corrections)
+from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
+                           elastic_energy_modulus_many, full_modulus_corrections)
 from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
                            solve_full_tension)
 from .geometry import _theta_minus_sin, droplet_arc
@@ -259,8 +259,8 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         profile = graded.profile
         moduli = tuple(float(1.0 + a * v) for v in profile(np.array([-r, r])))
         response = layer.SurfaceResponse(s, nd.sigma, nd.kappa)
-        n_c = n // 2
-        dx_c = 2.0 * dx
+        n_c = n // MODULUS_COARSENING
+        dx_c = MODULUS_COARSENING * dx
         x_c = dx_c * (np.arange(n_c) - n_c // 2)
         corrs = full_modulus_corrections(x_c, dx_c, s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
                                          profile, a, fft_factory, tol=settings.solver_tol,

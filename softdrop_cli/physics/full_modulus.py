@@ -59,6 +59,11 @@ class ModulusCorrection:
     nz: int
 
 
+# the part of the full-model field beyond first order is smooth: it is solved on the grid with
+# 1/MODULUS_COARSENING of the points (same domain, so the same wavenumbers up to its Nyquist)
+MODULUS_COARSENING = 4
+
+
 class _Packing:
     """Real packing of complex node transforms (kk, nz) x 2: Re of modes 0..kk-1, Im of 1..kk-1."""
 

@@ -17,7 +17,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import energy, layer
-from .full_modulus import ModulusCorrection, elastic_energy_modulus, full_modulus_correction
+from .full_modulus import (MODULUS_COARSENING, ModulusCorrection, elastic_energy_modulus,
+                           full_modulus_correction)
 from .full_tension import elastic_energy_local, seam_tapered_profile, solve_full_tension
 from .geometry import droplet_arc
 from .loads import ContactLoads
@@ -216,8 +217,8 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         u_hat = u_hat + a * stiff.u_hat
         w_hat = w_hat + a * stiff.w_hat
         # ... plus the rest of the series, smooth, on the grid of half the points (same domain)
-        n_c = n // 2
-        dx_c = 2.0 * dx
+        n_c = n // MODULUS_COARSENING
+        dx_c = MODULUS_COARSENING * dx
         x_c = dx_c * (np.arange(n_c) - n_c // 2)
         corr = full_modulus_correction(x_c, dx_c, s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
                                        shifted, a, fft_factory, tol=solver_tol, warm=warm)

@@ -1,0 +1,73 @@
+"""The full model against an independent finite-element solution of the same problem.
+
+``fe_reference`` (Taylor-Hood P2/P1 on a mesh graded toward the contact points, scikit-fem,
+sharing nothing with softdrop but the scene record) solves the same variable-coefficient
+equations, boundary conditions (Upsilon(x) d_xx w as the paper writes it) and energy functional
+[Edef].  Its converged values (levels -1, 0, 1; errors from the level differences, order ~3.3)
+are in its docstring; the cheap cross-checks here solve it again at level -1/0 and ask that the
+full model agree within the two error estimates.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import fe_reference as fr  # noqa: E402
+from softdrop_cli.physics.statics import solve_equilibrium  # noqa: E402
+
+# converged FE values (fe_reference docstring, domain R + 30 h), deg: (Delta theta, error)
+FE_CONVERGED = {
+    ("surface_energy", 0.2): (19.225567, 6e-5),
+    ("surface_energy", 0.4): (37.920977, 6e-5),
+    ("surface_energy", 0.6): (55.664424, 3e-5),
+    ("shear_modulus", 0.3): (0.693019, 5e-5),
+    ("shear_modulus", 0.5): (0.974021, 1.4e-5),
+    ("shear_modulus", 0.7): (0.949170, 9e-5),
+    ("shear_modulus", 0.95): (0.157920, 3e-5),
+}
+
+
+def _scene(prop, rel):
+    return fr.paper_scene("surface_energy" if prop == "surface_energy" else "stiffness", rel)
+
+
+def test_full_model_matches_a_fresh_finite_element_solution_at_60_percent_surface_energy():
+    """Solved here: FE at levels -1 and 0 (error bar = their difference, which overstates the
+    level-0 error ~10x) against the full model at tolerance 1e-6."""
+    scene = _scene("surface_energy", 0.6)
+    coarse, fine = (fr.fe_equilibrium(scene, level=lv) for lv in (-1, 0))
+    fe_err = abs(fine.delta_theta_rad - coarse.delta_theta_rad)
+    full = solve_equilibrium(scene, tolerance=1e-6, gradient_model="full")
+    assert full.status == "ok", full.message
+    assert abs(full.delta_theta_rad - fine.delta_theta_rad) <= (
+        fe_err + full.error_estimate["delta_theta_rad"])
+    # and the first-order expansion is far outside that: the paper's model is off by ~1 deg
+    first = solve_equilibrium(scene, tolerance=1e-6, gradient_model="first_order",
+                              model_error=False)
+    assert abs(first.delta_theta_rad - fine.delta_theta_rad) > 100 * fe_err
+
+
+@pytest.mark.parametrize("prop, rel, tol", [
+    ("surface_energy", 0.2, 1e-6),
+    ("surface_energy", 0.6, 1e-7),
+    ("shear_modulus", 0.5, 1e-4),
+    pytest.param("shear_modulus", 0.3, 1e-4, marks=pytest.mark.slow),
+    pytest.param("shear_modulus", 0.7, 1e-4, marks=pytest.mark.slow),
+    pytest.param("shear_modulus", 0.95, 1e-4, marks=pytest.mark.slow),
+    pytest.param("surface_energy", 0.4, 1e-6, marks=pytest.mark.slow),
+])
+def test_full_model_against_converged_finite_elements(prop, rel, tol):
+    """The full model's Delta theta against the converged FE values (both gradients, up to
+    95 % of the mean): within the FE error bar plus the full model's own estimate."""
+    ref, ref_err = FE_CONVERGED[(prop, rel)]
+    full = solve_equilibrium(_scene(prop, rel), tolerance=tol, gradient_model="full")
+    assert full.status == "ok", full.message
+    got = math.degrees(full.delta_theta_rad)
+    est = math.degrees(full.error_estimate["delta_theta_rad"])
+    assert abs(got - ref) <= ref_err + est, (got, ref, ref_err, est)
