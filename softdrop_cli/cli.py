@@ -26,6 +26,7 @@ from softdrop_cli.store import (
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
+VALIDATION_NOTE_POINTS = 20_000  # grids this big say "validating" before they are validated
 
 app = typer.Typer(
     name="softdrop",
@@ -376,8 +377,22 @@ def sweep(
         problems.append("--retry-failed needs --resume (it re-runs failed points of the journal)")
     if problems:
         _fail("\n".join(problems), EXIT_BAD_INPUT)
+    validating = {"last": time.perf_counter(), "shown": False}
+
+    def validation_progress(done: int, total: int) -> None:
+        """Big grids take a while to validate point by point: say so at once, then every
+        --progress-every seconds."""
+        now = time.perf_counter()
+        if done == 0 and total >= VALIDATION_NOTE_POINTS:
+            typer.echo(f"{grid_file}: {total} points; validating every point before any work",
+                       err=True)
+            validating.update(last=now, shown=True)
+        elif validating["shown"] and now - validating["last"] >= progress_every:
+            typer.echo(f"{grid_file}: validated {done}/{total} points", err=True)
+            validating["last"] = now
+
     try:
-        grid = load_grid(grid_file, max_points=max_points)
+        grid = load_grid(grid_file, max_points=max_points, progress=validation_progress)
         check_sweep_output(out, resume=resume, force=force)
     except (ConfigError, SweepInputError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)

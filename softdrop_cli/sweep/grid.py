@@ -34,9 +34,10 @@ import itertools
 import json
 import math
 import re
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -52,10 +53,19 @@ from softdrop_cli.config import (
 )
 from softdrop_cli.sweep.kinds import KINDS, PLANNED_KINDS, kind_problem
 
-__all__ = ["Axis", "Grid", "load_grid", "parse_grid", "canonical_json", "DEFAULT_MAX_POINTS"]
+__all__ = ["Axis", "Grid", "load_grid", "parse_grid", "canonical_json", "DEFAULT_MAX_POINTS",
+           "MEMORY_PER_POINT_BYTES", "memory_available_bytes"]
 
 DEFAULT_MAX_POINTS = 100_000
 MAX_PROBLEMS = 20  # distinct per-point problems shown before validation stops
+# Peak memory of the writer process per grid point (measured with tracemalloc on a 20 000-point
+# scene grid: point hash 120 B, result table 220 B, an HDF5 write 1.6 KB transient, a resume's
+# parsed journal records 5.5 KB), rounded up; plus a fixed base for the interpreter and its
+# libraries. A grid whose estimate exceeds the memory available is refused before any array
+# of it exists.
+MEMORY_PER_POINT_BYTES = 8192
+MEMORY_BASE_BYTES = 300 * 2**20
+PROGRESS_EVERY_POINTS = 2000  # validation calls its progress callback this often
 RANGE_KEYS = ("start", "stop", "num", "spacing")
 SPACINGS = ("linear", "log")
 
@@ -376,6 +386,11 @@ def _parse_sweep_section(raw: Any, path: str, problems: _Problems) -> tuple[Any,
     if not isinstance(name, str) or not name.strip():
         problems.add("sweep", "name", f"sweep.name = {config._fmt(name)} is not allowed: "
                                       "must be a non-empty string")
+    elif any(unicodedata.category(c) == "Cc" for c in name):
+        problems.add("sweep", "name", f"sweep.name = {config._fmt(name)} is not allowed: "
+                                      "must not contain control characters such as NUL (the "
+                                      "name is stored in the HDF5 file)")
+        name = ""
     max_points = raw.get("max_points", DEFAULT_MAX_POINTS)
     if not (isinstance(max_points, int) and not isinstance(max_points, bool)) or max_points < 1:
         problems.add("sweep", "max_points", f"sweep.max_points = {config._fmt(max_points)} is not "
@@ -384,10 +399,79 @@ def _parse_sweep_section(raw: Any, path: str, problems: _Problems) -> tuple[Any,
     return kind, name, max_points
 
 
-def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = None) -> Grid:
+def _planned_lengths(data: dict[str, Any]) -> list[int]:
+    """The length of every axis, read from the lists' lengths and the ranges' ``num`` (no
+    expansion); axes whose length cannot be read (a bad ``num``) are left out, their own
+    problem is reported later."""
+    lengths = []
+    for section, content in data.items():
+        if section not in _SECTION_NAMES or not isinstance(content, dict):
+            continue
+        for key, raw in content.items():
+            p = _PARAM.get((section, key))
+            numeric = (section, key) == RELATIVE_VARIATION or (p is not None and p.kind is not str)
+            if not numeric:
+                continue
+            if isinstance(raw, list) and raw:
+                lengths.append(len(raw))
+            elif isinstance(raw, dict):
+                num = raw.get("num")
+                if isinstance(num, int) and not isinstance(num, bool) and num >= 1:
+                    lengths.append(num)
+    return lengths
+
+
+def memory_available_bytes() -> int | None:
+    """Memory this process may still use: MemAvailable, capped by a cgroup (v2 or v1) limit;
+    None if unknown (then nothing is refused on memory grounds)."""
+    available = None
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    available = int(line.split()[1]) * 1024
+                    break
+    except (OSError, ValueError, IndexError):
+        pass
+    for limit_file, usage_file in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
+                                   ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
+                                    "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
+        try:
+            limit = Path(limit_file).read_text().strip()
+            usage = int(Path(usage_file).read_text().strip())
+        except (OSError, ValueError):
+            continue
+        if limit.isdigit() and int(limit) < 2**60:
+            room = max(0, int(limit) - usage)
+            available = room if available is None else min(available, room)
+        break
+    return available
+
+
+def _gb(n: float) -> str:
+    return f"{n / 2**30:.3g} GB" if n >= 2**30 else f"{n / 2**20:.3g} MB"
+
+
+def _memory_problem(size: int, lengths: list[int]) -> str | None:
+    """Why a grid of ``size`` points cannot be held by the writer process, or None."""
+    available = memory_available_bytes()
+    need = MEMORY_BASE_BYTES + size * MEMORY_PER_POINT_BYTES
+    if available is None or need <= available:
+        return None
+    dims = " x ".join(map(str, lengths)) or "1"
+    return (f"the grid has {size} points ({dims}): holding its results needs about {_gb(need)} "
+            f"in the writer process (~{MEMORY_PER_POINT_BYTES // 1024} KB per point), more than "
+            f"the {_gb(available)} of memory available; split the grid into smaller sweeps")
+
+
+def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = None,
+               progress: Callable[[int, int], None] | None = None) -> Grid:
     """Parse and fully validate a grid file's text (every point). Raises ``ConfigError``.
 
-    ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``.
+    ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``. The grid's size
+    is computed from the axis lengths before any axis is expanded, and refused if it exceeds the
+    limit or the memory available. ``progress(done, total)`` is called before the per-point
+    validation starts and then every ``PROGRESS_EVERY_POINTS`` points.
     """
     path = str(path)
     data = config.load_toml_text(text, path)
@@ -395,6 +479,20 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
     problems = _Problems(path, text)
     kind, name, file_max = _parse_sweep_section(data.pop("sweep", None), path, problems)
     limit = max_points if max_points is not None else file_max
+
+    # --- the grid's size from the axis lengths alone (no axis is expanded before it is known)
+    planned = _planned_lengths(data)
+    planned_size = math.prod(planned)
+    if planned_size > limit:
+        dims = " x ".join(map(str, planned))
+        problems.add("sweep", None, f"the grid has {planned_size} points ({dims}), more than the "
+                                    f"limit of {limit} (set [sweep] max_points or --max-points "
+                                    "to allow it)")
+        problems.raise_if_any()
+    memory_problem = _memory_problem(planned_size, planned)
+    if memory_problem:
+        problems.add("sweep", None, memory_problem)
+        problems.raise_if_any()
 
     # --- split axes from scalars
     prop = data.get("gradient", {}).get("property", "none") if isinstance(
@@ -482,7 +580,11 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
     iterator: Iterator[tuple[Any, ...]] = (
         iter([tuple(a.values[0] for a in axes_t)]) if structural
         else itertools.product(*(a.values for a in axes_t)))
-    for values in itertools.islice(iterator, n_points):
+    if progress is not None:
+        progress(0, n_points)
+    for count, values in enumerate(itertools.islice(iterator, n_points)):
+        if progress is not None and count and count % PROGRESS_EVERY_POINTS == 0:
+            progress(count, n_points)
         try:
             scene = scene_from_data(_point_data(base, axes_t, list(values)), path, text)
             if check is not None:
@@ -511,6 +613,8 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
     return grid
 
 
-def load_grid(path: str | Path, *, max_points: int | None = None) -> Grid:
+def load_grid(path: str | Path, *, max_points: int | None = None,
+              progress: Callable[[int, int], None] | None = None) -> Grid:
     """Read and validate a grid file. Raises ``ConfigError`` (also for unreadable files)."""
-    return parse_grid(read_text_file(path, "grid file"), str(path), max_points=max_points)
+    return parse_grid(read_text_file(path, "grid file"), str(path), max_points=max_points,
+                      progress=progress)
