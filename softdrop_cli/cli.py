@@ -1,7 +1,10 @@
 """The ``softdrop`` command line: parse, call one function, print or write. No physics here.
 
 Exit codes: 0 success, 1 numerical failure (solver status not "ok", or the solver raised),
-2 bad input (scene file, option values, output path). No traceback reaches the user.
+2 bad input (scene file, option values, output path). No traceback reaches the user. With
+``--json`` every exit prints one JSON object on stdout (an error as ``status`` "bad_input" or
+"failed" with its ``message``); the solver's numerical warnings are collected into the result,
+never printed raw.
 """
 
 from __future__ import annotations
@@ -9,7 +12,10 @@ from __future__ import annotations
 import json
 import math
 import time
-from typing import Any, NoReturn, Optional
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator, NoReturn, Optional
 
 import typer
 
@@ -37,10 +43,63 @@ app = typer.Typer(
 )
 
 
+# a --json command's JSON object for its error exits, until it has printed its result
+_json_pending: dict[str, Any] | None = None
+
+
+def _json_begin(as_json: bool, **base: Any) -> None:
+    global _json_pending
+    _json_pending = dict(base, softdrop_version=softdrop_cli.__version__) if as_json else None
+
+
+def _json_printed() -> None:
+    global _json_pending
+    _json_pending = None
+
+
 def _fail(message: str, code: int) -> NoReturn:
-    for i, line in enumerate(str(message).splitlines() or [""]):
+    global _json_pending
+    lines = str(message).splitlines() or [""]
+    if _json_pending is not None:  # --json: the error as the one JSON object on stdout
+        record = dict(_json_pending, status="bad_input" if code == EXIT_BAD_INPUT else "failed",
+                      message=lines[0], problems=lines, exit_code=code)
+        _json_pending = None
+        typer.echo(json.dumps(record, indent=2, allow_nan=False, default=str))
+    for i, line in enumerate(lines):
         typer.echo(("softdrop: error: " if i == 0 else "  ") + line, err=True)
     raise typer.Exit(code)
+
+
+def _exception_text(exc: BaseException) -> str:
+    """``Type: message`` on one line; where it was raised when the exception has no message."""
+    text = (str(exc).strip().splitlines() or [""])[0].strip()
+    if text:
+        return f"{type(exc).__name__}: {text}"
+    import traceback
+
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = (f"; raised at {Path(frames[-1].filename).name}:{frames[-1].lineno} in "
+             f"{frames[-1].name}" if frames else "")
+    return f"{type(exc).__name__} (no message{where})"
+
+
+@contextmanager
+def _collect_warnings() -> Iterator[list[str]]:
+    """The solver's warnings (numpy overflow, ...) as distinct one-line texts, not on stderr."""
+    seen: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield seen
+    for w in caught:
+        text = f"{w.category.__name__}: {' '.join(str(w.message).split())}"
+        if text not in seen:
+            seen.append(text)
+
+
+def _warn_lines(found: list[str]) -> None:
+    if found:
+        shown = "; ".join(found[:3]) + (f"; ... ({len(found)} kinds)" if len(found) > 3 else "")
+        typer.echo(f"softdrop: warning: the solver raised numerical warnings: {shown}", err=True)
 
 
 def _load(file: str) -> Scene:
@@ -51,11 +110,18 @@ def _load(file: str) -> Scene:
 
 
 def _call_solver(fn, *args, **kwargs):
-    """Run one physics call; any exception is a numerical failure: one line, exit 1."""
-    try:
-        return fn(*args, **kwargs)
-    except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    """Run one physics call; any exception is a numerical failure: one line, exit 1. Returns
+    (result, the distinct warnings it raised)."""
+    with _collect_warnings() as found:
+        try:
+            result = fn(*args, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
+            error = exc
+        else:
+            error = None
+    if error is not None:
+        _fail(f"solver failed: {_exception_text(error)}", EXIT_FAILURE)
+    return result, found
 
 
 def _version_callback(value: bool) -> None:
@@ -70,6 +136,7 @@ def main(
                                  help="Print the version and exit."),
 ) -> None:
     """Droplets on soft elastic layers: statics of a 2D droplet (MODEL.md)."""
+    _json_printed()  # no JSON context left over from an earlier command (in-process callers)
 
 
 @app.command()
@@ -97,7 +164,8 @@ def _solve(scene: Scene, angles_rad: tuple[float, float] | None) -> Any:
     return statics.evaluate_state(scene.static_scene(), *angles_rad, **kwargs)
 
 
-def _report_json(file: str, mode: str, state: Any, wall_time_s: float) -> str:
+def _report_json(file: str, mode: str, state: Any, wall_time_s: float,
+                 found: list[str] | None = None) -> str:
     values, errors = state_to_user(state)
     record: dict[str, Any] = {"config_file": file, "mode": mode}
     record.update(values)
@@ -109,6 +177,8 @@ def _report_json(file: str, mode: str, state: Any, wall_time_s: float) -> str:
         wall_time_s=wall_time_s,
         softdrop_version=softdrop_cli.__version__,
     )
+    if found:
+        record["warnings"] = list(found)
     return json.dumps(record, indent=2, allow_nan=False)
 
 
@@ -145,6 +215,10 @@ def scene(
     force: bool = typer.Option(False, "--force", help="Overwrite the --out file if it exists."),
 ) -> None:
     """Static droplet: equilibrium contact angles, or energies at given angles."""
+    mode = "equilibrium" if theta_left is None and theta_right is None else "evaluate"
+    _json_begin(as_json, config_file=file, mode=mode,
+                **{f.user_key: None for f in RESULT_FIELDS},
+                error_estimate={f.user_key: None for f in RESULT_FIELDS})
     # --- parse and check everything before any work
     if (theta_left is None) != (theta_right is None):
         _fail("--theta-left and --theta-right must be given together", EXIT_BAD_INPUT)
@@ -159,24 +233,32 @@ def scene(
             check_output_path(out, force)
     except (ConfigError, OutputPathError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
-    mode = "equilibrium" if angles_rad is None else "evaluate"
 
     # --- one call into the physics
     start = time.perf_counter()
-    try:
-        state = _solve(sc, angles_rad)
-    except ImportError as exc:
-        _fail(f"the static solver is not available ({exc})", EXIT_FAILURE)
-    except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    with _collect_warnings() as found:
+        try:
+            state, error = _solve(sc, angles_rad), None
+        except Exception as exc:  # noqa: BLE001 - ImportError, or any solver crash
+            state, error = None, exc
+    if found and _json_pending is not None:
+        _json_pending["warnings"] = list(found)
+    if isinstance(error, ImportError):
+        _fail(f"the static solver is not available ({error})", EXIT_FAILURE)
+    if error is not None:
+        _fail(f"solver failed: {_exception_text(error)}", EXIT_FAILURE)
     wall_time_s = time.perf_counter() - start
 
     # --- print, then write
     try:
-        typer.echo(_report_json(file, mode, state, wall_time_s) if as_json
-                   else _report_table(file, mode, state, wall_time_s))
+        text = (_report_json(file, mode, state, wall_time_s, found) if as_json
+                else _report_table(file, mode, state, wall_time_s))
     except Exception as exc:  # noqa: BLE001 - a malformed result record
-        _fail(f"cannot report the solver's result: {type(exc).__name__}: {exc}", EXIT_FAILURE)
+        _fail(f"cannot report the solver's result: {_exception_text(exc)}", EXIT_FAILURE)
+    typer.echo(text)
+    _json_printed()
+    if not as_json:
+        _warn_lines(found)
     if state.status != "ok":
         note = f"; {out} not written" if out is not None else ""
         _fail(f"solver status {state.status!r}: {state.message}{note}", EXIT_FAILURE)
@@ -187,7 +269,7 @@ def scene(
         except OutputPathError as exc:
             _fail(str(exc), EXIT_BAD_INPUT)
         except Exception as exc:  # noqa: BLE001 - disk full, bad profile arrays, ...
-            _fail(f"cannot write {out}: {type(exc).__name__}: {exc}", EXIT_FAILURE)
+            _fail(f"cannot write {out}: {_exception_text(exc)}", EXIT_FAILURE)
         if not as_json:
             typer.echo(f"wrote {out}")
 
@@ -210,8 +292,13 @@ def _graded(file: str):
     return sc, static
 
 
-def _emit(payload: dict, as_json: bool, lines: list[str]) -> None:
+def _emit(payload: dict, as_json: bool, lines: list[str], found: list[str] | None = None) -> None:
+    if found and as_json:
+        payload = dict(payload, warnings=list(found))
     typer.echo(json.dumps(payload, indent=2, allow_nan=False) if as_json else "\n".join(lines))
+    _json_printed()
+    if not as_json:
+        _warn_lines(found or [])
 
 
 def _parse_range(text: str) -> list[float]:
@@ -237,9 +324,11 @@ def threshold(
     from softdrop_cli.physics.asymmetry import threshold_gradient
     from softdrop_cli.results import threshold_to_user
 
+    _json_begin(as_json, config_file=file)
     sc, static = _graded(file)
-    res = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
-                       tolerance=sc.numerics.tolerance, fft_options=sc.numerics.fft_options())
+    res, found = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
+                              tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options())
     out = threshold_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
@@ -251,7 +340,7 @@ def threshold(
                   f"  relative variation        {out['threshold_relative_variation']:.7g}",
                   f"  max slope                 {out['threshold_max_slope_per_um']:.7g} {out['threshold_slope_unit']}",
                   f"  equilibria                {res.n_solves} in {res.wall_time_s:.3g} s"]
-    _emit(out, as_json, lines)
+    _emit(out, as_json, lines, found)
     if res.status == "failed":
         raise typer.Exit(EXIT_FAILURE)
 
@@ -267,11 +356,12 @@ def asymmetry(
     from softdrop_cli.physics.asymmetry import asymmetry_curve
     from softdrop_cli.results import asymmetry_to_user
 
+    _json_begin(as_json, config_file=file)
     sc, static = _graded(file)
     rels = _parse_range(relative_variation)
     start = time.perf_counter()
-    pts = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
-                       fft_options=sc.numerics.fft_options())
+    pts, found = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options())
     rows = asymmetry_to_user(pts, static.gradient.property)
     payload = {"config_file": file, "property": static.gradient.property, "points": rows,
                "wall_time_s": time.perf_counter() - start}
@@ -279,7 +369,7 @@ def asymmetry(
              "  |a|/mean   Delta theta [deg]      +-   status"]
     lines += [f"  {r['relative_variation']:8.4f}   {r['delta_theta_deg'] if r['delta_theta_deg'] is not None else float('nan'):16.8f}"
               f"   {r['delta_theta_error_deg'] if r['delta_theta_error_deg'] is not None else float('nan'):.1e}   {r['status']}" for r in rows]
-    _emit(payload, as_json, lines)
+    _emit(payload, as_json, lines, found)
     if any(r["status"] != "ok" for r in rows):
         raise typer.Exit(EXIT_FAILURE)
 
@@ -293,12 +383,14 @@ def velocity(
     from softdrop_cli.physics.dynamics import droplet_velocity
     from softdrop_cli.results import velocity_to_user
 
+    _json_begin(as_json, config_file=file)
     sc, static = _graded(file)
-    res = _call_solver(droplet_velocity, static,
-                       relaxation_time_s=sc.viscoelastic.relaxation_time_s,
-                       exponent=sc.viscoelastic.exponent, threshold_deg=sc.motion.threshold_deg,
-                       dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
-                       fft_options=sc.numerics.fft_options())
+    res, found = _call_solver(droplet_velocity, static,
+                              relaxation_time_s=sc.viscoelastic.relaxation_time_s,
+                              exponent=sc.viscoelastic.exponent,
+                              threshold_deg=sc.motion.threshold_deg,
+                              dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options())
     out = velocity_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: droplet velocity ({res.dissipation_convention} dissipation)",
@@ -309,8 +401,9 @@ def velocity(
                   f"  (direction {res.direction:+d} along x)",
                   f"  energy release rate       {out['energy_release_rate_W_m']:.7g} W/m",
                   f"  dissipation               {out['dissipation_W_m']:.7g} W/m"]
-    lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
-    _emit(out, as_json, lines)
+    if out["delta_theta_deg"] is not None:
+        lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
+    _emit(out, as_json, lines, found)
     if res.status == "failed":
         raise typer.Exit(EXIT_FAILURE)
 

@@ -110,10 +110,19 @@ def run_point(params: dict[str, Any]) -> dict[str, Any]:
     ``index``, ``hash``, ``wall_time_s`` and ``pid``."""
     _limit_threads()
     t0 = time.perf_counter()
-    try:
-        out = dict(get_kind(params["kind"]).run(params))
-    except Exception as exc:  # noqa: BLE001 - a failing point is recorded, the sweep goes on
-        out = {"status": "failed", "message": _describe_exception(exc)}
+    with warnings.catch_warnings(record=True) as caught:  # into the message, not on stderr
+        warnings.simplefilter("always")
+        try:
+            out = dict(get_kind(params["kind"]).run(params))
+        except Exception as exc:  # noqa: BLE001 - a failing point is recorded, the sweep goes on
+            out = {"status": "failed", "message": _describe_exception(exc)}
+    if caught:
+        kinds_seen = list(dict.fromkeys(f"{w.category.__name__}: {' '.join(str(w.message).split())}"
+                                        for w in caught))
+        note = "numerical warnings: " + "; ".join(kinds_seen[:3]) + (
+            f"; ... ({len(kinds_seen)} kinds)" if len(kinds_seen) > 3 else "")
+        msg = str(out.get("message", ""))
+        out["message"] = f"{msg}; {note}" if msg else note
     out["wall_time_s"] = time.perf_counter() - t0
     out["index"] = params["index"]
     out["hash"] = params["hash"]

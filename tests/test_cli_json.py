@@ -1,0 +1,31 @@
+"""``--json`` prints one JSON object on every exit path (bad input, a solver that raises), and the
+solver's numerical warnings never reach stderr raw."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from robust_common import invoke, scene_file
+
+@pytest.mark.parametrize("values,exception", [({"thickness_um": 1e-300}, "ZeroDivisionError"),
+                                              ({"surface_tension_mN_m": 1e308}, "OverflowError")])
+def test_scene_json_is_printed_when_the_solver_raises(tmp_path, values, exception):
+    result = invoke("scene", str(scene_file(tmp_path, **values)), "--json")
+    assert result.exit_code == 1
+    record = json.loads(result.stdout)                           # one JSON object
+    assert record["status"] == "failed" and record["exit_code"] == 1
+    assert record["message"].startswith(f"solver failed: {exception}")
+    assert record["theta_left_deg"] is None
+    assert result.stderr == f"softdrop: error: {record['message']}\n"   # no raw warning
+    assert "Warning" not in result.stderr
+
+
+def test_json_is_printed_for_bad_input_too(tmp_path):
+    scene = scene_file(tmp_path, thickness_um=-1.0)
+    result = invoke("scene", str(scene), "--json")
+    assert result.exit_code == 2
+    record = json.loads(result.stdout)
+    assert record["status"] == "bad_input"
+    assert "substrate.thickness_um = -1.0 is out of range" in record["message"]
