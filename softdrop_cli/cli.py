@@ -230,7 +230,7 @@ def scene(
                           math.radians(validate_angle_deg(theta_right, "--theta-right")))
         sc.static_scene()  # raises ConfigError for what the kernel cannot take
         if out is not None:
-            check_output_path(out, force)
+            check_output_path(out, force, inputs=(file,))
     except (ConfigError, OutputPathError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
 
@@ -431,6 +431,10 @@ def sweep(
     retry_failed: bool = typer.Option(
         False, "--retry-failed", help="With --resume: compute the points recorded as failed or "
         "not_converged again (e.g. after a solver fix); the newest record counts."),
+    journal: Optional[str] = typer.Option(
+        None, "--journal", metavar="FILE",
+        help="With --resume: the journal to continue from (default: RESULTS.h5.journal); with "
+             "another --out its records are copied to the new output's journal."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Stop at the first failed point."),
     max_points: Optional[int] = typer.Option(
         None, "--max-points", metavar="N",
@@ -450,6 +454,7 @@ def sweep(
         BACKENDS,
         SweepError,
         SweepInputError,
+        SweepWriteError,
         check_sweep_output,
         run_sweep,
     )
@@ -462,6 +467,8 @@ def sweep(
         problems.append(f"--backend {backend}: must be one of {', '.join(BACKENDS)}")
     if scheduler is not None and backend != "dask":
         problems.append("--scheduler needs --backend dask")
+    if journal is not None and not resume:
+        problems.append("--journal needs --resume (it names the journal to continue from)")
     if max_points is not None and max_points < 1:
         problems.append(f"--max-points {max_points}: must be >= 1")
     if not checkpoint_every >= 0:
@@ -485,8 +492,9 @@ def sweep(
             validating["last"] = now
 
     try:
+        check_sweep_output(out, resume=resume, force=force, inputs=[grid_file],
+                           journal_from=journal)
         grid = load_grid(grid_file, max_points=max_points, progress=validation_progress)
-        check_sweep_output(out, resume=resume, force=force)
     except (ConfigError, SweepInputError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
     typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}')
@@ -499,17 +507,21 @@ def sweep(
         report = run_sweep(grid, out, workers=workers, backend=backend, scheduler=scheduler,
                            resume=resume, force=force, fail_fast=fail_fast,
                            checkpoint_s=checkpoint_every, retry_failed=retry_failed,
-                           progress=make_progress(interval_s=progress_every))
+                           progress=make_progress(interval_s=progress_every),
+                           journal_from=journal)
     except SweepInputError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         _fail(f"interrupted; the finished points are in {out}.journal and {out} (partial); "
               "continue with --resume", 130)
+    except SweepWriteError as exc:
+        _fail(str(exc), EXIT_FAILURE)
     except SweepError as exc:
         _fail(f"{exc}; the finished points are in {out}.journal, continue with --resume",
               EXIT_FAILURE)
-    except Exception as exc:  # noqa: BLE001 - disk full, HDF5 errors, ...
-        _fail(f"sweep failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    except Exception as exc:  # noqa: BLE001 - HDF5 errors, ...
+        _fail(f"sweep failed: {_exception_text(exc)}; the finished points are in "
+              f"{out}.journal, continue with --resume", EXIT_FAILURE)
     finally:
         signal.signal(signal.SIGTERM, previous)
 
@@ -659,10 +671,15 @@ def report(
     from softdrop_cli.figures import FIGURES
     from softdrop_cli.report import claims, write_report
 
-    inv = _inventory(files)
     target = Path(out)
-    if not target.parent.is_dir():
-        _fail(f"--out {out}: directory {target.parent} does not exist", EXIT_BAD_INPUT)
+    if target.is_dir():
+        _fail(f"--out {out}: is a directory; give a file name such as {target / 'REPORT.md'}",
+              EXIT_BAD_INPUT)
+    try:
+        check_output_path(target, force=True, inputs=tuple(files))
+    except OutputPathError as exc:
+        _fail(f"--out {exc}", EXIT_BAD_INPUT)
+    inv = _inventory(files)
     shown = [n for n in FIGURES if (target.parent / f"{n}.png").is_file()]
     try:
         write_report(inv, target, shown)

@@ -572,10 +572,14 @@ def write_report(inv: fd.Inventory, out: str | Path, figure_names: list[str] | N
     out = Path(out)
     text = render_markdown(inv, figure_names)
     fd_, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    with os.fdopen(fd_, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes it 0600
-    os.replace(tmp, out)
+    try:
+        with os.fdopen(fd_, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes it 0600
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):         # a failed write leaves nothing behind
+            os.unlink(tmp)
     return out

@@ -20,6 +20,7 @@ h5py is imported only when a file is written, so the CLI starts fast.
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 import platform
@@ -141,19 +142,56 @@ def state_to_user(state: Any) -> tuple[dict[str, float | None], dict[str, float 
     return values, errors
 
 
-def check_output_path(path: str | os.PathLike, force: bool = False) -> Path:
-    """Refuse, before any work, an output that cannot or may not be written."""
+def check_output_path(path: str | os.PathLike, force: bool = False,
+                      inputs: tuple[str | os.PathLike, ...] = ()) -> Path:
+    """Refuse, before any work, an output that cannot or may not be written: a directory, a
+    missing or read-only directory, an existing file (without ``force``), one of the
+    ``inputs``, or a name whose temporary sibling (``.NAME.XXXXXXXX.tmp``, created and removed
+    here) cannot be created."""
     out = Path(path)
     parent = out.parent if str(out.parent) else Path(".")
-    if out.is_dir():
-        raise OutputPathError(f"{out}: is a directory; give a file name such as {out}/scene.h5")
-    if not parent.is_dir():
-        raise OutputPathError(f"{out}: output directory {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise OutputPathError(f"{out}: output directory {parent} is not writable")
-    if out.exists() and not force:
-        raise OutputPathError(f"{out}: file exists; use --force to overwrite it")
+    name_max = 255
+    try:
+        if out.is_dir():
+            raise OutputPathError(f"{out}: is a directory; give a file name such as "
+                                  f"{out}/scene.h5")
+        if not parent.is_dir():
+            raise OutputPathError(f"{out}: output directory {parent} does not exist")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise OutputPathError(f"{out}: output directory {parent} is not writable")
+        for given in inputs:
+            same = os.path.abspath(out) == os.path.abspath(given)
+            if not same and out.exists() and Path(given).exists():
+                same = os.path.samefile(out, given)
+            if same:
+                raise OutputPathError(f"{out}: is an input file of this command ({given}); give "
+                                      "the output another name")
+        if out.exists() and not force:
+            raise OutputPathError(f"{out}: file exists; use --force to overwrite it")
+        try:
+            name_max = os.pathconf(parent, "PC_NAME_MAX")
+        except (OSError, ValueError):
+            name_max = 255
+        temp_bytes = len(os.fsencode(out.name)) + 14  # ".NAME." + 8 random + ".tmp"
+        if temp_bytes > name_max:
+            raise OSError(errno.ENAMETOOLONG, "File name too long")
+        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=parent)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:  # a name too long for the filesystem, ...
+        if exc.errno == errno.ENAMETOOLONG:
+            raise OutputPathError(
+                f"{_short(out)}: file name too long ({len(os.fsencode(out.name))} bytes): the "
+                f"temporary name .NAME.XXXXXXXX.tmp written first needs 14 more, the limit in "
+                f"{_short(parent)} is {name_max} bytes; give a shorter name") from None
+        raise OutputPathError(f"{_short(out)}: cannot write there: {exc.strerror or exc}") from None
     return out
+
+
+def _short(path: Path) -> str:
+    """A path for a message: very long names abbreviated."""
+    text = str(path)
+    return text if len(text) <= 80 else f"{text[:40]}...{text[-20:]}"
 
 
 def _versions() -> dict[str, str]:
@@ -185,6 +223,8 @@ def write_scene_file(
     """
     import h5py
 
+    from softdrop_cli.sweep.store import h5_text
+
     out = check_output_path(path, force)
     values, errors = state_to_user(state)
     x_m, u_m, w_m = (np.asarray(a, dtype=float) for a in state.surface_profile())
@@ -199,12 +239,12 @@ def write_scene_file(
     try:
         with h5py.File(tmp, "w") as h5:
             attrs = h5.attrs
-            attrs["config_file"] = str(scene.source_path)
-            attrs["config_text"] = scene.source_text
+            attrs["config_file"] = h5_text(scene.source_path)
+            attrs["config_text"] = h5_text(scene.source_text)
             attrs["config_resolved_json"] = scene.resolved_json()
             attrs["mode"] = mode
-            attrs["status"] = str(state.status)
-            attrs["message"] = str(state.message)
+            attrs["status"] = h5_text(state.status)
+            attrs["message"] = h5_text(state.message)
             attrs["n_evaluations"] = int(state.n_evaluations)
             attrs["wall_time_s"] = float(wall_time_s)
             for key, value in _versions().items():

@@ -15,6 +15,13 @@
 * :func:`run_sweep` is the whole command: output checks, lock, journal (new, ``--resume`` or
   ``--force``), execution, periodic HDF5 checkpoints and the final file.
 
+What can fail after the compute is checked before it: the output's names (the temporary name
+of the HDF5 writes included) are created and removed in the output directory, the whole HDF5
+file is written once to its temporary name (every string and attribute of the real file) and
+removed, and ``--out`` may not be an input. A checkpoint that cannot be written is a note (the
+journal holds every point); a final write that fails keeps the journal and says how to write
+the file elsewhere (``--resume --journal OLD.journal --out NEW.h5``).
+
 joblib runs ``n_jobs=1`` in the calling process, so a single worker is run as a pool of two
 processes with one task in flight at a time: a crash of a point never takes the journal writer
 down.
@@ -42,10 +49,14 @@ from softdrop_cli.sweep.journal import (
     Lock,
     LockError,
     journal_path,
+    lock_path,
     read_journal,
 )
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind, get_kind
 from softdrop_cli.sweep.store import ResultTable, temp_prefix, write_sweep_file
+
+TEMP_SUFFIX = ".tmp"
+TEMP_RANDOM_CHARS = 8  # tempfile.mkstemp's random part
 
 __all__ = [
     "THREAD_ENV_VARS",
@@ -72,6 +83,10 @@ class SweepInputError(Exception):
 
 class SweepError(Exception):
     """The sweep could not go on (the execution backend itself failed)."""
+
+
+class SweepWriteError(SweepError):
+    """The final HDF5 file could not be written; every computed point is in the journal."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -406,8 +421,12 @@ class _NullProgress:
     def stop(self) -> None: ...
 
 
-def check_sweep_output(out: str | os.PathLike, *, resume: bool, force: bool) -> Path:
-    """The output checks that need no lock (run before any work, also by the CLI)."""
+def check_sweep_output(out: str | os.PathLike, *, resume: bool, force: bool,
+                       inputs: Iterable[str | os.PathLike] = (),
+                       journal_from: str | os.PathLike | None = None) -> Path:
+    """The output checks that need no lock (run before any work, also by the CLI): the path
+    and its directory, the names written next to it (journal, lock, the temporary name of the
+    HDF5 writes: length, and created and removed once), no clash with an input file."""
     if resume and force:
         raise SweepInputError("--resume and --force exclude each other: --resume continues the "
                               "journal, --force discards it")
@@ -417,8 +436,71 @@ def check_sweep_output(out: str | os.PathLike, *, resume: bool, force: bool) -> 
         raise SweepInputError(str(exc)) from None
     if path.suffix in (".journal", ".lock"):
         raise SweepInputError(f"{path}: give the HDF5 output name (e.g. results.h5)")
-    _check_existing(path, resume=resume, force=force)
+    _check_not_an_input(path, inputs)
+    _check_names(path)
+    if journal_from is not None:
+        _check_journal_from(path, Path(journal_from), resume=resume)
+    else:
+        _check_existing(path, resume=resume, force=force)
     return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return os.path.abspath(a) == os.path.abspath(b)
+
+
+def _check_not_an_input(path: Path, inputs: Iterable[str | os.PathLike]) -> None:
+    for given in inputs:
+        src = Path(given)
+        for written, what in ((path, "--out"), (journal_path(path), "its journal"),
+                              (lock_path(path), "its lock file")):
+            if _same_file(written, src):
+                raise SweepInputError(
+                    f"--out {path}: {what} ({written}) would replace the input file {src}; "
+                    "give the output another name, e.g. " + str(src.with_suffix(".h5")
+                                                                   if src.suffix != ".h5"
+                                                                   else src.with_name(src.stem + "-out.h5")))
+
+
+def _check_names(path: Path) -> None:
+    """The names the sweep writes next to ``path`` can be created there. The longest, the
+    temporary name of the HDF5 writes (``.NAME.XXXXXXXX.tmp``), was created and removed by
+    ``check_output_path`` (so the journal, +8, and the lock, +5, fit too); here the whole path
+    against PATH_MAX, and a journal that will be appended to or rewritten."""
+    parent = path.parent if str(path.parent) else Path(".")
+    try:
+        path_max = os.pathconf(parent, "PC_PATH_MAX")
+    except (OSError, ValueError):
+        path_max = 4096
+    temp_name = temp_prefix(path) + "X" * TEMP_RANDOM_CHARS + TEMP_SUFFIX
+    full = len(os.fsencode(os.path.abspath(parent / temp_name)))
+    if full >= path_max:
+        raise SweepInputError(f"--out {path}: path too long ({full} bytes with the temporary "
+                              f"name, the limit is {path_max}); give a shorter path")
+    jpath = journal_path(path)
+    if jpath.exists() and not os.access(jpath, os.W_OK):
+        raise SweepInputError(f"{jpath}: the journal is not writable")
+
+
+def _check_journal_from(path: Path, source: Path, *, resume: bool) -> None:
+    """``--journal SOURCE`` (with ``--resume``): continue the sweep recorded in SOURCE into
+    ``path``; the new output and its journal must not exist yet (unless SOURCE is its own)."""
+    if not resume:
+        raise SweepInputError("--journal needs --resume (it names the journal to continue from)")
+    if not source.is_file():
+        raise SweepInputError(f"--journal {source}: no such file")
+    if _same_file(source, journal_path(path)):
+        _check_existing(path, resume=True, force=False)
+        return
+    for existing in (path, journal_path(path)):
+        if existing.exists():
+            raise SweepInputError(f"{existing}: file exists; --journal {source} copies that "
+                                  "journal's records to a new output: give a new --out name")
 
 
 def _check_existing(path: Path, *, resume: bool, force: bool) -> None:
@@ -440,26 +522,36 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
               scheduler: str | None = None, resume: bool = False, force: bool = False,
               fail_fast: bool = False, checkpoint_s: float = 60.0,
               point_fn: Callable[[dict[str, Any]], dict[str, Any]] = run_point,
-              progress: Any = None, retry_failed: bool = False) -> SweepReport:
+              progress: Any = None, retry_failed: bool = False,
+              journal_from: str | os.PathLike | None = None) -> SweepReport:
     """Run (or resume) a sweep and write its HDF5 file. See the module docstring.
 
     ``retry_failed`` (with ``resume``): points whose newest journal record has a failure status
     (failed, not_converged) are computed again, e.g. once a solver that was not available lands;
     the journal keeps both records and the newest one counts.
 
-    Raises ``SweepInputError`` (nothing computed, nothing written) or ``SweepError``; on
+    ``journal_from`` (with ``resume``): the journal to continue from when it is not the one next
+    to ``out`` (e.g. the final write of an earlier run failed): its records are checked against
+    the grid hash and copied to the new output's journal; the old journal is left as it is.
+
+    Raises ``SweepInputError`` (nothing computed, nothing written), ``SweepWriteError`` (the
+    final file could not be written; the journal holds every point) or ``SweepError``; on
     ``KeyboardInterrupt`` the finished points are in the journal and a partial file is written.
     """
     progress = progress or _NullProgress()
     kind = get_kind(grid.kind)
-    path = check_sweep_output(out, resume=resume, force=force)
+    path = check_sweep_output(out, resume=resume, force=force, inputs=[grid.path] if grid.path
+                              not in ("", "<string>") else [], journal_from=journal_from)
     if backend not in BACKENDS:
         raise SweepInputError(f"--backend {backend}: must be one of {', '.join(BACKENDS)}")
     if backend == "loky" and scheduler is not None:
         raise SweepInputError("--scheduler needs --backend dask")
     if workers < 1:
         raise SweepInputError(f"--workers {workers}: must be >= 1")
+    events: list[str] = []
     jpath = journal_path(path)
+    jsource = Path(journal_from) if journal_from is not None else jpath
+    copying = not _same_file(jsource, jpath)
     t_start = time.perf_counter()
     started = _utc()
 
@@ -471,17 +563,25 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
     be: _Backend | None = None
     journal: Journal | None = None
     try:
-        _check_existing(path, resume=resume, force=force)  # again, now that we hold the lock
+        # again, now that we hold the lock
+        if journal_from is not None:
+            _check_journal_from(path, jsource, resume=resume)
+        else:
+            _check_existing(path, resume=resume, force=force)
         results = ResultTable(kind, grid.size)
         contents = None
-        if resume and jpath.exists():
+        kept: list[dict[str, Any]] = []     # the journal records copied by --journal
+        if resume and jsource.exists():
             try:
-                contents = read_journal(jpath)
+                contents = read_journal(jsource)
             except JournalError as exc:
                 raise SweepInputError(str(exc)) from None
+            except OSError as exc:
+                raise SweepInputError(f"{jsource}: cannot read the journal "
+                                      f"({exc.strerror or exc})") from None
             if contents.header is not None and contents.header.get("grid_hash") != grid.grid_hash:
                 raise SweepInputError(
-                    f"{jpath}: recorded for a different grid or configuration (grid hash "
+                    f"{jsource}: recorded for a different grid or configuration (grid hash "
                     f"{str(contents.header.get('grid_hash'))[:12]}..., this grid "
                     f"{grid.grid_hash[:12]}...); refusing to resume. Use --force to start over, "
                     "or another --out")
@@ -491,14 +591,36 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                 for rec in contents.points:
                     i = index_of.get(rec.get("hash"))
                     if i is None or rec.get("status") not in STATUS_CODE:
-                        raise SweepInputError(f"{jpath}: point record {rec.get('index')} does not "
+                        raise SweepInputError(f"{jsource}: point record {rec.get('index')} does not "
                                               "belong to this grid; the journal is damaged")
                     newest[i] = rec
                 for i, rec in newest.items():
+                    if copying:
+                        kept.append(rec)
                     if not (retry_failed and rec["status"] in FAILURE_STATUSES):
                         results.put(i, rec)
                 started = contents.header.get("started_utc", started)
+            contents.points = []  # the table holds them now (a big journal's dicts are heavy)
+        elif copying:
+            raise SweepInputError(f"--journal {jsource}: no such file")
+
+        # the whole file once under its temporary name, then removed: every string and
+        # attribute of the real file is checked before any point is computed
+        meta = {"started_utc": started, "finished_utc": "", "workers": workers,
+                "backend": backend, "scheduler": scheduler or "",
+                "fft_backend": "", "fft_effort": "", "fft_threads": ""}
+        meta.update(_fft_meta(grid))
+        try:
+            write_sweep_file(path, grid=grid, table=results, meta=dict(meta, wall_time_s=0.0),
+                             dry_run=True)
+        except Exception as exc:  # noqa: BLE001 - whatever the final write would have hit
+            raise SweepInputError(f"--out {path}: a trial write of the HDF5 file failed, nothing "
+                                  f"was computed ({type(exc).__name__}: "
+                                  f"{' '.join(str(exc).split())[:300]})") from None
+
         be = open_backend(backend, workers, scheduler)
+        meta["workers"] = be.threads() if be.name == "dask" else workers
+        meta["scheduler"] = be.scheduler or ""
 
         # stale temporary files of this output (a writer killed mid-checkpoint); we hold the lock
         for stale in path.parent.glob(temp_prefix(path) + "*.tmp"):
@@ -509,35 +631,61 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
         header = {"grid_hash": grid.grid_hash, "kind": grid.kind, "name": grid.name,
                   "n_points": grid.size, "grid_file": grid.path, "started_utc": started,
                   "softdrop_version": softdrop_cli.__version__}
-        events: list[str] = []
+        note = {"utc": _utc(), "pid": os.getpid(), "workers": workers, "backend": backend}
         if contents is not None and contents.header is not None:
             old = contents.header.get("softdrop_version")
             if old != softdrop_cli.__version__:
                 events.append(f"note: the journal was started by softdrop {old}, "
                               f"this is {softdrop_cli.__version__}")
             if contents.torn:
-                events.append(f"note: dropped a torn last line of {jpath.name} (that point is "
+                events.append(f"note: dropped a torn last line of {jsource.name} (that point is "
                               "computed again)")
-            journal = Journal.resume(jpath, contents, {"utc": _utc(), "pid": os.getpid(),
-                                                       "workers": workers, "backend": backend})
+        if contents is not None and contents.header is not None and not copying:
+            journal = Journal.resume(jpath, contents, note)
         else:
             journal = Journal.create(jpath, header)
+            if copying:
+                journal.append({"type": "resume", **note, "from_journal": str(jsource)})
+                for rec in kept:
+                    journal.append(rec)
 
         n_resumed = len(results)
         todo = [i for i in range(grid.size) if i not in results]
         computed = 0
         last_write = time.perf_counter()
-        meta = {"started_utc": started, "finished_utc": "",
-                "workers": be.threads() if be.name == "dask" else workers,
-                "backend": backend, "scheduler": scheduler or "",
-                "fft_backend": "", "fft_effort": "", "fft_threads": ""}
-        meta.update(_fft_meta(grid))
+        checkpoint_failed = False
 
         def write(final: bool) -> None:
             m = dict(meta, wall_time_s=time.perf_counter() - t_start)
             if final:
                 m["finished_utc"] = _utc()
             write_sweep_file(path, grid=grid, table=results, meta=m)
+
+        def checkpoint() -> None:
+            """A checkpoint that fails is a note: the journal holds every point."""
+            nonlocal checkpoint_failed
+            try:
+                write(final=False)
+            except Exception as exc:  # noqa: BLE001 - disk full, ...; the final write reports
+                if not checkpoint_failed:
+                    msg = (f"note: a checkpoint of {path.name} could not be written "
+                           f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]}); the "
+                           f"points are safe in {jpath.name}, the sweep goes on")
+                    events.append(msg)
+                    progress.note(msg)
+                checkpoint_failed = True
+            else:
+                checkpoint_failed = False
+
+        def final_write(final: bool) -> None:
+            try:
+                write(final=final)
+            except Exception as exc:  # noqa: BLE001
+                raise SweepWriteError(
+                    f"cannot write {path}: {type(exc).__name__}: "
+                    f"{' '.join(str(exc).split())[:300]}; all {len(results)} finished points "
+                    f"are kept in {jpath}; write the file elsewhere with: softdrop sweep "
+                    f"{grid.path} --resume --journal {jpath} --out OTHER.h5") from None
 
         def on_result(raw: dict[str, Any], attempt: int) -> bool:
             nonlocal computed, last_write
@@ -552,7 +700,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
             computed += 1
             progress.advance(record)
             if checkpoint_s >= 0 and time.perf_counter() - last_write >= checkpoint_s:
-                write(final=False)
+                checkpoint()
                 last_write = time.perf_counter()
             return fail_fast and record["status"] in FAILURE_STATUSES
 
@@ -570,10 +718,10 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                                   point_fn=point_fn)
         except KeyboardInterrupt:
             progress.stop()
-            write(final=False)
+            checkpoint()
             raise
         progress.stop()
-        write(final=not stopped and len(results) == grid.size)
+        final_write(final=not stopped and len(results) == grid.size)
         counts = results.counts()
         return SweepReport(out=path, journal=jpath, n_points=grid.size, counts=counts,
                            n_computed=computed, n_resumed=n_resumed,

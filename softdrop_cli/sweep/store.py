@@ -25,6 +25,10 @@ Layout (``N`` = number of axes, the grid's shape ``(n_1, ..., n_N)`` in file ord
 Result values are NaN only where a computed quantity is undefined (a failed point) or, in the
 file of an unfinished sweep (``complete = 0``), where ``status == 0`` (pending). The file is
 written under a temporary name and renamed into place: a reader never sees a half-written file.
+
+Every string is stored as valid UTF-8 without NUL: a NUL becomes the four characters ``\x00``
+and text that is not UTF-8 (e.g. a file name in another encoding) is backslash-escaped, so no
+string can make a write fail after the compute.
 """
 
 from __future__ import annotations
@@ -42,9 +46,22 @@ import numpy as np
 import softdrop_cli
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind
 
-__all__ = ["SWEEP_FORMAT", "ResultTable", "write_sweep_file", "read_summary", "versions", "temp_prefix"]
+__all__ = ["SWEEP_FORMAT", "ResultTable", "write_sweep_file", "read_summary", "versions",
+           "temp_prefix", "h5_text"]
 
 SWEEP_FORMAT = "softdrop-sweep/1"
+
+
+def h5_text(value: Any) -> str:
+    """``str(value)`` as HDF5 can store it: valid UTF-8, no NUL."""
+    text = str(value)
+    if "\x00" in text:
+        text = text.replace("\x00", "\\x00")
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text
 
 
 def temp_prefix(out: Path) -> str:
@@ -119,10 +136,12 @@ class ResultTable:
 
 
 def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
-                     meta: dict[str, Any]) -> Path:
+                     meta: dict[str, Any], dry_run: bool = False) -> Path:
     """Write (or atomically replace) the sweep file from the table of finished points.
 
     ``meta`` holds the run's root attributes (started_utc, finished_utc, workers, backend, ...).
+    ``dry_run``: write the whole file under its temporary name, then remove it (the check
+    before any work that the real write will succeed).
     """
     import h5py
 
@@ -145,10 +164,10 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
         with h5py.File(tmp, "w") as h5:
             a = h5.attrs
             a["softdrop_format"] = SWEEP_FORMAT
-            a["sweep_name"] = grid.name
+            a["sweep_name"] = h5_text(grid.name)
             a["sweep_kind"] = kind.name
-            a["grid_file"] = str(grid.path)
-            a["grid_text"] = grid.text
+            a["grid_file"] = h5_text(grid.path)
+            a["grid_text"] = h5_text(grid.text)
             a["grid_hash"] = grid.grid_hash
             a["config_resolved_json"] = json.dumps(grid.resolved_config(), indent=2)
             a["n_points"] = n
@@ -157,10 +176,11 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
             a["status_counts_json"] = json.dumps(counts)
             a["complete"] = int(len(table) == n)
             for key, value in meta.items():
-                a[key] = "" if value is None else value
-            a["host"] = platform.node()
+                a[key] = "" if value is None else (h5_text(value) if isinstance(value, str)
+                                                   else value)
+            a["host"] = h5_text(platform.node())
             for key, value in versions().items():
-                a[key] = value
+                a[key] = h5_text(value)
             a["status_codes_json"] = _status_attrs()["status_codes_json"]
 
             grp = h5.create_group(kind.name)
@@ -190,12 +210,13 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
                         {"units": f.units, "long_name": f"absolute error estimate of {f.long_name}"})
             put("status", status, {"long_name": "point status (see flag_meanings)",
                                    **_status_attrs()})
-            put("message", message.astype(object), {"long_name": "solver message or exception"},
-                dtype=h5py.string_dtype("utf-8"))
+            put("message", np.array([h5_text(m) for m in message], dtype=object),
+                {"long_name": "solver message or exception"}, dtype=h5py.string_dtype("utf-8"))
             put("wall_time_s", wall, {"units": "s", "long_name": "wall time of the point in its worker"})
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
-        os.replace(tmp, out)
+        if not dry_run:
+            os.replace(tmp, out)
     finally:
         if tmp.exists():
             tmp.unlink()
