@@ -425,6 +425,9 @@ def sweep(
         None, "--scheduler", metavar="ADDRESS",
         help="dask scheduler address (with --backend dask); without it a LocalCluster on "
              "127.0.0.1 is started."),
+    scheduler_timeout: float = typer.Option(
+        10.0, "--scheduler-timeout", metavar="S",
+        help="Seconds to connect to the --scheduler, get its answer and find a worker."),
     resume: bool = typer.Option(False, "--resume", help="Continue the sweep recorded in the "
                                 "journal next to --out; nothing finished is computed again."),
     force: bool = typer.Option(False, "--force", help="Discard an existing output and journal."),
@@ -455,6 +458,7 @@ def sweep(
         SweepError,
         SweepInputError,
         SweepWriteError,
+        check_scheduler_address,
         check_sweep_output,
         run_sweep,
     )
@@ -467,6 +471,13 @@ def sweep(
         problems.append(f"--backend {backend}: must be one of {', '.join(BACKENDS)}")
     if scheduler is not None and backend != "dask":
         problems.append("--scheduler needs --backend dask")
+    elif scheduler is not None:
+        try:
+            check_scheduler_address(scheduler)
+        except SweepInputError as exc:
+            problems.append(str(exc))
+    if not (scheduler_timeout > 0 and math.isfinite(scheduler_timeout)):
+        problems.append(f"--scheduler-timeout {scheduler_timeout:g}: must be > 0 (seconds)")
     if journal is not None and not resume:
         problems.append("--journal needs --resume (it names the journal to continue from)")
     if max_points is not None and max_points < 1:
@@ -508,7 +519,7 @@ def sweep(
                            resume=resume, force=force, fail_fast=fail_fast,
                            checkpoint_s=checkpoint_every, retry_failed=retry_failed,
                            progress=make_progress(interval_s=progress_every),
-                           journal_from=journal)
+                           scheduler_timeout=scheduler_timeout, journal_from=journal)
     except SweepInputError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
     except KeyboardInterrupt:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import os
 import signal
+import time
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,8 @@ from softdrop_cli.sweep.runner import run_point
 
 def _run(point: dict[str, Any]) -> dict[str, Any]:
     spec, i = point["spec"], point["index"]
+    if spec.get("sleep"):
+        time.sleep(spec["sleep"])
     if i in spec.get("raise", ()):
         raise ValueError(f"injected failure at point {i}")
     if i in spec.get("kill_always", ()):

@@ -363,12 +363,11 @@ def test_dask_scheduler_address(reference, grid_file, tmp_path):
 
 def test_unreachable_scheduler_is_bad_input(grid_file, tmp_path, monkeypatch):
     pytest.importorskip("distributed")
-    monkeypatch.setattr("softdrop_cli.sweep.runner.SCHEDULER_TIMEOUT", "1s")
     out = tmp_path / "x.h5"
     result = invoke("sweep", str(grid_file), "--out", str(out), "--backend", "dask",
-                    "--scheduler", "tcp://127.0.0.1:9")
+                    "--scheduler", "tcp://127.0.0.1:9", "--scheduler-timeout", "1")
     assert result.exit_code == 2
-    assert "cannot connect to the dask scheduler" in result.stderr
+    assert "cannot connect to the dask scheduler at tcp://127.0.0.1:9" in result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 

@@ -22,6 +22,11 @@ removed, and ``--out`` may not be an input. A checkpoint that cannot be written 
 journal holds every point); a final write that fails keeps the journal and says how to write
 the file elsewhere (``--resume --journal OLD.journal --out NEW.h5``).
 
+Bounded resources: loky runs at most as many workers as there are usable cores; every loky
+worker watches its parent and exits when the parent is gone (even after a SIGKILL), so no
+worker outlives its sweep. A dask scheduler is checked (address format, a connection and an
+``identity`` answer within ``--scheduler-timeout``, at least one worker) before any work.
+
 joblib runs ``n_jobs=1`` in the calling process, so a single worker is run as a pool of two
 processes with one task in flight at a time: a crash of a point never takes the journal writer
 down.
@@ -29,6 +34,7 @@ down.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import threading
@@ -68,10 +74,13 @@ __all__ = [
     "execute",
     "run_sweep",
     "BACKENDS",
+    "usable_cores",
+    "check_scheduler_address",
 ]
 
 BACKENDS = ("loky", "dask")
-SCHEDULER_TIMEOUT = "10s"  # connecting to --scheduler ADDRESS
+SCHEDULER_TIMEOUT = 10.0  # seconds: connecting to --scheduler ADDRESS (--scheduler-timeout)
+WATCHDOG_INTERVAL_S = 0.25  # a loky worker checks this often that its parent is alive
 THREAD_ENV_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                    "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 FAILURE_STATUSES = frozenset(s.name for s in STATUSES if s.failure)
@@ -109,6 +118,115 @@ def _limit_threads() -> None:
         _thread_limits = threadpool_limits(limits=1)  # libraries already loaded
     except Exception:  # noqa: BLE001 - thread limits are a performance matter only
         _thread_limits = False
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        if os.getppid() != parent_pid:
+            os._exit(0)  # the sweep is gone (even SIGKILLed): so is this worker
+        time.sleep(WATCHDOG_INTERVAL_S)
+
+
+def _worker_init(parent_pid: int) -> None:
+    """loky worker initializer: one BLAS thread, and a watchdog that ends the worker when its
+    parent (the sweep process) dies. The parent pid is compared, not pid 1: an orphan is
+    re-parented to init or to a subreaper."""
+    _limit_threads()
+    if os.getppid() != parent_pid:
+        os._exit(0)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="softdrop-parent-watchdog",
+                     daemon=True).start()
+
+
+def usable_cores() -> int:
+    """CPUs this process may use (affinity and cgroup quota, as loky counts them)."""
+    try:
+        from joblib import cpu_count
+
+        return max(1, int(cpu_count()))
+    except Exception:  # noqa: BLE001
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except (AttributeError, OSError):
+            return max(1, os.cpu_count() or 1)
+
+
+_ADDRESS = re.compile(r"^(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+)"
+                      r":(?P<port>[0-9]{1,5})$")
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+
+
+def check_scheduler_address(address: str) -> str:
+    """The address if it looks like a dask scheduler's (``tcp://HOST:PORT``); else
+    ``SweepInputError`` naming it (no connection is tried)."""
+    m = _ADDRESS.match(address.strip()) if isinstance(address, str) else None
+    why = None
+    if m is None:
+        why = "not a dask scheduler address: expected SCHEME://HOST:PORT, e.g. tcp://127.0.0.1:8786"
+    elif m.group("scheme") not in (None, *_SCHEMES):
+        why = f"unknown scheme {m.group('scheme')!r}: one of {', '.join(_SCHEMES)}"
+    elif not 1 <= int(m.group("port")) <= 65535:
+        why = f"port {m.group('port')} is out of range: must be in [1, 65535]"
+    if why:
+        raise SweepInputError(f"--scheduler {address!r}: {why}")
+    return address.strip()
+
+
+def _probe_scheduler(address: str, timeout: float) -> str | None:
+    """Connect to ``address`` and ask for its identity, all within ``timeout`` seconds (in a
+    daemon thread with its own event loop, so nothing can hang the sweep). Returns None if a
+    dask scheduler answered, else why not."""
+    import asyncio
+    import socket
+
+    m = _ADDRESS.match(address)
+    if m is not None and m.group("scheme") in (None, "tcp", "tls"):
+        # a plain TCP connection first: a closed port or an unknown host fails at once
+        host = m.group("host").strip("[]")
+        try:
+            socket.create_connection((host, int(m.group("port"))), timeout=timeout).close()
+        except socket.gaierror as exc:
+            return f"unknown host {host!r} ({exc.strerror or exc})"
+        except ConnectionRefusedError:
+            return "connection refused (nothing listens there)"
+        except (TimeoutError, socket.timeout):
+            return f"no TCP connection within {timeout:g} s"
+        except OSError as exc:
+            return f"{exc.strerror or exc}"
+
+    result: dict[str, Any] = {}
+
+    async def ask() -> Any:
+        from distributed.comm import connect
+
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    def target() -> None:
+        try:
+            result["reply"] = asyncio.run(asyncio.wait_for(ask(), timeout))
+        except BaseException as exc:  # noqa: BLE001 - reported as the reason
+            result["error"] = exc
+
+    thread = threading.Thread(target=target, name="softdrop-scheduler-probe", daemon=True)
+    thread.start()
+    thread.join(timeout + 2.0)
+    if thread.is_alive():
+        return f"no answer within {timeout:g} s"
+    if "error" in result:
+        exc = result["error"]
+        if isinstance(exc, (TimeoutError, asyncio.TimeoutError)):
+            return f"no answer within {timeout:g} s (is it a dask scheduler?)"
+        text = " ".join(str(exc).split())[:200]
+        return f"{type(exc).__name__}{': ' + text if text else ''}"
+    reply = result.get("reply")
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        return f"the listener answered, but not as a dask scheduler ({str(reply)[:100]!r})"
+    return None
 
 
 def _describe_exception(exc: BaseException) -> str:
@@ -254,7 +372,8 @@ class _Backend:
         if self.name == "loky":
             n_jobs = max(2, self.workers)
             pre = 1 if (concurrent == 1 or self.workers == 1) else "2*n_jobs"
-            cfg = parallel_config(backend="loky", inner_max_num_threads=1)
+            cfg = parallel_config(backend="loky", inner_max_num_threads=1,
+                                  initializer=_worker_init, initargs=(os.getpid(),))
         else:
             n_jobs = max(2, self.threads())
             local_single = self.cluster is not None and self.workers == 1
@@ -277,8 +396,10 @@ class _Backend:
                 pass
 
 
-def open_backend(name: str, workers: int, scheduler: str | None) -> _Backend:
+def open_backend(name: str, workers: int, scheduler: str | None,
+                 scheduler_timeout: float | None = None) -> _Backend:
     """Set up the execution backend. Raises ``SweepInputError`` for what the user can fix."""
+    timeout = float(SCHEDULER_TIMEOUT if scheduler_timeout is None else scheduler_timeout)
     if name not in BACKENDS:
         raise SweepInputError(f"--backend {name}: must be one of {', '.join(BACKENDS)}")
     if workers < 1:
@@ -295,12 +416,27 @@ def open_backend(name: str, workers: int, scheduler: str | None) -> _Backend:
         raise SweepInputError(f"--backend dask needs dask.distributed ({exc}); install it with "
                               "pip install 'softdrop[dask]'") from None
     if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT, set_as_default=False)
-        except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for bad URLs
-            raise SweepInputError(f"--scheduler {scheduler}: cannot connect to the dask scheduler "
-                                  f"({type(exc).__name__}: {exc})") from None
-        return _Backend("dask", workers, scheduler, client)
+        address = check_scheduler_address(scheduler)
+        if not (timeout > 0 and math.isfinite(timeout)):
+            raise SweepInputError(f"--scheduler-timeout {timeout:g}: must be > 0 (seconds)")
+        where = f"--scheduler {address}: cannot connect to the dask scheduler at {address}"
+        with _quiet_dask_logs():
+            problem = _probe_scheduler(address, timeout)
+            if problem:
+                raise SweepInputError(f"{where}: {problem} (--scheduler-timeout {timeout:g} s)")
+            try:
+                client = Client(address, timeout=timeout, set_as_default=False)
+            except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ...
+                raise SweepInputError(f"{where}: {type(exc).__name__}: "
+                                      f"{' '.join(str(exc).split())[:200]}") from None
+            try:
+                client.wait_for_workers(1, timeout=timeout)
+            except Exception:  # noqa: BLE001 - TimeoutError
+                _close_quietly(client)
+                raise SweepInputError(f"--scheduler {address}: the dask scheduler at {address} "
+                                      f"has no workers (waited {timeout:g} s, "
+                                      "--scheduler-timeout)") from None
+        return _Backend("dask", workers, address, client)
     # loopback only: the scheduler, the workers and their nannies listen on 127.0.0.1
     # (joblib computes in the calling process when the cluster has a single thread, so one
     # worker is run as two with one task in flight, as for loky)
@@ -309,6 +445,28 @@ def open_backend(name: str, workers: int, scheduler: str | None) -> _Backend:
                            silence_logs=logging.ERROR)
     client = Client(cluster, set_as_default=False)
     return _Backend("dask", workers, None, client, cluster)
+
+
+class _quiet_dask_logs:
+    """distributed logs connection failures at WARNING/ERROR; the sweep reports them itself."""
+
+    def __enter__(self) -> "_quiet_dask_logs":
+        import logging
+
+        self._logger = logging.getLogger("distributed")
+        self._level = self._logger.level
+        self._logger.setLevel(logging.CRITICAL)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self._logger.setLevel(self._level)
+
+
+def _close_quietly(client: Any) -> None:
+    try:
+        client.close(timeout=2)
+    except Exception:  # noqa: BLE001
+        pass
 
 
 def execute(indices: Iterable[int], make_point: Callable[[int], dict[str, Any]], *,
@@ -523,6 +681,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
               fail_fast: bool = False, checkpoint_s: float = 60.0,
               point_fn: Callable[[dict[str, Any]], dict[str, Any]] = run_point,
               progress: Any = None, retry_failed: bool = False,
+              scheduler_timeout: float | None = None,
               journal_from: str | os.PathLike | None = None) -> SweepReport:
     """Run (or resume) a sweep and write its HDF5 file. See the module docstring.
 
@@ -549,6 +708,12 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
     if workers < 1:
         raise SweepInputError(f"--workers {workers}: must be >= 1")
     events: list[str] = []
+    cores = usable_cores()
+    if scheduler is None and workers > cores:
+        events.append(f"note: --workers {workers} capped at the {cores} usable cores of this "
+                      "machine" + (" (use --backend dask --scheduler for more)"
+                                   if backend == "loky" else ""))
+        workers = cores
     jpath = journal_path(path)
     jsource = Path(journal_from) if journal_from is not None else jpath
     copying = not _same_file(jsource, jpath)
@@ -618,7 +783,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                                   f"was computed ({type(exc).__name__}: "
                                   f"{' '.join(str(exc).split())[:300]})") from None
 
-        be = open_backend(backend, workers, scheduler)
+        be = open_backend(backend, workers, scheduler, scheduler_timeout)
         meta["workers"] = be.threads() if be.name == "dask" else workers
         meta["scheduler"] = be.scheduler or ""
 
