@@ -14,6 +14,12 @@ it away) and refuses a journal damaged anywhere else. Floats are written with ``
 round trip; NaN as ``NaN``). The journal is kept after the sweep: it is the audit trail (one line
 per computation) and what ``--resume`` continues from.
 
+Each record carries ``"checksum"``: the SHA-256 of the record's canonical JSON without that key
+(sorted keys, no spaces, NaN as ``NaN``). :func:`read_journal` verifies it: a point record that
+fails it (edited by hand, damaged) is set aside in ``JournalContents.rejected`` with the reason,
+and its point is computed again; a header that fails it refuses the journal. Journals of format
+``softdrop-sweep-journal/1`` (before checksums) are read with their point records unverified.
+
 ``RESULTS.h5.lock`` is held with ``flock`` while a sweep writes; the kernel releases it when the
 process dies, so a crash never leaves a stale lock. It is removed on a clean exit.
 """
@@ -22,6 +28,7 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import hashlib
 import json
 import os
 import platform
@@ -39,9 +46,11 @@ __all__ = [
     "Journal",
     "JournalContents",
     "read_journal",
+    "record_checksum",
 ]
 
-JOURNAL_FORMAT = "softdrop-sweep-journal/1"
+JOURNAL_FORMAT = "softdrop-sweep-journal/2"
+READABLE_FORMATS = ("softdrop-sweep-journal/1", JOURNAL_FORMAT)  # /1: no checksums
 
 
 class JournalError(Exception):
@@ -132,13 +141,24 @@ class Lock:
         self.release()
 
 
+def record_checksum(record: dict[str, Any]) -> str:
+    """SHA-256 of the record's canonical JSON, without its own ``checksum`` key."""
+    body = {k: v for k, v in record.items() if k != "checksum"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 @dataclass
 class JournalContents:
     header: dict[str, Any] | None
-    points: list[dict[str, Any]] = field(default_factory=list)  # in file order
+    points: list[dict[str, Any]] = field(default_factory=list)  # in file order, checksums good
+    point_lines: list[int] = field(default_factory=list)        # their line numbers
     n_resumes: int = 0
     good_size: int = 0       # bytes up to the end of the last complete, valid line
     torn: bool = False       # the last line was incomplete or invalid (dropped)
+    # point records that fail their checksum: (line number, record, reason); not in ``points``
+    rejected: list[tuple[int, dict[str, Any], str]] = field(default_factory=list)
+    checksums: bool = True   # False for a format /1 journal (its records carry none)
 
 
 def read_journal(path: str | os.PathLike) -> JournalContents:
@@ -170,12 +190,27 @@ def read_journal(path: str | os.PathLike) -> JournalContents:
                                "the journal cannot be resumed, use --force to start over") from None
         kind = record["type"]
         if number == 1:
-            if kind != "header" or record.get("format") != JOURNAL_FORMAT:
+            if kind != "header" or record.get("format") not in READABLE_FORMATS:
                 raise JournalError(f"{path}: not a softdrop sweep journal "
                                    f"(first line is not a {JOURNAL_FORMAT} header)")
+            contents.checksums = record.get("format") != READABLE_FORMATS[0]
+            if contents.checksums and record.get("checksum") != record_checksum(record):
+                raise JournalError(f"{path}:1: the journal header fails its checksum (edited or "
+                                   "damaged); the journal cannot be resumed, use --force to "
+                                   "start over")
             contents.header = record
         elif kind == "point":
-            contents.points.append(record)
+            given = record.get("checksum")
+            if given is None and not contents.checksums:
+                contents.points.append(record)       # format /1: nothing to verify
+                contents.point_lines.append(number)
+            elif given != record_checksum(record):
+                why = ("has no checksum" if given is None
+                       else "fails its checksum (edited or damaged)")
+                contents.rejected.append((number, record, why))
+            else:
+                contents.points.append(record)
+                contents.point_lines.append(number)
         elif kind == "resume":
             contents.n_resumes += 1
         offset += len(raw) + 1
@@ -213,6 +248,8 @@ class Journal:
         return journal
 
     def append(self, record: dict[str, Any]) -> None:
+        record = dict(record)
+        record["checksum"] = record_checksum(record)
         line = json.dumps(record, allow_nan=True, separators=(",", ":")) + "\n"
         self._file.write(line.encode("utf-8"))
         self._file.flush()

@@ -18,6 +18,8 @@ holds the resolved scene in user units; :func:`point_scene` turns it into a vali
 (NaN where the quantity is undefined), ``"error_estimate"`` (dict, field name -> absolute error
 in the field's unit, NaN if none), ``"status"`` (a name in :data:`STATUSES`) and ``"message"``.
 It may raise: the runner records the point as ``failed`` with the exception's message.
+``finite_when_ok`` names the fields a point with status ``ok`` always has finite: a result (or
+a journal record) with status ok and NaN there is not taken as ok.
 
 Kinds named in :data:`PLANNED_KINDS` but not registered are refused at validation with
 "sweep kind 'threshold' is not available yet".
@@ -104,6 +106,7 @@ class Kind:
     run: Callable[[dict[str, Any]], dict[str, Any]]
     fields: tuple[ResultVar, ...]
     check: Callable[[Scene], None] | None = None  # refuse scenes the kind cannot take
+    finite_when_ok: tuple[str, ...] = ()          # fields never NaN under status ok
 
 
 # Names the [sweep] kind key accepts; the ones not in KINDS are "not available yet".
@@ -186,6 +189,9 @@ register_kind(Kind(
         ResultVar("n_evaluations", "1", "energy evaluations by the static solver", error=False),
     ),
     check=_check_scene,
+    finite_when_ok=("theta_left_deg", "theta_right_deg", "delta_theta_deg",
+                    "contact_half_width_um", "pressure_Pa", "energy_total_J_m",
+                    "ridge_height_left_um", "ridge_height_right_um", "n_evaluations"),
 ))
 
 
@@ -230,6 +236,7 @@ register_kind(Kind(
             ResultVar("theta_left_deg", "deg", "left equilibrium contact angle"),
             ResultVar("theta_right_deg", "deg", "right equilibrium contact angle")),
     check=_check_graded,
+    finite_when_ok=("delta_theta_deg", "theta_left_deg", "theta_right_deg"),
 ))
 
 
@@ -276,6 +283,7 @@ register_kind(Kind(
             ResultVar("delta_theta_at_threshold_deg", "deg", "asymmetry at the threshold"),
             ResultVar("n_solves", "1", "equilibria solved by the threshold search", error=False)),
     check=_check_graded,
+    finite_when_ok=("threshold_relative_variation", "delta_theta_at_threshold_deg"),
 ))
 
 
@@ -310,4 +318,6 @@ register_kind(Kind(
     run=_run_velocity,
     fields=_velocity_fields(),
     check=_check_graded,
+    finite_when_ok=("velocity_um_s", "energy_release_rate_W_m", "dissipation_W_m",
+                    "delta_theta_deg"),
 ))

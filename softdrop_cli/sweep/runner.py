@@ -282,19 +282,63 @@ def normalize_result(raw: Any, kind: Kind, index: int, point_hash: str,
             return nan
 
     errors = raw.get("error_estimate") or {}
+    values = {f.name: num(raw.get(f.name, nan)) for f in kind.fields}
+    if status == "ok":
+        bad = [name for name in kind.finite_when_ok if not math.isfinite(values.get(name, nan))]
+        if bad:
+            message = (f"the solver returned status 'ok' with non-finite {', '.join(bad)}; "
+                       f"recorded as failed: {message}")
+            status = "failed"
+    if not isinstance(errors, dict):
+        errors = {}
     record = {
         "type": "point",
         "index": int(index),
         "hash": point_hash,
         "status": status,
         "message": message,
-        "values": {f.name: num(raw.get(f.name, nan)) for f in kind.fields},
+        "values": values,
         "error_estimate": {f.name: num(errors.get(f.name, nan)) for f in kind.fields if f.error},
         "wall_time_s": num(raw.get("wall_time_s", nan)),
         "pid": raw.get("pid"),
         "attempt": attempt,
     }
     return record
+
+
+def record_problem(rec: Any, kind: Kind) -> str | None:
+    """Why a journal point record cannot be taken as a result, or None. Checks the shape a
+    record written by this module has, and that status ok has finite values where the kind
+    promises them (``Kind.finite_when_ok``)."""
+    if not isinstance(rec, dict):
+        return "is not a JSON object"
+    if not isinstance(rec.get("index"), int) or isinstance(rec.get("index"), bool):
+        return "has no integer 'index'"
+    if not isinstance(rec.get("hash"), str):
+        return "has no 'hash'"
+    status = rec.get("status")
+    if status not in STATUS_CODE or status == "pending":
+        return f"has an unknown status {status!r}"
+    for key, typ in (("values", dict), ("error_estimate", dict), ("message", str)):
+        if not isinstance(rec.get(key), typ):
+            return f"has no '{key}'" if key not in rec else f"has a malformed '{key}'"
+    if not _is_number(rec.get("wall_time_s")):
+        return "has a malformed 'wall_time_s'"
+    values, errors = rec["values"], rec["error_estimate"]
+    for f in kind.fields:
+        if not _is_number(values.get(f.name)):
+            return f"has no number for '{f.name}' in 'values'"
+        if f.error and not _is_number(errors.get(f.name, math.nan)):
+            return f"has a malformed error estimate for '{f.name}'"
+    if status == "ok":
+        bad = [n for n in kind.finite_when_ok if not math.isfinite(values[n])]
+        if bad:
+            return f"has status ok with NaN or inf in {', '.join(bad)}"
+    return None
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
 # --------------------------------------------------------------------------------------------
@@ -693,6 +737,9 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
     to ``out`` (e.g. the final write of an earlier run failed): its records are checked against
     the grid hash and copied to the new output's journal; the old journal is left as it is.
 
+    Journal point records that fail their checksum, are malformed, or have NaN where status ok
+    promises a number are reported (``SweepReport.events``) and computed again.
+
     Raises ``SweepInputError`` (nothing computed, nothing written), ``SweepWriteError`` (the
     final file could not be written; the journal holds every point) or ``SweepError``; on
     ``KeyboardInterrupt`` the finished points are in the journal and a partial file is written.
@@ -751,19 +798,8 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                     f"{grid.grid_hash[:12]}...); refusing to resume. Use --force to start over, "
                     "or another --out")
             if contents.header is not None:
-                index_of = grid.index_of()
-                newest: dict[int, dict[str, Any]] = {}
-                for rec in contents.points:
-                    i = index_of.get(rec.get("hash"))
-                    if i is None or rec.get("status") not in STATUS_CODE:
-                        raise SweepInputError(f"{jsource}: point record {rec.get('index')} does not "
-                                              "belong to this grid; the journal is damaged")
-                    newest[i] = rec
-                for i, rec in newest.items():
-                    if copying:
-                        kept.append(rec)
-                    if not (retry_failed and rec["status"] in FAILURE_STATUSES):
-                        results.put(i, rec)
+                events.extend(_take_journal(contents, jsource, grid, kind, results, retry_failed,
+                                            kept if copying else None))
                 started = contents.header.get("started_utc", started)
             contents.points = []  # the table holds them now (a big journal's dicts are heavy)
         elif copying:
@@ -812,7 +848,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
             if copying:
                 journal.append({"type": "resume", **note, "from_journal": str(jsource)})
                 for rec in kept:
-                    journal.append(rec)
+                    journal.append({k: v for k, v in rec.items() if k != "checksum"})
 
         n_resumed = len(results)
         todo = [i for i in range(grid.size) if i not in results]
@@ -898,6 +934,47 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
         if be is not None:
             be.close()
         lock.release()
+
+
+MAX_RECORD_NOTES = 10
+
+
+def _take_journal(contents: Any, jsource: Path, grid: Grid, kind: Kind, results: ResultTable,
+                  retry_failed: bool, kept: list[dict[str, Any]] | None) -> list[str]:
+    """Put the journal's records into ``results`` (the newest record of a point counts; a point
+    whose newest record is rejected is computed again); ``kept`` collects the accepted records
+    (for --journal). Returns the notes about rejected records."""
+    index_of = grid.index_of()
+    newest: dict[int, tuple[dict[str, Any] | None, int, str]] = {}
+    records = [(rec, line, why) for line, rec, why in contents.rejected]
+    records += [(rec, line, "") for rec, line in zip(contents.points, contents.point_lines)]
+    records.sort(key=lambda t: t[1])
+    for rec, line, why in records:
+        why = why or record_problem(rec, kind) or ""
+        i = index_of.get(rec.get("hash")) if isinstance(rec, dict) else None
+        if i is None:
+            i = rec.get("index") if isinstance(rec, dict) else None
+            if not why:  # a sound record of another grid: the journal does not fit
+                raise SweepInputError(f"{jsource}:{line}: point record {i} does not belong to "
+                                      "this grid; the journal is damaged")
+            if not (isinstance(i, int) and 0 <= i < grid.size):
+                i = -line  # cannot be placed: only reported
+        newest[i] = (None if why else rec, line, why)
+    notes = []
+    for i, (rec, line, why) in sorted(newest.items(), key=lambda t: t[1][1]):
+        if rec is None:
+            shown = f"point {i}" if i >= 0 else "a point"
+            notes.append(f"note: {jsource.name}:{line}: the record of {shown} {why}; not used, "
+                         "the point is computed again")
+            continue
+        if kept is not None:
+            kept.append(rec)
+        if not (retry_failed and rec["status"] in FAILURE_STATUSES):
+            results.put(i, rec)
+    if len(notes) > MAX_RECORD_NOTES:
+        notes = notes[:MAX_RECORD_NOTES] + [f"note: ... and {len(notes) - MAX_RECORD_NOTES} more "
+                                            f"rejected records in {jsource.name}"]
+    return notes
 
 
 def _fft_meta(grid: Grid) -> dict[str, Any]:
