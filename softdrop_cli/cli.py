@@ -164,15 +164,37 @@ def _solve(scene: Scene, angles_rad: tuple[float, float] | None) -> Any:
     return statics.evaluate_state(scene.static_scene(), *angles_rad, **kwargs)
 
 
-def _report_json(file: str, mode: str, state: Any, wall_time_s: float,
+def _linear_theory(state: Any, sc: Scene) -> dict[str, Any]:
+    from softdrop_cli.results import linear_theory_of_state
+
+    return linear_theory_of_state(state, sc.substrate.thickness_m)
+
+
+def _add_linear_theory(record: dict[str, Any], state: Any, sc: Scene) -> None:
+    """``linear_theory`` and its ratio into a JSON record, its sentence into the message."""
+    from softdrop_cli.results import with_note
+
+    lt = _linear_theory(state, sc)
+    record["linear_theory"], record["linear_theory_ratio"] = (lt["linear_theory"],
+                                                              lt["linear_theory_ratio"])
+    record["message"] = with_note(record.get("message", ""), lt["note"])
+
+
+def _report_json(file: str, mode: str, state: Any, wall_time_s: float, sc: Scene | None = None,
                  found: list[str] | None = None) -> str:
+    from softdrop_cli.results import with_note
+
     values, errors = state_to_user(state)
+    lt = _linear_theory(state, sc) if sc is not None else {"note": ""}
     record: dict[str, Any] = {"config_file": file, "mode": mode}
     record.update(values)
     record["error_estimate"] = errors
+    if sc is not None:
+        record["linear_theory"] = lt["linear_theory"]
+        record["linear_theory_ratio"] = lt["linear_theory_ratio"]
     record.update(
         status=str(state.status),
-        message=str(state.message),
+        message=with_note(state.message, lt["note"]),
         n_evaluations=int(state.n_evaluations),
         wall_time_s=wall_time_s,
         softdrop_version=softdrop_cli.__version__,
@@ -182,7 +204,8 @@ def _report_json(file: str, mode: str, state: Any, wall_time_s: float,
     return json.dumps(record, indent=2, allow_nan=False)
 
 
-def _report_table(file: str, mode: str, state: Any, wall_time_s: float) -> str:
+def _report_table(file: str, mode: str, state: Any, wall_time_s: float,
+                  sc: Scene | None = None) -> str:
     values, errors = state_to_user(state)
     what = ("equilibrium (minimum of E_total)" if mode == "equilibrium"
             else "state at the given contact angles")
@@ -196,6 +219,14 @@ def _report_table(file: str, mode: str, state: Any, wall_time_s: float) -> str:
         lines.append(f"  {f.name:<{width}}  {shown:>17} {f.unit:<{unit_width}}{err}".rstrip())
     lines.append(f"  {'status':<{width}}  {state.status}"
                  + (f": {state.message}" if state.message else ""))
+    if sc is not None:
+        lt = _linear_theory(state, sc)
+        if lt["linear_theory"] is not None:
+            from softdrop_cli.results import LINEAR_THEORY_OUTSIDE, LINEAR_THEORY_STRAINED
+
+            lines.append(f"  {'linear theory':<{width}}  {lt['linear_theory']}: max(H/h, H/R) = "
+                         f"{lt['linear_theory_ratio']:.3g} (valid up to "
+                         f"{LINEAR_THEORY_STRAINED:g}, outside above {LINEAR_THEORY_OUTSIDE:g})")
     lines.append(f"  {'evaluations':<{width}}  {state.n_evaluations} in {wall_time_s:.3g} s")
     return "\n".join(lines)
 
@@ -218,7 +249,8 @@ def scene(
     mode = "equilibrium" if theta_left is None and theta_right is None else "evaluate"
     _json_begin(as_json, config_file=file, mode=mode,
                 **{f.user_key: None for f in RESULT_FIELDS},
-                error_estimate={f.user_key: None for f in RESULT_FIELDS})
+                error_estimate={f.user_key: None for f in RESULT_FIELDS},
+                linear_theory=None, linear_theory_ratio=None)
     # --- parse and check everything before any work
     if (theta_left is None) != (theta_right is None):
         _fail("--theta-left and --theta-right must be given together", EXIT_BAD_INPUT)
@@ -251,8 +283,8 @@ def scene(
 
     # --- print, then write
     try:
-        text = (_report_json(file, mode, state, wall_time_s, found) if as_json
-                else _report_table(file, mode, state, wall_time_s))
+        text = (_report_json(file, mode, state, wall_time_s, sc, found) if as_json
+                else _report_table(file, mode, state, wall_time_s, sc))
     except Exception as exc:  # noqa: BLE001 - a malformed result record
         _fail(f"cannot report the solver's result: {_exception_text(exc)}", EXIT_FAILURE)
     typer.echo(text)
@@ -363,6 +395,8 @@ def asymmetry(
     pts, found = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
                               fft_options=sc.numerics.fft_options())
     rows = asymmetry_to_user(pts, static.gradient.property)
+    for row, p in zip(rows, pts):
+        _add_linear_theory(row, p.state, sc)
     payload = {"config_file": file, "property": static.gradient.property, "points": rows,
                "wall_time_s": time.perf_counter() - start}
     lines = [f"{file}: Delta theta against |a|/mean ({static.gradient.property})",
@@ -401,6 +435,8 @@ def velocity(
                   f"  (direction {res.direction:+d} along x)",
                   f"  energy release rate       {out['energy_release_rate_W_m']:.7g} W/m",
                   f"  dissipation               {out['dissipation_W_m']:.7g} W/m"]
+    if getattr(res, "static", None) is not None:
+        _add_linear_theory(out, res.static, sc)
     if out["delta_theta_deg"] is not None:
         lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
     _emit(out, as_json, lines, found)

@@ -184,6 +184,8 @@ def _read_sweep(path: str, h5: Any) -> SweepData:
     for name, obj in grp.items():
         if not isinstance(obj, h5py.Dataset) or name in axes or name in ("status", "message"):
             continue
+        if obj.dtype.kind not in "biuf":  # string datasets (linear_theory): not a number
+            continue
         data[name] = np.asarray(obj[()], float)
         units[name] = _s(obj.attrs.get("units", ""))
     for n in axes:

@@ -223,10 +223,12 @@ def write_scene_file(
     """
     import h5py
 
+    from softdrop_cli.results import linear_theory_of_state, with_note
     from softdrop_cli.sweep.store import h5_text
 
     out = check_output_path(path, force)
     values, errors = state_to_user(state)
+    lt = linear_theory_of_state(state, scene.substrate.thickness_m)
     x_m, u_m, w_m = (np.asarray(a, dtype=float) for a in state.surface_profile())
     profile = (x_m, u_m, w_m)
 
@@ -244,7 +246,8 @@ def write_scene_file(
             attrs["config_resolved_json"] = scene.resolved_json()
             attrs["mode"] = mode
             attrs["status"] = h5_text(state.status)
-            attrs["message"] = h5_text(state.message)
+            attrs["message"] = h5_text(with_note(state.message, lt["note"]))
+            attrs["linear_theory"] = lt["linear_theory"] or ""
             attrs["n_evaluations"] = int(state.n_evaluations)
             attrs["wall_time_s"] = float(wall_time_s)
             for key, value in _versions().items():
@@ -258,6 +261,13 @@ def write_scene_file(
                 ds.attrs["units"] = f.unit
                 ds.attrs["long_name"] = f.long_name
                 ds.attrs["error_estimate"] = math.nan if e is None else e
+            ratio = lt["linear_theory_ratio"]
+            ds = grp.create_dataset("linear_theory_ratio", data=math.nan if ratio is None else ratio)
+            ds.attrs["units"] = "1"
+            ds.attrs["long_name"] = ("largest ridge height over the layer thickness or the contact "
+                                     "half-width, max(H/h, H/R)")
+            ds.attrs["linear_theory"] = lt["linear_theory"] or ""
+            ds.attrs["error_estimate"] = math.nan
 
             prof = h5.create_group("profile")
             for index, name, unit, factor, long_name in PROFILE_FIELDS:

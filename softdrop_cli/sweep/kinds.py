@@ -19,7 +19,9 @@ holds the resolved scene in user units; :func:`point_scene` turns it into a vali
 in the field's unit, NaN if none), ``"status"`` (a name in :data:`STATUSES`) and ``"message"``.
 It may raise: the runner records the point as ``failed`` with the exception's message.
 ``finite_when_ok`` names the fields a point with status ``ok`` always has finite: a result (or
-a journal record) with status ok and NaN there is not taken as ok.
+a journal record) with status ok and NaN there is not taken as ok. A kind with a
+``linear_theory_ratio`` field (``results.linear_theory``) also gets the ``linear_theory``
+verdict in the sweep file.
 
 Kinds named in :data:`PLANNED_KINDS` but not registered are refused at validation with
 "sweep kind 'threshold' is not available yet".
@@ -120,7 +122,7 @@ def register_kind(kind: Kind) -> Kind:
     # names the sweep file already uses: per-point datasets, and the axes' coordinates (any
     # scene key, relative_variation) and the derived amplitude, which share the kind's group
     reserved = {"status", "message", "wall_time_s", "error_estimate", "relative_variation",
-                "amplitude"} | {p.key for p in PARAMETERS}
+                "amplitude", "linear_theory"} | {p.key for p in PARAMETERS}
     names = [f.name for f in kind.fields]
     names += [f"{f.name}_error" for f in kind.fields if f.error]
     clash = reserved.intersection(names) | {n for n in names if names.count(n) > 1}
@@ -156,6 +158,20 @@ def _nan_if_none(x: float | None) -> float:
     return math.nan if x is None else float(x)
 
 
+LINEAR_THEORY_FIELD = ResultVar("linear_theory_ratio", "1", "largest ridge height over the layer "
+                                "thickness or the contact half-width, max(H/h, H/R) (see "
+                                "linear_theory)", error=False)
+
+
+def _linear_theory(out: dict[str, Any], state: Any, scene: Scene) -> None:
+    """Add the linear-theory ratio and, when not valid, its sentence to the message."""
+    from softdrop_cli.results import linear_theory_of_state, with_note
+
+    lt = linear_theory_of_state(state, scene.substrate.thickness_m)
+    out["linear_theory_ratio"] = _nan_if_none(lt["linear_theory_ratio"])
+    out["message"] = with_note(out.get("message", ""), lt["note"])
+
+
 # --------------------------------------------------------------------------------------------
 # kind "scene": the static equilibrium of each point (as `softdrop scene`)
 # --------------------------------------------------------------------------------------------
@@ -173,6 +189,7 @@ def _run_scene(point: dict[str, Any]) -> dict[str, Any]:
     out["error_estimate"] = {key: _nan_if_none(e) for key, e in errors.items()}
     out["status"] = str(state.status)
     out["message"] = str(state.message)
+    _linear_theory(out, state, scene)
     return out
 
 
@@ -187,6 +204,7 @@ register_kind(Kind(
     # units and long names come from the colleague's table used by `softdrop scene`
     fields=tuple(ResultVar(f.user_key, f.unit, f.long_name) for f in RESULT_FIELDS) + (
         ResultVar("n_evaluations", "1", "energy evaluations by the static solver", error=False),
+        LINEAR_THEORY_FIELD,
     ),
     check=_check_scene,
     finite_when_ok=("theta_left_deg", "theta_right_deg", "delta_theta_deg",
@@ -216,7 +234,7 @@ def _run_asymmetry(point: dict[str, Any]) -> dict[str, Any]:
                               fft_options=scene.numerics.fft_options())
     deg = 180.0 / math.pi
     err = state.error_estimate
-    return {
+    out = {
         "delta_theta_deg": state.delta_theta_rad * deg,
         "theta_left_deg": state.theta_left_rad * deg,
         "theta_right_deg": state.theta_right_rad * deg,
@@ -225,6 +243,8 @@ def _run_asymmetry(point: dict[str, Any]) -> dict[str, Any]:
                            "theta_right_deg": err.get("theta_right_rad", math.nan) * deg},
         "status": state.status, "message": state.message,
     }
+    _linear_theory(out, state, scene)
+    return out
 
 
 register_kind(Kind(
@@ -234,7 +254,8 @@ register_kind(Kind(
     # the amplitude / relative variation is the grid's own axis (and the stored amplitude)
     fields=(ResultVar("delta_theta_deg", "deg", "contact-angle asymmetry theta_r - theta_l"),
             ResultVar("theta_left_deg", "deg", "left equilibrium contact angle"),
-            ResultVar("theta_right_deg", "deg", "right equilibrium contact angle")),
+            ResultVar("theta_right_deg", "deg", "right equilibrium contact angle"),
+            LINEAR_THEORY_FIELD),
     check=_check_graded,
     finite_when_ok=("delta_theta_deg", "theta_left_deg", "theta_right_deg"),
 ))
@@ -302,6 +323,10 @@ def _run_velocity(point: dict[str, Any]) -> dict[str, Any]:
     out["error_estimate"] = {f.key: _nan_if_none(d["error_estimate"][f.key]) for f in VELOCITY_FIELDS}
     out["status"] = "ok" if res.status == "moving" else res.status
     out["message"] = res.message
+    if getattr(res, "static", None) is not None:
+        _linear_theory(out, res.static, scene)
+    else:
+        out["linear_theory_ratio"] = math.nan
     return out
 
 
@@ -309,7 +334,8 @@ def _velocity_fields():
     from softdrop_cli.results import VELOCITY_FIELDS
 
     return tuple(ResultVar(f.key, f.unit, f.long_name) for f in VELOCITY_FIELDS) + (
-        ResultVar("direction", "1", "direction of motion along x (+1 / -1, 0 if pinned)", error=False),)
+        ResultVar("direction", "1", "direction of motion along x (+1 / -1, 0 if pinned)", error=False),
+        LINEAR_THEORY_FIELD)
 
 
 register_kind(Kind(

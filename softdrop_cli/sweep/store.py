@@ -26,6 +26,9 @@ Result values are NaN only where a computed quantity is undefined (a failed poin
 file of an unfinished sweep (``complete = 0``), where ``status == 0`` (pending). The file is
 written under a temporary name and renamed into place: a reader never sees a half-written file.
 
+Kinds with a ``linear_theory_ratio`` field also get ``linear_theory``, an N-D string
+("valid" | "strained" | "outside", "" where not computed) from the ratio (``results.py``).
+
 Every string is stored as valid UTF-8 without NUL: a NUL becomes the four characters ``\x00``
 and text that is not UTF-8 (e.g. a file name in another encoding) is backslash-escaped, so no
 string can make a write fail after the compute.
@@ -212,6 +215,15 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
                                    **_status_attrs()})
             put("message", np.array([h5_text(m) for m in message], dtype=object),
                 {"long_name": "solver message or exception"}, dtype=h5py.string_dtype("utf-8"))
+            if "linear_theory_ratio" in values:
+                from softdrop_cli.results import linear_theory_verdict
+
+                verdict = np.array([linear_theory_verdict(r) if s else "" for r, s in
+                                    zip(values["linear_theory_ratio"], status)], dtype=object)
+                put("linear_theory", verdict, {"long_name": "validity of the linear theory "
+                                               "(valid, strained, outside; see "
+                                               "linear_theory_ratio)"},
+                    dtype=h5py.string_dtype("utf-8"))
             put("wall_time_s", wall, {"units": "s", "long_name": "wall time of the point in its worker"})
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
