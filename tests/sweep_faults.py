@@ -55,3 +55,15 @@ def _faulty_point(spec: dict[str, Any], params: dict[str, Any]) -> dict[str, Any
 def faulty(**spec: Any):
     """A point function for ``run_sweep(point_fn=...)`` with the given faults."""
     return functools.partial(_faulty_point, spec)
+
+
+def synthetic_point(params: dict[str, Any]) -> dict[str, Any]:
+    """A point function without physics (for property tests of the sweep machinery): finite,
+    deterministic numbers for every field of the point's kind, status ok."""
+    kind = kinds.get_kind(params["kind"])
+    i = params["index"]
+    out: dict[str, Any] = {f.name: 0.5 + i for f in kind.fields}
+    out["error_estimate"] = {f.name: 1e-3 for f in kind.fields if f.error}
+    out.update(status="ok", message=f"synthetic point {i}", wall_time_s=0.0, index=i,
+               hash=params["hash"], pid=os.getpid())
+    return out
