@@ -1,7 +1,10 @@
 """The ``softdrop`` command line: parse, call one function, print or write. No physics here.
 
 Exit codes: 0 success, 1 numerical failure (solver status not "ok", or the solver raised),
-2 bad input (scene file, option values, output path). No traceback reaches the user.
+2 bad input (scene file, option values, output path). No traceback reaches the user. With
+``--json`` every exit prints one JSON object on stdout (an error as ``status`` "bad_input" or
+"failed" with its ``message``); the solver's numerical warnings are collected into the result,
+never printed raw.
 """
 
 from __future__ import annotations
@@ -9,7 +12,10 @@ from __future__ import annotations
 import json
 import math
 import time
-from typing import Any, NoReturn, Optional
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator, NoReturn, Optional
 
 import typer
 
@@ -27,6 +33,7 @@ from softdrop_cli.store import (
 EXIT_OK = 0
 EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
+VALIDATION_NOTE_POINTS = 20_000  # grids this big say "validating" before they are validated
 
 app = typer.Typer(
     name="softdrop",
@@ -37,10 +44,63 @@ app = typer.Typer(
 )
 
 
+# a --json command's JSON object for its error exits, until it has printed its result
+_json_pending: dict[str, Any] | None = None
+
+
+def _json_begin(as_json: bool, **base: Any) -> None:
+    global _json_pending
+    _json_pending = dict(base, softdrop_version=softdrop_cli.__version__) if as_json else None
+
+
+def _json_printed() -> None:
+    global _json_pending
+    _json_pending = None
+
+
 def _fail(message: str, code: int) -> NoReturn:
-    for i, line in enumerate(str(message).splitlines() or [""]):
+    global _json_pending
+    lines = str(message).splitlines() or [""]
+    if _json_pending is not None:  # --json: the error as the one JSON object on stdout
+        record = dict(_json_pending, status="bad_input" if code == EXIT_BAD_INPUT else "failed",
+                      message=lines[0], problems=lines, exit_code=code)
+        _json_pending = None
+        typer.echo(json.dumps(record, indent=2, allow_nan=False, default=str))
+    for i, line in enumerate(lines):
         typer.echo(("softdrop: error: " if i == 0 else "  ") + line, err=True)
     raise typer.Exit(code)
+
+
+def _exception_text(exc: BaseException) -> str:
+    """``Type: message`` on one line; where it was raised when the exception has no message."""
+    text = (str(exc).strip().splitlines() or [""])[0].strip()
+    if text:
+        return f"{type(exc).__name__}: {text}"
+    import traceback
+
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = (f"; raised at {Path(frames[-1].filename).name}:{frames[-1].lineno} in "
+             f"{frames[-1].name}" if frames else "")
+    return f"{type(exc).__name__} (no message{where})"
+
+
+@contextmanager
+def _collect_warnings() -> Iterator[list[str]]:
+    """The solver's warnings (numpy overflow, ...) as distinct one-line texts, not on stderr."""
+    seen: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield seen
+    for w in caught:
+        text = f"{w.category.__name__}: {' '.join(str(w.message).split())}"
+        if text not in seen:
+            seen.append(text)
+
+
+def _warn_lines(found: list[str]) -> None:
+    if found:
+        shown = "; ".join(found[:3]) + (f"; ... ({len(found)} kinds)" if len(found) > 3 else "")
+        typer.echo(f"softdrop: warning: the solver raised numerical warnings: {shown}", err=True)
 
 
 def _load(file: str) -> Scene:
@@ -51,11 +111,18 @@ def _load(file: str) -> Scene:
 
 
 def _call_solver(fn, *args, **kwargs):
-    """Run one physics call; any exception is a numerical failure: one line, exit 1."""
-    try:
-        return fn(*args, **kwargs)
-    except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    """Run one physics call; any exception is a numerical failure: one line, exit 1. Returns
+    (result, the distinct warnings it raised)."""
+    with _collect_warnings() as found:
+        try:
+            result = fn(*args, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
+            error = exc
+        else:
+            error = None
+    if error is not None:
+        _fail(f"solver failed: {_exception_text(error)}", EXIT_FAILURE)
+    return result, found
 
 
 def _version_callback(value: bool) -> None:
@@ -70,6 +137,7 @@ def main(
                                  help="Print the version and exit."),
 ) -> None:
     """Droplets on soft elastic layers: statics of a 2D droplet (MODEL.md)."""
+    _json_printed()  # no JSON context left over from an earlier command (in-process callers)
 
 
 @app.command()
@@ -98,24 +166,50 @@ def _solve(scene: Scene, angles_rad: tuple[float, float] | None) -> Any:
     return statics.evaluate_state(scene.static_scene(), *angles_rad, **kwargs)
 
 
-def _report_json(file: str, mode: str, state: Any, wall_time_s: float) -> str:
+def _linear_theory(state: Any, sc: Scene) -> dict[str, Any]:
+    from softdrop_cli.results import linear_theory_of_state
+
+    return linear_theory_of_state(state, sc.substrate.thickness_m)
+
+
+def _add_linear_theory(record: dict[str, Any], state: Any, sc: Scene) -> None:
+    """``linear_theory`` and its ratio into a JSON record, its sentence into the message."""
+    from softdrop_cli.results import with_note
+
+    lt = _linear_theory(state, sc)
+    record["linear_theory"], record["linear_theory_ratio"] = (lt["linear_theory"],
+                                                              lt["linear_theory_ratio"])
+    record["message"] = with_note(record.get("message", ""), lt["note"])
+
+
+def _report_json(file: str, mode: str, state: Any, wall_time_s: float, sc: Scene | None = None,
+                 found: list[str] | None = None) -> str:
+    from softdrop_cli.results import with_note
+
     values, errors = state_to_user(state)
+    lt = _linear_theory(state, sc) if sc is not None else {"note": ""}
     record: dict[str, Any] = {"config_file": file, "mode": mode}
     record.update(values)
     record["error_estimate"] = errors
     record["gradient_model_used"] = str(getattr(state, "gradient_model_used", "uniform"))
     record["model_error_estimate"] = model_error_to_user(state)
+    if sc is not None:
+        record["linear_theory"] = lt["linear_theory"]
+        record["linear_theory_ratio"] = lt["linear_theory_ratio"]
     record.update(
         status=str(state.status),
-        message=str(state.message),
+        message=with_note(state.message, lt["note"]),
         n_evaluations=int(state.n_evaluations),
         wall_time_s=wall_time_s,
         softdrop_version=softdrop_cli.__version__,
     )
+    if found:
+        record["warnings"] = list(found)
     return json.dumps(record, indent=2, allow_nan=False)
 
 
-def _report_table(file: str, mode: str, state: Any, wall_time_s: float) -> str:
+def _report_table(file: str, mode: str, state: Any, wall_time_s: float,
+                  sc: Scene | None = None) -> str:
     values, errors = state_to_user(state)
     what = ("equilibrium (minimum of E_total)" if mode == "equilibrium"
             else "state at the given contact angles")
@@ -129,6 +223,14 @@ def _report_table(file: str, mode: str, state: Any, wall_time_s: float) -> str:
         lines.append(f"  {f.name:<{width}}  {shown:>17} {f.unit:<{unit_width}}{err}".rstrip())
     lines.append(f"  {'status':<{width}}  {state.status}"
                  + (f": {state.message}" if state.message else ""))
+    if sc is not None:
+        lt = _linear_theory(state, sc)
+        if lt["linear_theory"] is not None:
+            from softdrop_cli.results import LINEAR_THEORY_OUTSIDE, LINEAR_THEORY_STRAINED
+
+            lines.append(f"  {'linear theory':<{width}}  {lt['linear_theory']}: max(H/h, H/R) = "
+                         f"{lt['linear_theory_ratio']:.3g} (valid up to "
+                         f"{LINEAR_THEORY_STRAINED:g}, outside above {LINEAR_THEORY_OUTSIDE:g})")
     lines.append(f"  {'evaluations':<{width}}  {state.n_evaluations} in {wall_time_s:.3g} s")
     return "\n".join(lines)
 
@@ -148,6 +250,11 @@ def scene(
     force: bool = typer.Option(False, "--force", help="Overwrite the --out file if it exists."),
 ) -> None:
     """Static droplet: equilibrium contact angles, or energies at given angles."""
+    mode = "equilibrium" if theta_left is None and theta_right is None else "evaluate"
+    _json_begin(as_json, config_file=file, mode=mode,
+                **{f.user_key: None for f in RESULT_FIELDS},
+                error_estimate={f.user_key: None for f in RESULT_FIELDS},
+                linear_theory=None, linear_theory_ratio=None)
     # --- parse and check everything before any work
     if (theta_left is None) != (theta_right is None):
         _fail("--theta-left and --theta-right must be given together", EXIT_BAD_INPUT)
@@ -159,27 +266,35 @@ def scene(
                           math.radians(validate_angle_deg(theta_right, "--theta-right")))
         sc.static_scene()  # raises ConfigError for what the kernel cannot take
         if out is not None:
-            check_output_path(out, force)
+            check_output_path(out, force, inputs=(file,))
     except (ConfigError, OutputPathError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
-    mode = "equilibrium" if angles_rad is None else "evaluate"
 
     # --- one call into the physics
     start = time.perf_counter()
-    try:
-        state = _solve(sc, angles_rad)
-    except ImportError as exc:
-        _fail(f"the static solver is not available ({exc})", EXIT_FAILURE)
-    except Exception as exc:  # noqa: BLE001 - any solver crash is a numerical failure
-        _fail(f"solver failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    with _collect_warnings() as found:
+        try:
+            state, error = _solve(sc, angles_rad), None
+        except Exception as exc:  # noqa: BLE001 - ImportError, or any solver crash
+            state, error = None, exc
+    if found and _json_pending is not None:
+        _json_pending["warnings"] = list(found)
+    if isinstance(error, ImportError):
+        _fail(f"the static solver is not available ({error})", EXIT_FAILURE)
+    if error is not None:
+        _fail(f"solver failed: {_exception_text(error)}", EXIT_FAILURE)
     wall_time_s = time.perf_counter() - start
 
     # --- print, then write
     try:
-        typer.echo(_report_json(file, mode, state, wall_time_s) if as_json
-                   else _report_table(file, mode, state, wall_time_s))
+        text = (_report_json(file, mode, state, wall_time_s, sc, found) if as_json
+                else _report_table(file, mode, state, wall_time_s, sc))
     except Exception as exc:  # noqa: BLE001 - a malformed result record
-        _fail(f"cannot report the solver's result: {type(exc).__name__}: {exc}", EXIT_FAILURE)
+        _fail(f"cannot report the solver's result: {_exception_text(exc)}", EXIT_FAILURE)
+    typer.echo(text)
+    _json_printed()
+    if not as_json:
+        _warn_lines(found)
     if state.status != "ok":
         note = f"; {out} not written" if out is not None else ""
         _fail(f"solver status {state.status!r}: {state.message}{note}", EXIT_FAILURE)
@@ -190,7 +305,7 @@ def scene(
         except OutputPathError as exc:
             _fail(str(exc), EXIT_BAD_INPUT)
         except Exception as exc:  # noqa: BLE001 - disk full, bad profile arrays, ...
-            _fail(f"cannot write {out}: {type(exc).__name__}: {exc}", EXIT_FAILURE)
+            _fail(f"cannot write {out}: {_exception_text(exc)}", EXIT_FAILURE)
         if not as_json:
             typer.echo(f"wrote {out}")
 
@@ -213,8 +328,13 @@ def _graded(file: str):
     return sc, static
 
 
-def _emit(payload: dict, as_json: bool, lines: list[str]) -> None:
+def _emit(payload: dict, as_json: bool, lines: list[str], found: list[str] | None = None) -> None:
+    if found and as_json:
+        payload = dict(payload, warnings=list(found))
     typer.echo(json.dumps(payload, indent=2, allow_nan=False) if as_json else "\n".join(lines))
+    _json_printed()
+    if not as_json:
+        _warn_lines(found or [])
 
 
 def _parse_range(text: str) -> list[float]:
@@ -240,10 +360,12 @@ def threshold(
     from softdrop_cli.physics.asymmetry import threshold_gradient
     from softdrop_cli.results import threshold_to_user
 
+    _json_begin(as_json, config_file=file)
     sc, static = _graded(file)
-    res = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
-                       tolerance=sc.numerics.tolerance, fft_options=sc.numerics.fft_options(),
-                       gradient_model=sc.numerics.gradient_model)
+    res, found = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
+                              tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options(),
+                              gradient_model=sc.numerics.gradient_model)
     out = threshold_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
@@ -255,7 +377,7 @@ def threshold(
                   f"  relative variation        {out['threshold_relative_variation']:.7g}",
                   f"  max slope                 {out['threshold_max_slope_per_um']:.7g} {out['threshold_slope_unit']}",
                   f"  equilibria                {res.n_solves} in {res.wall_time_s:.3g} s"]
-    _emit(out, as_json, lines)
+    _emit(out, as_json, lines, found)
     if res.status == "failed":
         raise typer.Exit(EXIT_FAILURE)
 
@@ -271,20 +393,23 @@ def asymmetry(
     from softdrop_cli.physics.asymmetry import asymmetry_curve
     from softdrop_cli.results import asymmetry_to_user
 
+    _json_begin(as_json, config_file=file)
     sc, static = _graded(file)
     rels = _parse_range(relative_variation)
     start = time.perf_counter()
-    pts = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
-                       fft_options=sc.numerics.fft_options(),
-                       gradient_model=sc.numerics.gradient_model)
+    pts, found = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options(),
+                              gradient_model=sc.numerics.gradient_model)
     rows = asymmetry_to_user(pts, static.gradient.property)
+    for row, p in zip(rows, pts):
+        _add_linear_theory(row, p.state, sc)
     payload = {"config_file": file, "property": static.gradient.property, "points": rows,
                "wall_time_s": time.perf_counter() - start}
     lines = [f"{file}: Delta theta against |a|/mean ({static.gradient.property})",
              "  |a|/mean   Delta theta [deg]      +-   status"]
     lines += [f"  {r['relative_variation']:8.4f}   {r['delta_theta_deg'] if r['delta_theta_deg'] is not None else float('nan'):16.8f}"
               f"   {r['delta_theta_error_deg'] if r['delta_theta_error_deg'] is not None else float('nan'):.1e}   {r['status']}" for r in rows]
-    _emit(payload, as_json, lines)
+    _emit(payload, as_json, lines, found)
     if any(r["status"] != "ok" for r in rows):
         raise typer.Exit(EXIT_FAILURE)
 
@@ -298,12 +423,14 @@ def velocity(
     from softdrop_cli.physics.dynamics import droplet_velocity
     from softdrop_cli.results import velocity_to_user
 
+    _json_begin(as_json, config_file=file)
     sc, static = _graded(file)
-    res = _call_solver(droplet_velocity, static,
-                       relaxation_time_s=sc.viscoelastic.relaxation_time_s,
-                       exponent=sc.viscoelastic.exponent, threshold_deg=sc.motion.threshold_deg,
-                       dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
-                       fft_options=sc.numerics.fft_options())
+    res, found = _call_solver(droplet_velocity, static,
+                              relaxation_time_s=sc.viscoelastic.relaxation_time_s,
+                              exponent=sc.viscoelastic.exponent,
+                              threshold_deg=sc.motion.threshold_deg,
+                              dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
+                              fft_options=sc.numerics.fft_options())
     out = velocity_to_user(res)
     out["config_file"] = file
     lines = [f"{file}: droplet velocity ({res.dissipation_convention} dissipation)",
@@ -314,8 +441,11 @@ def velocity(
                   f"  (direction {res.direction:+d} along x)",
                   f"  energy release rate       {out['energy_release_rate_W_m']:.7g} W/m",
                   f"  dissipation               {out['dissipation_W_m']:.7g} W/m"]
-    lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
-    _emit(out, as_json, lines)
+    if getattr(res, "static", None) is not None:
+        _add_linear_theory(out, res.static, sc)
+    if out["delta_theta_deg"] is not None:
+        lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
+    _emit(out, as_json, lines, found)
     if res.status == "failed":
         raise typer.Exit(EXIT_FAILURE)
 
@@ -337,12 +467,19 @@ def sweep(
         None, "--scheduler", metavar="ADDRESS",
         help="dask scheduler address (with --backend dask); without it a LocalCluster on "
              "127.0.0.1 is started."),
+    scheduler_timeout: float = typer.Option(
+        10.0, "--scheduler-timeout", metavar="S",
+        help="Seconds to connect to the --scheduler, get its answer and find a worker."),
     resume: bool = typer.Option(False, "--resume", help="Continue the sweep recorded in the "
                                 "journal next to --out; nothing finished is computed again."),
     force: bool = typer.Option(False, "--force", help="Discard an existing output and journal."),
     retry_failed: bool = typer.Option(
         False, "--retry-failed", help="With --resume: compute the points recorded as failed or "
         "not_converged again (e.g. after a solver fix); the newest record counts."),
+    journal: Optional[str] = typer.Option(
+        None, "--journal", metavar="FILE",
+        help="With --resume: the journal to continue from (default: RESULTS.h5.journal); with "
+             "another --out its records are copied to the new output's journal."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Stop at the first failed point."),
     max_points: Optional[int] = typer.Option(
         None, "--max-points", metavar="N",
@@ -362,6 +499,8 @@ def sweep(
         BACKENDS,
         SweepError,
         SweepInputError,
+        SweepWriteError,
+        check_scheduler_address,
         check_sweep_output,
         run_sweep,
     )
@@ -374,6 +513,15 @@ def sweep(
         problems.append(f"--backend {backend}: must be one of {', '.join(BACKENDS)}")
     if scheduler is not None and backend != "dask":
         problems.append("--scheduler needs --backend dask")
+    elif scheduler is not None:
+        try:
+            check_scheduler_address(scheduler)
+        except SweepInputError as exc:
+            problems.append(str(exc))
+    if not (scheduler_timeout > 0 and math.isfinite(scheduler_timeout)):
+        problems.append(f"--scheduler-timeout {scheduler_timeout:g}: must be > 0 (seconds)")
+    if journal is not None and not resume:
+        problems.append("--journal needs --resume (it names the journal to continue from)")
     if max_points is not None and max_points < 1:
         problems.append(f"--max-points {max_points}: must be >= 1")
     if not checkpoint_every >= 0:
@@ -382,9 +530,24 @@ def sweep(
         problems.append("--retry-failed needs --resume (it re-runs failed points of the journal)")
     if problems:
         _fail("\n".join(problems), EXIT_BAD_INPUT)
+    validating = {"last": time.perf_counter(), "shown": False}
+
+    def validation_progress(done: int, total: int) -> None:
+        """Big grids take a while to validate point by point: say so at once, then every
+        --progress-every seconds."""
+        now = time.perf_counter()
+        if done == 0 and total >= VALIDATION_NOTE_POINTS:
+            typer.echo(f"{grid_file}: {total} points; validating every point before any work",
+                       err=True)
+            validating.update(last=now, shown=True)
+        elif validating["shown"] and now - validating["last"] >= progress_every:
+            typer.echo(f"{grid_file}: validated {done}/{total} points", err=True)
+            validating["last"] = now
+
     try:
-        grid = load_grid(grid_file, max_points=max_points)
-        check_sweep_output(out, resume=resume, force=force)
+        check_sweep_output(out, resume=resume, force=force, inputs=[grid_file],
+                           journal_from=journal)
+        grid = load_grid(grid_file, max_points=max_points, progress=validation_progress)
     except (ConfigError, SweepInputError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
     typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}')
@@ -397,17 +560,21 @@ def sweep(
         report = run_sweep(grid, out, workers=workers, backend=backend, scheduler=scheduler,
                            resume=resume, force=force, fail_fast=fail_fast,
                            checkpoint_s=checkpoint_every, retry_failed=retry_failed,
-                           progress=make_progress(interval_s=progress_every))
+                           progress=make_progress(interval_s=progress_every),
+                           scheduler_timeout=scheduler_timeout, journal_from=journal)
     except SweepInputError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         _fail(f"interrupted; the finished points are in {out}.journal and {out} (partial); "
               "continue with --resume", 130)
+    except SweepWriteError as exc:
+        _fail(str(exc), EXIT_FAILURE)
     except SweepError as exc:
         _fail(f"{exc}; the finished points are in {out}.journal, continue with --resume",
               EXIT_FAILURE)
-    except Exception as exc:  # noqa: BLE001 - disk full, HDF5 errors, ...
-        _fail(f"sweep failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
+    except Exception as exc:  # noqa: BLE001 - HDF5 errors, ...
+        _fail(f"sweep failed: {_exception_text(exc)}; the finished points are in "
+              f"{out}.journal, continue with --resume", EXIT_FAILURE)
     finally:
         signal.signal(signal.SIGTERM, previous)
 
@@ -557,10 +724,15 @@ def report(
     from softdrop_cli.figures import FIGURES
     from softdrop_cli.report import claims, write_report
 
-    inv = _inventory(files)
     target = Path(out)
-    if not target.parent.is_dir():
-        _fail(f"--out {out}: directory {target.parent} does not exist", EXIT_BAD_INPUT)
+    if target.is_dir():
+        _fail(f"--out {out}: is a directory; give a file name such as {target / 'REPORT.md'}",
+              EXIT_BAD_INPUT)
+    try:
+        check_output_path(target, force=True, inputs=tuple(files))
+    except OutputPathError as exc:
+        _fail(f"--out {exc}", EXIT_BAD_INPUT)
+    inv = _inventory(files)
     shown = [n for n in FIGURES if (target.parent / f"{n}.png").is_file()]
     try:
         write_report(inv, target, shown)

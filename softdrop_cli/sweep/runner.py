@@ -15,6 +15,18 @@
 * :func:`run_sweep` is the whole command: output checks, lock, journal (new, ``--resume`` or
   ``--force``), execution, periodic HDF5 checkpoints and the final file.
 
+What can fail after the compute is checked before it: the output's names (the temporary name
+of the HDF5 writes included) are created and removed in the output directory, the whole HDF5
+file is written once to its temporary name (every string and attribute of the real file) and
+removed, and ``--out`` may not be an input. A checkpoint that cannot be written is a note (the
+journal holds every point); a final write that fails keeps the journal and says how to write
+the file elsewhere (``--resume --journal OLD.journal --out NEW.h5``).
+
+Bounded resources: loky runs at most as many workers as there are usable cores; every loky
+worker watches its parent and exits when the parent is gone (even after a SIGKILL), so no
+worker outlives its sweep. A dask scheduler is checked (address format, a connection and an
+``identity`` answer within ``--scheduler-timeout``, at least one worker) before any work.
+
 joblib runs ``n_jobs=1`` in the calling process, so a single worker is run as a pool of two
 processes with one task in flight at a time: a crash of a point never takes the journal writer
 down.
@@ -22,6 +34,7 @@ down.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import threading
@@ -42,10 +55,14 @@ from softdrop_cli.sweep.journal import (
     Lock,
     LockError,
     journal_path,
+    lock_path,
     read_journal,
 )
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind, get_kind
 from softdrop_cli.sweep.store import ResultTable, temp_prefix, write_sweep_file
+
+TEMP_SUFFIX = ".tmp"
+TEMP_RANDOM_CHARS = 8  # tempfile.mkstemp's random part
 
 __all__ = [
     "THREAD_ENV_VARS",
@@ -57,10 +74,13 @@ __all__ = [
     "execute",
     "run_sweep",
     "BACKENDS",
+    "usable_cores",
+    "check_scheduler_address",
 ]
 
 BACKENDS = ("loky", "dask")
-SCHEDULER_TIMEOUT = "10s"  # connecting to --scheduler ADDRESS
+SCHEDULER_TIMEOUT = 10.0  # seconds: connecting to --scheduler ADDRESS (--scheduler-timeout)
+WATCHDOG_INTERVAL_S = 0.25  # a loky worker checks this often that its parent is alive
 THREAD_ENV_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                    "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
 FAILURE_STATUSES = frozenset(s.name for s in STATUSES if s.failure)
@@ -72,6 +92,10 @@ class SweepInputError(Exception):
 
 class SweepError(Exception):
     """The sweep could not go on (the execution backend itself failed)."""
+
+
+class SweepWriteError(SweepError):
+    """The final HDF5 file could not be written; every computed point is in the journal."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -96,6 +120,115 @@ def _limit_threads() -> None:
         _thread_limits = False
 
 
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        if os.getppid() != parent_pid:
+            os._exit(0)  # the sweep is gone (even SIGKILLed): so is this worker
+        time.sleep(WATCHDOG_INTERVAL_S)
+
+
+def _worker_init(parent_pid: int) -> None:
+    """loky worker initializer: one BLAS thread, and a watchdog that ends the worker when its
+    parent (the sweep process) dies. The parent pid is compared, not pid 1: an orphan is
+    re-parented to init or to a subreaper."""
+    _limit_threads()
+    if os.getppid() != parent_pid:
+        os._exit(0)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="softdrop-parent-watchdog",
+                     daemon=True).start()
+
+
+def usable_cores() -> int:
+    """CPUs this process may use (affinity and cgroup quota, as loky counts them)."""
+    try:
+        from joblib import cpu_count
+
+        return max(1, int(cpu_count()))
+    except Exception:  # noqa: BLE001
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except (AttributeError, OSError):
+            return max(1, os.cpu_count() or 1)
+
+
+_ADDRESS = re.compile(r"^(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+)"
+                      r":(?P<port>[0-9]{1,5})$")
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+
+
+def check_scheduler_address(address: str) -> str:
+    """The address if it looks like a dask scheduler's (``tcp://HOST:PORT``); else
+    ``SweepInputError`` naming it (no connection is tried)."""
+    m = _ADDRESS.match(address.strip()) if isinstance(address, str) else None
+    why = None
+    if m is None:
+        why = "not a dask scheduler address: expected SCHEME://HOST:PORT, e.g. tcp://127.0.0.1:8786"
+    elif m.group("scheme") not in (None, *_SCHEMES):
+        why = f"unknown scheme {m.group('scheme')!r}: one of {', '.join(_SCHEMES)}"
+    elif not 1 <= int(m.group("port")) <= 65535:
+        why = f"port {m.group('port')} is out of range: must be in [1, 65535]"
+    if why:
+        raise SweepInputError(f"--scheduler {address!r}: {why}")
+    return address.strip()
+
+
+def _probe_scheduler(address: str, timeout: float) -> str | None:
+    """Connect to ``address`` and ask for its identity, all within ``timeout`` seconds (in a
+    daemon thread with its own event loop, so nothing can hang the sweep). Returns None if a
+    dask scheduler answered, else why not."""
+    import asyncio
+    import socket
+
+    m = _ADDRESS.match(address)
+    if m is not None and m.group("scheme") in (None, "tcp", "tls"):
+        # a plain TCP connection first: a closed port or an unknown host fails at once
+        host = m.group("host").strip("[]")
+        try:
+            socket.create_connection((host, int(m.group("port"))), timeout=timeout).close()
+        except socket.gaierror as exc:
+            return f"unknown host {host!r} ({exc.strerror or exc})"
+        except ConnectionRefusedError:
+            return "connection refused (nothing listens there)"
+        except (TimeoutError, socket.timeout):
+            return f"no TCP connection within {timeout:g} s"
+        except OSError as exc:
+            return f"{exc.strerror or exc}"
+
+    result: dict[str, Any] = {}
+
+    async def ask() -> Any:
+        from distributed.comm import connect
+
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    def target() -> None:
+        try:
+            result["reply"] = asyncio.run(asyncio.wait_for(ask(), timeout))
+        except BaseException as exc:  # noqa: BLE001 - reported as the reason
+            result["error"] = exc
+
+    thread = threading.Thread(target=target, name="softdrop-scheduler-probe", daemon=True)
+    thread.start()
+    thread.join(timeout + 2.0)
+    if thread.is_alive():
+        return f"no answer within {timeout:g} s"
+    if "error" in result:
+        exc = result["error"]
+        if isinstance(exc, (TimeoutError, asyncio.TimeoutError)):
+            return f"no answer within {timeout:g} s (is it a dask scheduler?)"
+        text = " ".join(str(exc).split())[:200]
+        return f"{type(exc).__name__}{': ' + text if text else ''}"
+    reply = result.get("reply")
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        return f"the listener answered, but not as a dask scheduler ({str(reply)[:100]!r})"
+    return None
+
+
 def _describe_exception(exc: BaseException) -> str:
     text = " ".join(f"{type(exc).__name__}: {exc}".split())
     frames = traceback.extract_tb(exc.__traceback__)
@@ -110,10 +243,19 @@ def run_point(params: dict[str, Any]) -> dict[str, Any]:
     ``index``, ``hash``, ``wall_time_s`` and ``pid``."""
     _limit_threads()
     t0 = time.perf_counter()
-    try:
-        out = dict(get_kind(params["kind"]).run(params))
-    except Exception as exc:  # noqa: BLE001 - a failing point is recorded, the sweep goes on
-        out = {"status": "failed", "message": _describe_exception(exc)}
+    with warnings.catch_warnings(record=True) as caught:  # into the message, not on stderr
+        warnings.simplefilter("always")
+        try:
+            out = dict(get_kind(params["kind"]).run(params))
+        except Exception as exc:  # noqa: BLE001 - a failing point is recorded, the sweep goes on
+            out = {"status": "failed", "message": _describe_exception(exc)}
+    if caught:
+        kinds_seen = list(dict.fromkeys(f"{w.category.__name__}: {' '.join(str(w.message).split())}"
+                                        for w in caught))
+        note = "numerical warnings: " + "; ".join(kinds_seen[:3]) + (
+            f"; ... ({len(kinds_seen)} kinds)" if len(kinds_seen) > 3 else "")
+        msg = str(out.get("message", ""))
+        out["message"] = f"{msg}; {note}" if msg else note
     out["wall_time_s"] = time.perf_counter() - t0
     out["index"] = params["index"]
     out["hash"] = params["hash"]
@@ -140,19 +282,63 @@ def normalize_result(raw: Any, kind: Kind, index: int, point_hash: str,
             return nan
 
     errors = raw.get("error_estimate") or {}
+    values = {f.name: num(raw.get(f.name, nan)) for f in kind.fields}
+    if status == "ok":
+        bad = [name for name in kind.finite_when_ok if not math.isfinite(values.get(name, nan))]
+        if bad:
+            message = (f"the solver returned status 'ok' with non-finite {', '.join(bad)}; "
+                       f"recorded as failed: {message}")
+            status = "failed"
+    if not isinstance(errors, dict):
+        errors = {}
     record = {
         "type": "point",
         "index": int(index),
         "hash": point_hash,
         "status": status,
         "message": message,
-        "values": {f.name: num(raw.get(f.name, nan)) for f in kind.fields},
+        "values": values,
         "error_estimate": {f.name: num(errors.get(f.name, nan)) for f in kind.fields if f.error},
         "wall_time_s": num(raw.get("wall_time_s", nan)),
         "pid": raw.get("pid"),
         "attempt": attempt,
     }
     return record
+
+
+def record_problem(rec: Any, kind: Kind) -> str | None:
+    """Why a journal point record cannot be taken as a result, or None. Checks the shape a
+    record written by this module has, and that status ok has finite values where the kind
+    promises them (``Kind.finite_when_ok``)."""
+    if not isinstance(rec, dict):
+        return "is not a JSON object"
+    if not isinstance(rec.get("index"), int) or isinstance(rec.get("index"), bool):
+        return "has no integer 'index'"
+    if not isinstance(rec.get("hash"), str):
+        return "has no 'hash'"
+    status = rec.get("status")
+    if status not in STATUS_CODE or status == "pending":
+        return f"has an unknown status {status!r}"
+    for key, typ in (("values", dict), ("error_estimate", dict), ("message", str)):
+        if not isinstance(rec.get(key), typ):
+            return f"has no '{key}'" if key not in rec else f"has a malformed '{key}'"
+    if not _is_number(rec.get("wall_time_s")):
+        return "has a malformed 'wall_time_s'"
+    values, errors = rec["values"], rec["error_estimate"]
+    for f in kind.fields:
+        if not _is_number(values.get(f.name)):
+            return f"has no number for '{f.name}' in 'values'"
+        if f.error and not _is_number(errors.get(f.name, math.nan)):
+            return f"has a malformed error estimate for '{f.name}'"
+    if status == "ok":
+        bad = [n for n in kind.finite_when_ok if not math.isfinite(values[n])]
+        if bad:
+            return f"has status ok with NaN or inf in {', '.join(bad)}"
+    return None
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
 # --------------------------------------------------------------------------------------------
@@ -230,7 +416,8 @@ class _Backend:
         if self.name == "loky":
             n_jobs = max(2, self.workers)
             pre = 1 if (concurrent == 1 or self.workers == 1) else "2*n_jobs"
-            cfg = parallel_config(backend="loky", inner_max_num_threads=1)
+            cfg = parallel_config(backend="loky", inner_max_num_threads=1,
+                                  initializer=_worker_init, initargs=(os.getpid(),))
         else:
             n_jobs = max(2, self.threads())
             local_single = self.cluster is not None and self.workers == 1
@@ -253,8 +440,10 @@ class _Backend:
                 pass
 
 
-def open_backend(name: str, workers: int, scheduler: str | None) -> _Backend:
+def open_backend(name: str, workers: int, scheduler: str | None,
+                 scheduler_timeout: float | None = None) -> _Backend:
     """Set up the execution backend. Raises ``SweepInputError`` for what the user can fix."""
+    timeout = float(SCHEDULER_TIMEOUT if scheduler_timeout is None else scheduler_timeout)
     if name not in BACKENDS:
         raise SweepInputError(f"--backend {name}: must be one of {', '.join(BACKENDS)}")
     if workers < 1:
@@ -271,12 +460,27 @@ def open_backend(name: str, workers: int, scheduler: str | None) -> _Backend:
         raise SweepInputError(f"--backend dask needs dask.distributed ({exc}); install it with "
                               "pip install 'softdrop[dask]'") from None
     if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT, set_as_default=False)
-        except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for bad URLs
-            raise SweepInputError(f"--scheduler {scheduler}: cannot connect to the dask scheduler "
-                                  f"({type(exc).__name__}: {exc})") from None
-        return _Backend("dask", workers, scheduler, client)
+        address = check_scheduler_address(scheduler)
+        if not (timeout > 0 and math.isfinite(timeout)):
+            raise SweepInputError(f"--scheduler-timeout {timeout:g}: must be > 0 (seconds)")
+        where = f"--scheduler {address}: cannot connect to the dask scheduler at {address}"
+        with _quiet_dask_logs():
+            problem = _probe_scheduler(address, timeout)
+            if problem:
+                raise SweepInputError(f"{where}: {problem} (--scheduler-timeout {timeout:g} s)")
+            try:
+                client = Client(address, timeout=timeout, set_as_default=False)
+            except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ...
+                raise SweepInputError(f"{where}: {type(exc).__name__}: "
+                                      f"{' '.join(str(exc).split())[:200]}") from None
+            try:
+                client.wait_for_workers(1, timeout=timeout)
+            except Exception:  # noqa: BLE001 - TimeoutError
+                _close_quietly(client)
+                raise SweepInputError(f"--scheduler {address}: the dask scheduler at {address} "
+                                      f"has no workers (waited {timeout:g} s, "
+                                      "--scheduler-timeout)") from None
+        return _Backend("dask", workers, address, client)
     # loopback only: the scheduler, the workers and their nannies listen on 127.0.0.1
     # (joblib computes in the calling process when the cluster has a single thread, so one
     # worker is run as two with one task in flight, as for loky)
@@ -285,6 +489,28 @@ def open_backend(name: str, workers: int, scheduler: str | None) -> _Backend:
                            silence_logs=logging.ERROR)
     client = Client(cluster, set_as_default=False)
     return _Backend("dask", workers, None, client, cluster)
+
+
+class _quiet_dask_logs:
+    """distributed logs connection failures at WARNING/ERROR; the sweep reports them itself."""
+
+    def __enter__(self) -> "_quiet_dask_logs":
+        import logging
+
+        self._logger = logging.getLogger("distributed")
+        self._level = self._logger.level
+        self._logger.setLevel(logging.CRITICAL)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self._logger.setLevel(self._level)
+
+
+def _close_quietly(client: Any) -> None:
+    try:
+        client.close(timeout=2)
+    except Exception:  # noqa: BLE001
+        pass
 
 
 def execute(indices: Iterable[int], make_point: Callable[[int], dict[str, Any]], *,
@@ -397,8 +623,12 @@ class _NullProgress:
     def stop(self) -> None: ...
 
 
-def check_sweep_output(out: str | os.PathLike, *, resume: bool, force: bool) -> Path:
-    """The output checks that need no lock (run before any work, also by the CLI)."""
+def check_sweep_output(out: str | os.PathLike, *, resume: bool, force: bool,
+                       inputs: Iterable[str | os.PathLike] = (),
+                       journal_from: str | os.PathLike | None = None) -> Path:
+    """The output checks that need no lock (run before any work, also by the CLI): the path
+    and its directory, the names written next to it (journal, lock, the temporary name of the
+    HDF5 writes: length, and created and removed once), no clash with an input file."""
     if resume and force:
         raise SweepInputError("--resume and --force exclude each other: --resume continues the "
                               "journal, --force discards it")
@@ -408,8 +638,71 @@ def check_sweep_output(out: str | os.PathLike, *, resume: bool, force: bool) -> 
         raise SweepInputError(str(exc)) from None
     if path.suffix in (".journal", ".lock"):
         raise SweepInputError(f"{path}: give the HDF5 output name (e.g. results.h5)")
-    _check_existing(path, resume=resume, force=force)
+    _check_not_an_input(path, inputs)
+    _check_names(path)
+    if journal_from is not None:
+        _check_journal_from(path, Path(journal_from), resume=resume)
+    else:
+        _check_existing(path, resume=resume, force=force)
     return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return os.path.abspath(a) == os.path.abspath(b)
+
+
+def _check_not_an_input(path: Path, inputs: Iterable[str | os.PathLike]) -> None:
+    for given in inputs:
+        src = Path(given)
+        for written, what in ((path, "--out"), (journal_path(path), "its journal"),
+                              (lock_path(path), "its lock file")):
+            if _same_file(written, src):
+                raise SweepInputError(
+                    f"--out {path}: {what} ({written}) would replace the input file {src}; "
+                    "give the output another name, e.g. " + str(src.with_suffix(".h5")
+                                                                   if src.suffix != ".h5"
+                                                                   else src.with_name(src.stem + "-out.h5")))
+
+
+def _check_names(path: Path) -> None:
+    """The names the sweep writes next to ``path`` can be created there. The longest, the
+    temporary name of the HDF5 writes (``.NAME.XXXXXXXX.tmp``), was created and removed by
+    ``check_output_path`` (so the journal, +8, and the lock, +5, fit too); here the whole path
+    against PATH_MAX, and a journal that will be appended to or rewritten."""
+    parent = path.parent if str(path.parent) else Path(".")
+    try:
+        path_max = os.pathconf(parent, "PC_PATH_MAX")
+    except (OSError, ValueError):
+        path_max = 4096
+    temp_name = temp_prefix(path) + "X" * TEMP_RANDOM_CHARS + TEMP_SUFFIX
+    full = len(os.fsencode(os.path.abspath(parent / temp_name)))
+    if full >= path_max:
+        raise SweepInputError(f"--out {path}: path too long ({full} bytes with the temporary "
+                              f"name, the limit is {path_max}); give a shorter path")
+    jpath = journal_path(path)
+    if jpath.exists() and not os.access(jpath, os.W_OK):
+        raise SweepInputError(f"{jpath}: the journal is not writable")
+
+
+def _check_journal_from(path: Path, source: Path, *, resume: bool) -> None:
+    """``--journal SOURCE`` (with ``--resume``): continue the sweep recorded in SOURCE into
+    ``path``; the new output and its journal must not exist yet (unless SOURCE is its own)."""
+    if not resume:
+        raise SweepInputError("--journal needs --resume (it names the journal to continue from)")
+    if not source.is_file():
+        raise SweepInputError(f"--journal {source}: no such file")
+    if _same_file(source, journal_path(path)):
+        _check_existing(path, resume=True, force=False)
+        return
+    for existing in (path, journal_path(path)):
+        if existing.exists():
+            raise SweepInputError(f"{existing}: file exists; --journal {source} copies that "
+                                  "journal's records to a new output: give a new --out name")
 
 
 def _check_existing(path: Path, *, resume: bool, force: bool) -> None:
@@ -431,26 +724,46 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
               scheduler: str | None = None, resume: bool = False, force: bool = False,
               fail_fast: bool = False, checkpoint_s: float = 60.0,
               point_fn: Callable[[dict[str, Any]], dict[str, Any]] = run_point,
-              progress: Any = None, retry_failed: bool = False) -> SweepReport:
+              progress: Any = None, retry_failed: bool = False,
+              scheduler_timeout: float | None = None,
+              journal_from: str | os.PathLike | None = None) -> SweepReport:
     """Run (or resume) a sweep and write its HDF5 file. See the module docstring.
 
     ``retry_failed`` (with ``resume``): points whose newest journal record has a failure status
     (failed, not_converged) are computed again, e.g. once a solver that was not available lands;
     the journal keeps both records and the newest one counts.
 
-    Raises ``SweepInputError`` (nothing computed, nothing written) or ``SweepError``; on
+    ``journal_from`` (with ``resume``): the journal to continue from when it is not the one next
+    to ``out`` (e.g. the final write of an earlier run failed): its records are checked against
+    the grid hash and copied to the new output's journal; the old journal is left as it is.
+
+    Journal point records that fail their checksum, are malformed, or have NaN where status ok
+    promises a number are reported (``SweepReport.events``) and computed again.
+
+    Raises ``SweepInputError`` (nothing computed, nothing written), ``SweepWriteError`` (the
+    final file could not be written; the journal holds every point) or ``SweepError``; on
     ``KeyboardInterrupt`` the finished points are in the journal and a partial file is written.
     """
     progress = progress or _NullProgress()
     kind = get_kind(grid.kind)
-    path = check_sweep_output(out, resume=resume, force=force)
+    path = check_sweep_output(out, resume=resume, force=force, inputs=[grid.path] if grid.path
+                              not in ("", "<string>") else [], journal_from=journal_from)
     if backend not in BACKENDS:
         raise SweepInputError(f"--backend {backend}: must be one of {', '.join(BACKENDS)}")
     if backend == "loky" and scheduler is not None:
         raise SweepInputError("--scheduler needs --backend dask")
     if workers < 1:
         raise SweepInputError(f"--workers {workers}: must be >= 1")
+    events: list[str] = []
+    cores = usable_cores()
+    if scheduler is None and workers > cores:
+        events.append(f"note: --workers {workers} capped at the {cores} usable cores of this "
+                      "machine" + (" (use --backend dask --scheduler for more)"
+                                   if backend == "loky" else ""))
+        workers = cores
     jpath = journal_path(path)
+    jsource = Path(journal_from) if journal_from is not None else jpath
+    copying = not _same_file(jsource, jpath)
     t_start = time.perf_counter()
     started = _utc()
 
@@ -462,34 +775,53 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
     be: _Backend | None = None
     journal: Journal | None = None
     try:
-        _check_existing(path, resume=resume, force=force)  # again, now that we hold the lock
+        # again, now that we hold the lock
+        if journal_from is not None:
+            _check_journal_from(path, jsource, resume=resume)
+        else:
+            _check_existing(path, resume=resume, force=force)
         results = ResultTable(kind, grid.size)
         contents = None
-        if resume and jpath.exists():
+        kept: list[dict[str, Any]] = []     # the journal records copied by --journal
+        if resume and jsource.exists():
             try:
-                contents = read_journal(jpath)
+                contents = read_journal(jsource)
             except JournalError as exc:
                 raise SweepInputError(str(exc)) from None
+            except OSError as exc:
+                raise SweepInputError(f"{jsource}: cannot read the journal "
+                                      f"({exc.strerror or exc})") from None
             if contents.header is not None and contents.header.get("grid_hash") != grid.grid_hash:
                 raise SweepInputError(
-                    f"{jpath}: recorded for a different grid or configuration (grid hash "
+                    f"{jsource}: recorded for a different grid or configuration (grid hash "
                     f"{str(contents.header.get('grid_hash'))[:12]}..., this grid "
                     f"{grid.grid_hash[:12]}...); refusing to resume. Use --force to start over, "
                     "or another --out")
             if contents.header is not None:
-                index_of = grid.index_of()
-                newest: dict[int, dict[str, Any]] = {}
-                for rec in contents.points:
-                    i = index_of.get(rec.get("hash"))
-                    if i is None or rec.get("status") not in STATUS_CODE:
-                        raise SweepInputError(f"{jpath}: point record {rec.get('index')} does not "
-                                              "belong to this grid; the journal is damaged")
-                    newest[i] = rec
-                for i, rec in newest.items():
-                    if not (retry_failed and rec["status"] in FAILURE_STATUSES):
-                        results.put(i, rec)
+                events.extend(_take_journal(contents, jsource, grid, kind, results, retry_failed,
+                                            kept if copying else None))
                 started = contents.header.get("started_utc", started)
-        be = open_backend(backend, workers, scheduler)
+            contents.points = []  # the table holds them now (a big journal's dicts are heavy)
+        elif copying:
+            raise SweepInputError(f"--journal {jsource}: no such file")
+
+        # the whole file once under its temporary name, then removed: every string and
+        # attribute of the real file is checked before any point is computed
+        meta = {"started_utc": started, "finished_utc": "", "workers": workers,
+                "backend": backend, "scheduler": scheduler or "",
+                "fft_backend": "", "fft_effort": "", "fft_threads": ""}
+        meta.update(_fft_meta(grid))
+        try:
+            write_sweep_file(path, grid=grid, table=results, meta=dict(meta, wall_time_s=0.0),
+                             dry_run=True)
+        except Exception as exc:  # noqa: BLE001 - whatever the final write would have hit
+            raise SweepInputError(f"--out {path}: a trial write of the HDF5 file failed, nothing "
+                                  f"was computed ({type(exc).__name__}: "
+                                  f"{' '.join(str(exc).split())[:300]})") from None
+
+        be = open_backend(backend, workers, scheduler, scheduler_timeout)
+        meta["workers"] = be.threads() if be.name == "dask" else workers
+        meta["scheduler"] = be.scheduler or ""
 
         # stale temporary files of this output (a writer killed mid-checkpoint); we hold the lock
         for stale in path.parent.glob(temp_prefix(path) + "*.tmp"):
@@ -500,35 +832,61 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
         header = {"grid_hash": grid.grid_hash, "kind": grid.kind, "name": grid.name,
                   "n_points": grid.size, "grid_file": grid.path, "started_utc": started,
                   "softdrop_version": softdrop_cli.__version__}
-        events: list[str] = []
+        note = {"utc": _utc(), "pid": os.getpid(), "workers": workers, "backend": backend}
         if contents is not None and contents.header is not None:
             old = contents.header.get("softdrop_version")
             if old != softdrop_cli.__version__:
                 events.append(f"note: the journal was started by softdrop {old}, "
                               f"this is {softdrop_cli.__version__}")
             if contents.torn:
-                events.append(f"note: dropped a torn last line of {jpath.name} (that point is "
+                events.append(f"note: dropped a torn last line of {jsource.name} (that point is "
                               "computed again)")
-            journal = Journal.resume(jpath, contents, {"utc": _utc(), "pid": os.getpid(),
-                                                       "workers": workers, "backend": backend})
+        if contents is not None and contents.header is not None and not copying:
+            journal = Journal.resume(jpath, contents, note)
         else:
             journal = Journal.create(jpath, header)
+            if copying:
+                journal.append({"type": "resume", **note, "from_journal": str(jsource)})
+                for rec in kept:
+                    journal.append({k: v for k, v in rec.items() if k != "checksum"})
 
         n_resumed = len(results)
         todo = [i for i in range(grid.size) if i not in results]
         computed = 0
         last_write = time.perf_counter()
-        meta = {"started_utc": started, "finished_utc": "",
-                "workers": be.threads() if be.name == "dask" else workers,
-                "backend": backend, "scheduler": scheduler or "",
-                "fft_backend": "", "fft_effort": "", "fft_threads": ""}
-        meta.update(_fft_meta(grid))
+        checkpoint_failed = False
 
         def write(final: bool) -> None:
             m = dict(meta, wall_time_s=time.perf_counter() - t_start)
             if final:
                 m["finished_utc"] = _utc()
             write_sweep_file(path, grid=grid, table=results, meta=m)
+
+        def checkpoint() -> None:
+            """A checkpoint that fails is a note: the journal holds every point."""
+            nonlocal checkpoint_failed
+            try:
+                write(final=False)
+            except Exception as exc:  # noqa: BLE001 - disk full, ...; the final write reports
+                if not checkpoint_failed:
+                    msg = (f"note: a checkpoint of {path.name} could not be written "
+                           f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]}); the "
+                           f"points are safe in {jpath.name}, the sweep goes on")
+                    events.append(msg)
+                    progress.note(msg)
+                checkpoint_failed = True
+            else:
+                checkpoint_failed = False
+
+        def final_write(final: bool) -> None:
+            try:
+                write(final=final)
+            except Exception as exc:  # noqa: BLE001
+                raise SweepWriteError(
+                    f"cannot write {path}: {type(exc).__name__}: "
+                    f"{' '.join(str(exc).split())[:300]}; all {len(results)} finished points "
+                    f"are kept in {jpath}; write the file elsewhere with: softdrop sweep "
+                    f"{grid.path} --resume --journal {jpath} --out OTHER.h5") from None
 
         def on_result(raw: dict[str, Any], attempt: int) -> bool:
             nonlocal computed, last_write
@@ -543,7 +901,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
             computed += 1
             progress.advance(record)
             if checkpoint_s >= 0 and time.perf_counter() - last_write >= checkpoint_s:
-                write(final=False)
+                checkpoint()
                 last_write = time.perf_counter()
             return fail_fast and record["status"] in FAILURE_STATUSES
 
@@ -561,10 +919,10 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
                                   point_fn=point_fn)
         except KeyboardInterrupt:
             progress.stop()
-            write(final=False)
+            checkpoint()
             raise
         progress.stop()
-        write(final=not stopped and len(results) == grid.size)
+        final_write(final=not stopped and len(results) == grid.size)
         counts = results.counts()
         return SweepReport(out=path, journal=jpath, n_points=grid.size, counts=counts,
                            n_computed=computed, n_resumed=n_resumed,
@@ -576,6 +934,47 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
         if be is not None:
             be.close()
         lock.release()
+
+
+MAX_RECORD_NOTES = 10
+
+
+def _take_journal(contents: Any, jsource: Path, grid: Grid, kind: Kind, results: ResultTable,
+                  retry_failed: bool, kept: list[dict[str, Any]] | None) -> list[str]:
+    """Put the journal's records into ``results`` (the newest record of a point counts; a point
+    whose newest record is rejected is computed again); ``kept`` collects the accepted records
+    (for --journal). Returns the notes about rejected records."""
+    index_of = grid.index_of()
+    newest: dict[int, tuple[dict[str, Any] | None, int, str]] = {}
+    records = [(rec, line, why) for line, rec, why in contents.rejected]
+    records += [(rec, line, "") for rec, line in zip(contents.points, contents.point_lines)]
+    records.sort(key=lambda t: t[1])
+    for rec, line, why in records:
+        why = why or record_problem(rec, kind) or ""
+        i = index_of.get(rec.get("hash")) if isinstance(rec, dict) else None
+        if i is None:
+            i = rec.get("index") if isinstance(rec, dict) else None
+            if not why:  # a sound record of another grid: the journal does not fit
+                raise SweepInputError(f"{jsource}:{line}: point record {i} does not belong to "
+                                      "this grid; the journal is damaged")
+            if not (isinstance(i, int) and 0 <= i < grid.size):
+                i = -line  # cannot be placed: only reported
+        newest[i] = (None if why else rec, line, why)
+    notes = []
+    for i, (rec, line, why) in sorted(newest.items(), key=lambda t: t[1][1]):
+        if rec is None:
+            shown = f"point {i}" if i >= 0 else "a point"
+            notes.append(f"note: {jsource.name}:{line}: the record of {shown} {why}; not used, "
+                         "the point is computed again")
+            continue
+        if kept is not None:
+            kept.append(rec)
+        if not (retry_failed and rec["status"] in FAILURE_STATUSES):
+            results.put(i, rec)
+    if len(notes) > MAX_RECORD_NOTES:
+        notes = notes[:MAX_RECORD_NOTES] + [f"note: ... and {len(notes) - MAX_RECORD_NOTES} more "
+                                            f"rejected records in {jsource.name}"]
+    return notes
 
 
 def _fft_meta(grid: Grid) -> dict[str, Any]:
