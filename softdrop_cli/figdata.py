@@ -80,6 +80,11 @@ class SweepData:
         return str(self.scene.get("gradient", {}).get("property", "none"))
 
     @property
+    def gradient_model(self) -> str:
+        """numerics.gradient_model of the sweep ("auto" for files written before it existed)."""
+        return str(self.scene.get("numerics", {}).get("gradient_model", "auto"))
+
+    @property
     def shape(self) -> tuple[int, ...]:
         return tuple(self.status.shape)
 
@@ -167,8 +172,17 @@ class Inventory:
     benches: list[BenchData] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
 
-    def of(self, kind: str, prop: str | None = None) -> list[SweepData]:
-        return [s for s in self.sweeps if s.kind == kind and (prop is None or s.prop == prop)]
+    def of(self, kind: str, prop: str | None = None, model: str = "answer") -> list[SweepData]:
+        """Sweeps of a kind (and graded property).  ``model``: "answer" (default) the sweeps
+        the figures and claims use, solved with gradient_model auto or full; "first_order"
+        the paper's expansion (for the first-order-vs-full table); "any"."""
+        def keep(s):
+            if model == "any":
+                return True
+            return (s.gradient_model == "first_order") == (model == "first_order")
+
+        return [s for s in self.sweeps if s.kind == kind and (prop is None or s.prop == prop)
+                and keep(s)]
 
 
 def _read_sweep(path: str, h5: Any) -> SweepData:

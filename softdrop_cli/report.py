@@ -378,6 +378,48 @@ def claims(inv: fd.Inventory) -> list[Claim]:
 
 
 # --------------------------------------------------------------------------------------------
+# the paper's expansion against the full model
+# --------------------------------------------------------------------------------------------
+
+FO_QUANTITY = {"asymmetry": ("delta_theta_deg", "delta_theta_model_error_deg", "Δθ (deg)"),
+               "threshold": ("threshold_relative_variation",
+                             "threshold_relative_variation_model_error", "threshold |a|/mean")}
+
+
+def first_order_vs_full(inv: fd.Inventory) -> list[dict]:
+    """Rows pairing each point of a first-order sweep (gradient_model = "first_order") with the
+    same point of a full-model sweep (same kind, property, axes and coordinates): the two
+    values, their difference and the first-order result's own modelling-error estimate."""
+    rows = []
+    for kind, (name, model_name, label) in FO_QUANTITY.items():
+        for fo in inv.of(kind, model="first_order"):
+            for full in inv.of(kind, fo.prop):
+                if full.axes != fo.axes:
+                    continue
+                index = {}
+                for ax in fo.axes:
+                    def find(v, grid=full.coords[ax]):
+                        hits = np.flatnonzero(np.isclose(grid, v, rtol=1e-9, atol=1e-12))
+                        return int(hits[0]) if hits.size else None
+                    index[ax] = [find(float(v)) for v in fo.coords[ax]]
+                for pos in np.ndindex(fo.shape):
+                    other = tuple(index[ax][i] for ax, i in zip(fo.axes, pos))
+                    if None in other:
+                        continue
+                    a, b = fo.data[name][pos], full.data[name][other]
+                    if not (math.isfinite(a) and math.isfinite(b)):
+                        continue
+                    where_txt = ", ".join(f"{ax} = {_g(fo.coords[ax][i])}" for ax, i in zip(fo.axes, pos))
+                    rows.append({"kind": kind, "prop": fo.prop, "where": where_txt, "label": label,
+                                 "first_order": a, "full": b, "difference": a - b,
+                                 "model_error": fo.data.get(model_name, np.full(fo.shape, np.nan))[pos],
+                                 "full_error": full.data.get(name + "_error",
+                                                             np.full(full.shape, np.nan))[other]})
+                break
+    return rows
+
+
+# --------------------------------------------------------------------------------------------
 # modelling choices the paper leaves open
 # --------------------------------------------------------------------------------------------
 
@@ -543,9 +585,23 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
     for c in ch:
         lines.append(f"| {_cell(c.choice)} | {_cell(c.ours)} | {_cell(c.alternatives)} | "
                      f"{_cell(c.effect)} | {_cell(c.error)} |")
-    lines += ["", "The O(a) model is linear in the gradient amplitude: Δθ grows linearly and "
-              "large relative variations (the paper's 0–60 %) are formally outside its validity; "
-              "at G = 1 kPa the surface-energy threshold is crossed at ~2 % (Fig. dalpha, inset).", ""]
+    fo_rows = first_order_vs_full(inv)
+    lines += ["", "## The paper's first-order expansion against the full model", "",
+              "Every claim above is judged on the full model (all orders in the gradient "
+              "amplitude; `numerics.gradient_model = \"auto\"`).  The paper's method expands in "
+              "the amplitude a; here the same points solved both ways, with the expansion's own "
+              "modelling-error estimate (from a full-model solve of the same scene).", ""]
+    if fo_rows:
+        lines += ["| gradient | point | quantity | first order | full model | difference | "
+                  "first-order model error (est.) | full-model error (est.) |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in fo_rows:
+            lines.append(f"| {LABEL.get(r['prop'], r['prop'])} | {_cell(r['where'])} | {r['label']} | "
+                         f"{_g(r['first_order'], 6)} | {_g(r['full'], 6)} | {_g(r['difference'], 3)} | "
+                         f"{_g(r['model_error'], 2)} | {_g(r['full_error'], 2)} |")
+    else:
+        lines.append("not available: no first-order sweep with a full-model counterpart")
+    lines.append("")
     if figure_names:
         lines += ["## Figures", ""]
         for name in figure_names:

@@ -196,57 +196,6 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
     return split_trapezoid(dx, f, line_nodes, limits, coeffs)
 
 
-def clapeyron_energy_physical(dx, x, u, w, u_x, w_x, loads: ContactLoads, tension, tension_slope,
-                              k2, line_nodes, half_jumps, log_coeffs):
-    """Elastic energy of the layer from its surface fields (Clapeyron), in physical space.
-
-    E_el = 1/2 int (tau.n).v dx with tau.n = L + Upsilon (k^2 u_xx, w_xx) at z = h ([stressBCstatic]
-    with Upsilon(x) as written); the tension term integrated by parts on each smooth piece (the
-    delta of u_xx at a kink cancels the jump terms):
-        E_el = 1/2 [W_L - int Upsilon (k^2 u_x^2 + w_x^2) dx - int Upsilon' (k^2 u u_x + w w_x) dx],
-    W_L the work of the contact-line loads and the pressure on the surface displacement.  For a
-    uniform tension this equals ``elastic_energy_boundary``.  ``tension``, ``tension_slope``:
-    Upsilon and Upsilon' (numbers or arrays on the grid x).
-    """
-    ups = np.broadcast_to(np.asarray(tension, dtype=float), u_x.shape)
-    dups = np.broadcast_to(np.asarray(tension_slope, dtype=float), u_x.shape)
-    jl, jr = line_nodes
-    sides = _one_sided_slopes(u_x, w_x, line_nodes, half_jumps)
-    # work of the loads: line forces at the nodes, the pressure (and a linear box load) on
-    # (-R, R), where w is continuous with the inner one-sided slopes at the ends
-    work = (loads.f_left * u[jl] - loads.f_right * u[jr] + loads.n_left * w[jl]
-            + loads.n_right * w[jr])
-    wx_in = (sides[0][1][1], sides[1][0][1])                  # w_x at -R+ and R-
-    work -= loads.pressure * _box_integral(dx, w, jl, jr, wx_in)
-    if loads.box_slope:
-        xw_in = (wx_in[0] * x[jl] + w[jl], wx_in[1] * x[jr] + w[jr])
-        work += loads.box_slope * _box_integral(dx, w * x, jl, jr, xw_in)
-    f1 = ups * (k2 * u_x * u_x + w_x * w_x)
-    f2 = dups * (k2 * u * u_x + w * w_x)
-    lim1, co1, lim2, co2 = [], [], [], []
-    for j, side, logs in zip(line_nodes, sides, log_coeffs):
-        l1, c1, l2, c2 = [], [], [], []
-        for (ux0, wx0), (au, aw) in zip(side, logs):
-            l1.append(ups[j] * (k2 * ux0 * ux0 + wx0 * wx0))
-            c1.append(2.0 * ups[j] * (k2 * ux0 * au + wx0 * aw))
-            l2.append(dups[j] * (k2 * u[j] * ux0 + w[j] * wx0))
-            c2.append(dups[j] * (k2 * u[j] * au + w[j] * aw))
-        lim1.append(l1)
-        co1.append(c1)
-        lim2.append(l2)
-        co2.append(c2)
-    tension_term = (split_trapezoid(dx, f1, line_nodes, lim1, co1)
-                    + split_trapezoid(dx, f2, line_nodes, lim2, co2))
-    return 0.5 * (work - tension_term)
-
-
-def _box_integral(dx, f, jl, jr, inner_slopes):
-    """int_{x_jl}^{x_jr} f dx for f smooth on the closed interval (one-sided at its ends):
-    trapezoid with the Euler-Maclaurin end terms -(dx^2/12) (f'(x_jr-) - f'(x_jl+))."""
-    total = dx * (np.sum(f[jl:jr + 1]) - 0.5 * (f[jl] + f[jr]))
-    return total - dx * dx / 12.0 * (inner_slopes[1] - inner_slopes[0])
-
-
 # --- travelling droplet on a viscoelastic layer (MODEL.md 8) ------------------------------
 
 def _dynamic_half_space(s, loads: ContactLoads, sigma, kappa, tau, exponent):

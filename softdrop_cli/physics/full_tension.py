@@ -28,17 +28,11 @@ the fields are real): the operator is a compact perturbation of the identity who
 in the disc |z - 1| <= |a| max|g~| / sigma at large s (the tension dominates there), so GMRES
 converges at least geometrically at that rate, much faster in practice.
 
-Elastic energy (Clapeyron, [Eelastic_FT] on the full fields): E_el = 1/2 int (tau.n).v dx with
-the traction tau.n = L + Upsilon (k^2 u_xx, w_xx) at the surface; integrating the tension term
-by parts on each smooth piece (the delta of u_xx at a kink cancels the jump terms),
-
-    E_el = 1/2 [ W_L - int Upsilon (k^2 u_x^2 + w_x^2) dx - int Upsilon' (k^2 u u_x + w w_x) dx ],
-
-W_L = f_l u(-R) - f_r u(R) + n_l w(-R) + n_r w(R) - Pi int_{-R}^{R} w dx the work of the loads on
-the surface.  The integrals use the end-point-corrected trapezoid rule of the solid surface
-energy (``energy.split_trapezoid``); W_L uses the field values at the nodes and the box
-integral of the remainder by the same rule.  For a uniform tension this is the boundary form of
-``energy.elastic_energy_boundary`` (tested equal).
+Elastic energy (Clapeyron, [Eelastic_FT] on the full fields): with a uniform modulus the layer's
+elastic energy is (1/2pi) int Re[conj(v^) K(s) v^] ds, K the bare layer's surface stiffness; the
+kept modes by the trapezoid rule, beyond them the kink functions on a half-space (K = 2s) in
+closed form (``elastic_energy_local``; fourth order in dx).  For a uniform tension this is the
+boundary form of ``energy.elastic_energy_boundary`` (tested equal).
 """
 
 from __future__ import annotations

@@ -216,7 +216,8 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
                                       interior=False, fft_factory=fft_factory)
         u_hat = u_hat + a * stiff.u_hat
         w_hat = w_hat + a * stiff.w_hat
-        # ... plus the rest of the series, smooth, on the grid of half the points (same domain)
+        # ... plus the rest of the series, smooth, on the grid with 1/MODULUS_COARSENING of the
+        # points (same domain, same wavenumbers)
         n_c = n // MODULUS_COARSENING
         dx_c = MODULUS_COARSENING * dx
         x_c = dx_c * (np.arange(n_c) - n_c // 2)

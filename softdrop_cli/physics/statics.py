@@ -1,26 +1,32 @@
-"""Equilibrium of a droplet on a uniform soft layer: minimise E_total(theta_l, theta_r) [Edef].
+"""Equilibrium of a droplet on a soft layer: minimise E_total(theta_l, theta_r) [Edef].
 
 Public entry points (SI in, SI out):
 
 * ``evaluate_state(scene, theta_left_rad, theta_right_rad)``: energies and surface profile of a
   prescribed state, no minimising;
-* ``solve_equilibrium(scene)``: the contact angles that minimise the total energy.
+* ``solve_equilibrium(scene)``: the contact angles that minimise the total energy;
+* ``resolve_gradient_model``: which model a scene is solved with ("uniform", "first_order" or
+  "full"; ``numerics.gradient_model = "auto"`` by default).
 
 Both return a ``StaticState`` record (SciPy ``OptimizeResult`` style: values plus ``status`` and
-``message``), with an ``error_estimate`` dict of absolute errors in the same SI units.
+``message``), with an ``error_estimate`` dict of absolute errors in the same SI units, and for a
+first-order result its ``model_error_estimate`` (what the expansion in a neglects, included in
+``error_estimate``).
 
-Error estimates are honest a-posteriori ones: every energy is recomputed on grids with half and
-a quarter of the points (same domain), and the fine-grid error is extrapolated with the observed
-order (``numerics.resolution.richardson_error``; the energies converge at third order); the
-periodic-image error is bounded by the relative field amplitude at the domain edge times the
-energy.  The angle error is obtained the same way from the Newton corrections that the coarser
-grids' energy gradients would make at the fine grid's minimum, plus the minimiser's last step,
-plus the move of the minimum on a domain twice as wide (the asymmetry is more sensitive to the
-periodic images than the energies are).
+Two searches (the method is in docs/method.md):
 
-Minimiser: quasi-Newton iteration in (theta_l, theta_r): a finite-difference Hessian (2e-3 rad
-stencil) at the start, BFGS updates from the central-difference gradients (1e-5 rad) after; the
-grid follows R so that E_total is a smooth function of the angles.  About 30 energy evaluations.
+* uniform layers and the full models: load bases (``basis``) -- five unit-load solves per
+  contact half-width R give every state with that R; the minimum along each curve R = const is
+  exact, and R follows from a model with the liquid energy in closed form
+  (``_equilibrium_on_bases``); the search runs on the grids with 1/4, 1/2 and all the points,
+  whose three minima give the angle errors by Richardson extrapolation;
+* the paper's first-order expansion: quasi-Newton iteration on states (finite-difference
+  Hessian, BFGS updates, central-difference gradients), with the angle errors from the Newton
+  corrections the coarser grids' gradients would make (``_solve_equilibrium_model``).
+
+Energy error estimates are a posteriori in both: every energy on grids with 1/2 and 1/4 of the
+points, extrapolated with the observed order (``numerics.resolution.richardson_error``), plus
+the periodic-image bound.
 """
 
 from __future__ import annotations
@@ -207,9 +213,8 @@ class _Problem:
         self.basis_solves = 0
         self.krylov_iterations = 0
         # Krylov tolerance: the bases' energies enter the R model through differences over
-        # 1e-3 R, so the solver's error in them must be far below 1e-3 of the curvature that
-        # sets R (measured: 1e-9 moved Delta theta by 2e-4 deg at 60 % on a graded surface
-        # energy); the surface-energy solves are cheap, the modulus ones dearer per digit
+        # 1e-3 R, so the solver's error in them must stay far below what that model resolves;
+        # the surface-energy solves are cheap (1e-12), the modulus ones dearer per digit
         modulus = isinstance(self.graded, GradedModulus)
         self.solver_tol = max(1e-12, min(1e-10, 1e-6 * tolerance)) if modulus else 1e-12
         # the solid energy of a graded surface energy holds int Upsilon' u dx, linear in the
@@ -434,7 +439,8 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
     bases E*(R) = L(R) + D(R) with the liquid part L in closed form and the layer's part D
     interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-3 R;
     then three bases at R -+ 1e-3 R and R give a quadratic D whose minimum R* gets the final
-    basis (a cubic through all four estimates how far R* may still be off).  Returns
+    basis (the same quadratic with its middle point replaced by R*'s sample estimates how far R*
+    may still be off).  Returns
     (R*, t*, samples, status, message, R* error, t* Newton step)."""
     nd = problem.nd
     symmetric = problem.graded is None or problem.graded.amplitude == 0.0
