@@ -37,7 +37,7 @@ VALIDATION_NOTE_POINTS = 20_000  # grids this big say "validating" before they a
 
 app = typer.Typer(
     name="softdrop",
-    help="Droplets on soft elastic layers: statics of a 2D droplet (MODEL.md).",
+    help="Droplets on soft elastic layers: statics and dynamics of a 2D droplet on a graded soft layer (docs/model.md).",
     pretty_exceptions_enable=False,
     add_completion=False,
     no_args_is_help=True,
@@ -136,7 +136,7 @@ def main(
     version: bool = typer.Option(False, "--version", callback=_version_callback, is_eager=True,
                                  help="Print the version and exit."),
 ) -> None:
-    """Droplets on soft elastic layers: statics of a 2D droplet (MODEL.md)."""
+    """Droplets on soft elastic layers: statics and dynamics of a 2D droplet on a graded soft layer (docs/model.md)."""
     _json_printed()  # no JSON context left over from an earlier command (in-process callers)
 
 

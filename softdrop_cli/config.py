@@ -187,7 +187,7 @@ class Param:
 
     ``unit`` is the user unit; ``None`` means the unit is that of the graded property
     (``gradient.amplitude``). ``field`` is the attribute of the section's dataclass that receives
-    the SI value. ``source`` says where the default comes from (paper, MODEL.md, our choice).
+    the SI value. ``source`` says where the default comes from (paper, docs/model.md, our choice).
     """
 
     section: str
@@ -232,7 +232,7 @@ PARAMETERS: tuple[Param, ...] = (
     Param("substrate", "surface_energy_mN_m", float, MN_M, _POS, REQUIRED, "surface_energy_N_m",
           "mean solid surface energy = surface stress gamma_s", "paper: 40 mN/m (stiffness case)"),
     Param("substrate", "surface_stiffness_k2", float, NONE, _POS, 1.0, "surface_stiffness_k2",
-          "tangential surface stiffness k^2 (dimensionless)", "our choice (MODEL.md 3; not in paper)"),
+          "tangential surface stiffness k^2 (dimensionless)", "our choice (docs/model.md 3; not in paper)"),
     # [droplet]
     Param("droplet", "area_um2", float, UM2, _POS, REQUIRED, "area_m2",
           "droplet cross-sectional area A", "paper: 600*pi um^2"),
@@ -259,7 +259,7 @@ PARAMETERS: tuple[Param, ...] = (
           "contact-angle difference that starts motion", "paper: 1.8 deg"),
     Param("motion", "dissipation", str, NONE, Choice(("full", "paper")), "full", "dissipation",
           "dissipated power: full = integral of tau:eps_dot, paper = [Psolid2] (half of it)",
-          "our choice (MODEL.md 8)"),
+          "our choice (docs/model.md 9)"),
     # [numerics]
     Param("numerics", "tolerance", float, NONE, Range(1e-13, 1e-2, False, False), 1e-8,
           "tolerance", "accuracy target passed to the solver (tolerance=)", "our choice"),

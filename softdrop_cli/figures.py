@@ -329,7 +329,7 @@ def _velocity_panel(ax: Any, inv: fd.Inventory, prop: str, color, notes: list[st
     style = [Line2D([], [], color="0.3", ls="-", marker="o"),
              Line2D([], [], color="0.3", ls="--", marker="o", mfc="white"),
              Line2D([], [], color="0.3", ls=":")]
-    style_labels = [r"full dissipation $\iint\tau:\dot\varepsilon$ (MODEL.md 8)",
+    style_labels = [r"full dissipation $\iint\tau:\dot\varepsilon$ (docs/model.md 9)",
                     "paper's [Psolid2] (half of it)", "threshold gradient (|Δθ| = 1.8°)"]
     # below the axes: never on the data
     ax.legend([handles[m] for m in means] + style,
@@ -372,7 +372,7 @@ def _tip(sc: fd.SceneData, side: int) -> tuple[float, float]:
 
 def _liquid(sc: fd.SceneData, side: int, length: float) -> tuple[list[float], list[float]]:
     """A short piece of the liquid surface leaving the contact line at its contact angle
-    (measured from the far-field horizontal, MODEL.md 2): shows the angles and their asymmetry."""
+    (measured from the far-field horizontal, docs/model.md 2): shows the angles and their asymmetry."""
     theta = math.radians(sc.values["theta_left_deg" if side < 0 else "theta_right_deg"])
     x0, y0 = _tip(sc, side)
     return [x0, x0 - side * length * math.cos(theta)], [y0, y0 + length * math.sin(theta)]

@@ -6,7 +6,7 @@ one row per claim of the paper with our computed number, its error estimate and 
 stiffness gradient while its solver is not available). Every verdict follows a rule stated in the
 row, fixed in this file; nothing is tuned to the outcome.
 
-Then the modelling choices the paper leaves open (MODEL.md), each with its effect measured from
+Then the modelling choices the paper leaves open (docs/model.md), each with its effect measured from
 the small sweeps of ``configs/fig_model_*.toml`` and the dissipation-convention pairs of the
 velocity sweeps.
 """
@@ -276,7 +276,7 @@ def _claim_exponent(inv: fd.Inventory, prop: str) -> Claim:
     c.verdict = HOLDS if abs(med - b0) <= B_TOLERANCE else FAILS
     if len(per) > 1:
         c.notes.append(f"b depends on the mean: {bs.min():.3f}–{bs.max():.3f} over {sym} = "
-                       f"{per[0][0]:g}–{per[-1][0]:g}; small-v theory (MODEL.md 9.8): b → 1/n = 1.5")
+                       f"{per[0][0]:g}–{per[-1][0]:g}; small-v theory (docs/model.md 10.8): b → 1/n = 1.5")
     return c
 
 
@@ -425,7 +425,7 @@ def first_order_vs_full(inv: fd.Inventory) -> list[dict]:
 
 
 def _k2_choice(inv: fd.Inventory) -> Choice:
-    ch = Choice("tangential surface stiffness k² (MODEL.md 3; not in the paper)", "k² = 1",
+    ch = Choice("tangential surface stiffness k² (docs/model.md 3; not in the paper)", "k² = 1",
                 "k² = 0.5, 2", NA, "-")
     thr = [f for f in inv.of("threshold", "surface_energy") if f.axes == ["surface_stiffness_k2"]]
     vel = [f for f in inv.of("velocity", "surface_energy") if f.axes == ["surface_stiffness_k2"]]
@@ -464,7 +464,7 @@ def _k2_choice(inv: fd.Inventory) -> Choice:
 
 
 def _dissipation_choice(inv: fd.Inventory) -> Choice:
-    ch = Choice("dissipation convention (MODEL.md 8)", "full ∬τ:ε̇ (= work rate of the loads)",
+    ch = Choice("dissipation convention (docs/model.md 9)", "full ∬τ:ε̇ (= work rate of the loads)",
                 "paper's [Psolid2] = ½∬τ:ε̇", NA, "-")
     ratios, errs, db = [], [], []
     n_exp = []
@@ -500,7 +500,7 @@ def _dissipation_choice(inv: fd.Inventory) -> Choice:
 
 
 def _profile_choice(inv: fd.Inventory) -> Choice:
-    ch = Choice("gradient definition (MODEL.md 7): the paper's axis 'gradient' is undefined",
+    ch = Choice("gradient definition (docs/model.md 8): the paper's axis 'gradient' is undefined",
                 "maximum slope a·max|g̃'| = 2a/(πL) of the arctan profile",
                 "a/L, total variation 2a; tanh or linear-ramp profiles (same L)", NA, "-")
     ref, _ = fd.threshold_series(inv, "surface_energy")
@@ -542,11 +542,11 @@ def modelling_choices(inv: fd.Inventory) -> list[Choice]:
         _k2_choice(inv),
         _dissipation_choice(inv),
         _profile_choice(inv),
-        Choice("Young's angle θY (MODEL.md 1)", "90° (f = γ cos θ)", "-", "not measured here", "-"),
-        Choice("contact half-width R (MODEL.md 2)", "R = (ρ/2)(sin θl + sin θr): exact vertical "
+        Choice("Young's angle θY (docs/model.md 1)", "90° (f = γ cos θ)", "-", "not measured here", "-"),
+        Choice("contact half-width R (docs/model.md 2)", "R = (ρ/2)(sin θl + sin θr): exact vertical "
                "force balance", "-", "not measured here", "-"),
-        Choice("solid surface energy (MODEL.md 6)", "exact square root of the arc length",
-               "quadratic expansion", "moves the angles by degrees (MODEL.md 6); not re-measured here",
+        Choice("solid surface energy (docs/model.md 7)", "exact square root of the arc length",
+               "quadratic expansion", "moves the angles by degrees (docs/model.md 7); not re-measured here",
                "-"),
     ]
 
@@ -566,7 +566,7 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
     now = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     lines = ["# Reproduction report", "",
              "Bardall et al., *Gradient Induced Droplet Motion Over Soft Solids* "
-             "(`gradient-droplet-motion.tex`), reproduced with softdrop "
+             "(*Gradient Induced Droplet Motion Over Soft Solids*), reproduced with softdrop "
              f"{softdrop_cli.__version__} ({now}; `softdrop report`, generated: do not edit). "
              "Numbers come from the HDF5 files listed at the end; the verdict rules are fixed in "
              "`softdrop_cli/report.py` and stated in each row.", "",
@@ -579,7 +579,7 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
     for n, c in enumerate(cl, 1):
         lines.append(f"{n}. *{c.claim}* — rule: {c.rule}."
                      + "".join(f" Note: {x}." for x in c.notes))
-    lines += ["", "## Modelling choices the paper leaves open (MODEL.md), effect measured", "",
+    lines += ["", "## Modelling choices the paper leaves open (docs/model.md), effect measured", "",
               "| choice | ours | alternatives | measured effect | error estimate |",
               "|---|---|---|---|---|"]
     for c in ch:

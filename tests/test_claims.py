@@ -1,5 +1,5 @@
 """The paper's claims that hold in our computation, asserted on computed numbers with the paper's
-parameters (MODEL.md 1).  Claims that do not hold are reported (README, figures/REPORT.md), not
+parameters (docs/model.md 1).  Claims that do not hold are reported (README, figures/REPORT.md), not
 asserted: see the reproduction table."""
 
 import math

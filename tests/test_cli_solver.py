@@ -1,6 +1,6 @@
 """The CLI with the REAL static solver (softdrop_cli.physics.statics), end to end.
 
-Checks units and wiring against closed forms of MODEL.md 2 (droplet arc), which hold for any
+Checks units and wiring against closed forms of docs/model.md 2 (droplet arc), which hold for any
 correct solver: these are not tests of the physics kernel's accuracy.
 """
 
@@ -32,7 +32,7 @@ def run_json(*args: str) -> dict:
 
 def test_state_at_90_90_matches_the_arc_closed_form():
     rec = run_json("--theta-left", "90", "--theta-right", "90")
-    # MODEL.md 2: theta_l = theta_r = 90 deg gives rho = R = 34.641 um, Pi = 1847.5 Pa
+    # docs/model.md 2: theta_l = theta_r = 90 deg gives rho = R = 34.641 um, Pi = 1847.5 Pa
     assert rec["mode"] == "evaluate" and rec["status"] == "ok"
     assert rec["theta_left_deg"] == pytest.approx(90.0, abs=1e-12)
     assert rec["contact_half_width_um"] == pytest.approx(34.641, abs=1e-3)

@@ -1,4 +1,4 @@
-"""Dynamics on a power-law viscoelastic layer (MODEL.md 8; oracles 6, 7, 8)."""
+"""Dynamics on a power-law viscoelastic layer (docs/model.md 9; oracles 6, 7, 8)."""
 
 import dataclasses
 import math

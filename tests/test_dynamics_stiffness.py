@@ -1,4 +1,4 @@
-"""The moving droplet on a stiffness gradient (MODEL.md 8 with G~; ``physics.stiffness_moving``).
+"""The moving droplet on a stiffness gradient (docs/model.md 9 with G~; ``physics.stiffness_moving``).
 
 Oracles: the static stiffness solver (v -> 0: a separate code path, ``stiffness``), the uniform
 travelling layer with a rescaled modulus (a constant g~ is a uniform modulus change, exact to all

@@ -1,4 +1,4 @@
-"""Energies (MODEL.md 6, oracles 2 and 9): convergence orders of each numerical knob, volume vs
+"""Energies (docs/model.md 7, oracles 2 and 9): convergence orders of each numerical knob, volume vs
 boundary form, analytic tail.  Paper scene at fixed, slightly asymmetric angles."""
 
 import math

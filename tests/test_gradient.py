@@ -1,4 +1,4 @@
-"""Graded substrates (MODEL.md 5, 7; oracles 3, 4, 9): the paper's claims on Delta theta.
+"""Graded substrates (docs/model.md 6, 7; oracles 3, 4, 9): the paper's claims on Delta theta.
 
 Surface-energy gradient gamma_s(x) = mean + a (2/pi) arctan(x/L) on the paper's scene.
 """

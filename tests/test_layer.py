@@ -1,4 +1,4 @@
-"""Layer response (MODEL.md 4, oracle 1): closed-form kernels, limits, no overflow."""
+"""Layer response (docs/model.md 4, oracle 1): closed-form kernels, limits, no overflow."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Statics of a uniform layer (MODEL.md 2, 7; oracles 3, 5): geometry, symmetry, rigid limit,
+"""Statics of a uniform layer (docs/model.md 2, 7; oracles 3, 5): geometry, symmetry, rigid limit,
 unit neutrality, honest error estimates, failure statuses and hard parameter cases."""
 
 import dataclasses
@@ -17,7 +17,7 @@ PAPER = StaticScene(thickness_m=50e-6, shear_modulus_Pa=1000.0, surface_energy_N
                     surface_stiffness_k2=1.0, area_m2=600 * math.pi * 1e-12, surface_tension_N_m=0.064)
 
 
-# --- geometry (MODEL.md 2) ---------------------------------------------------------------
+# --- geometry (docs/model.md 2) ---------------------------------------------------------------
 
 def test_half_disc_numbers_of_model_md():
     arc = droplet_arc(math.pi / 2, math.pi / 2, PAPER.area_m2, PAPER.surface_tension_N_m)
@@ -86,7 +86,7 @@ def test_energy_parts_add_up_and_volume_equals_boundary():
     assert st.energy_total_J_m == pytest.approx(
         st.energy_elastic_J_m + st.energy_solid_surface_J_m + st.energy_liquid_J_m, rel=1e-15)
     assert st.energy_elastic_volume_J_m == pytest.approx(st.energy_elastic_J_m, rel=1e-12)
-    # MODEL.md 6: E_total ~ 7.6e-6 J/m on the paper's defaults
+    # docs/model.md 7: E_total ~ 7.6e-6 J/m on the paper's defaults
     assert st.energy_total_J_m == pytest.approx(7.6e-6, rel=0.02)
 
 

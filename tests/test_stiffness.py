@@ -1,4 +1,4 @@
-"""Stiffness gradient G(x) = Gbar + a g~(x): the O(a) correction (MODEL.md 5, 6; oracles 2, 4, 9).
+"""Stiffness gradient G(x) = Gbar + a g~(x): the O(a) correction (docs/model.md 6, 6; oracles 2, 4, 9).
 
 Independent oracles: the uniform modulus change (g~ = 1: the O(a) field is d/dG of the
 closed-form uniform solution), closed-form exponential integrals, and an all-orders

@@ -1,4 +1,4 @@
-"""Grid choice from a scene's own length scales and the tolerance (MODEL.md 4, 6).
+"""Grid choice from a scene's own length scales and the tolerance (docs/model.md 4, 6).
 
 Nondimensional (lengths / h).  Length scales of a uniform scene:
 

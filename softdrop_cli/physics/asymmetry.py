@@ -1,4 +1,4 @@
-"""Contact-angle asymmetry and the threshold gradient (MODEL.md 7, Fig. "dalpha").
+"""Contact-angle asymmetry and the threshold gradient (docs/model.md 8, Fig. "dalpha").
 
 * ``asymmetry_curve``: Delta theta = theta_r - theta_l at equilibrium against the relative
   variation |a|/mean of the graded property (warm-started solves along a).
@@ -88,7 +88,7 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                        fft_options: dict | None = None, max_solves: int = 25,
                        amplitude_fraction_max: float = 1.0 - 1e-3,
                        gradient_model: str = "auto") -> ThresholdResult:
-    """Smallest a > 0 with |Delta theta(a)| = threshold (MODEL.md 7).
+    """Smallest a > 0 with |Delta theta(a)| = threshold (docs/model.md 8).
 
     ``gradient_model`` as ``statics.solve_equilibrium``, per equilibrium (``auto`` may use the
     expansion at the small amplitudes of the search and the full model at the answer; the

@@ -85,7 +85,7 @@ def half_width_of(theta_mean: float, t: float, area: float) -> float:
 
 
 def angles_at(half_width: float, t: float, area: float) -> tuple[float, float]:
-    """(theta_l, theta_r) with theta_r - theta_l = t and contact half-width R (MODEL.md 2).
+    """(theta_l, theta_r) with theta_r - theta_l = t and contact half-width R (docs/model.md 2).
 
     R decreases monotonically with the mean angle at fixed t (from infinity at theta -> 0 to 0
     at theta_l + theta_r -> 2 pi), so the mean angle is the unique root in (|t|/2, pi - |t|/2).

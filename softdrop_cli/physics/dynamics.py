@@ -1,4 +1,4 @@
-"""Droplet motion on a power-law viscoelastic layer (paper section 3, MODEL.md 8).
+"""Droplet motion on a power-law viscoelastic layer (paper section 3, docs/model.md 9).
 
 The droplet keeps the static equilibrium angles (and R, Pi) found at X = 0 and travels at speed
 v; the layer responds with g = G (1 + (i omega t_v)^n), omega = -s v ([complex_gmod],
@@ -103,7 +103,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
                      threshold_deg: float = 1.8, dissipation: str = "full",
                      tolerance: float = 1e-8, fft_options: dict | None = None,
                      static: StaticState | None = None) -> VelocityResult:
-    """Steady speed of the droplet (MODEL.md 8) or its pinned / no_root status."""
+    """Steady speed of the droplet (docs/model.md 9) or its pinned / no_root status."""
     t0 = time.perf_counter()
     nan = math.nan
 
@@ -209,7 +209,7 @@ def single_line_force(c: float, sigma: float, kappa: float, tau: float, exponent
     Returns (drag_full, rotation): the full dissipation per unit v, 2∫ s (s tau)^n sin(n pi/2) D ds
     with D the |eps|^2 density of the interior solution, and the ridge rotation phi, minus the
     mean of the one-sided slopes at the line, phi = (1/pi)∫ s Im(w^) ds (the surface response).
-    Integrated by adaptive quadrature in log s (MODEL.md 9.6 compares both with Karpitschka et
+    Integrated by adaptive quadrature in log s (docs/model.md 10.6 compares both with Karpitschka et
     al. 2015).
     """
     from scipy.integrate import quad

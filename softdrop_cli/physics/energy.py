@@ -196,7 +196,7 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
     return split_trapezoid(dx, f, line_nodes, limits, coeffs)
 
 
-# --- travelling droplet on a viscoelastic layer (MODEL.md 8) ------------------------------
+# --- travelling droplet on a viscoelastic layer (docs/model.md 9) ------------------------------
 
 def _dynamic_half_space(s, loads: ContactLoads, sigma, kappa, tau, exponent):
     """Half-space |eps|^2 density with the complex modulus, split into (non-oscillating part,
@@ -259,7 +259,7 @@ def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, t
 
 def travelling_energy_and_drag(s, t_hat, n_hat, u_hat, w_hat, modulus, loads: ContactLoads,
                                sigma, kappa, tau, exponent):
-    """The travelling load on the uniform viscoelastic layer (MODEL.md 8), nondimensional.
+    """The travelling load on the uniform viscoelastic layer (docs/model.md 9), nondimensional.
 
     ``s`` the grid's n/2 + 1 wavenumbers, ``modulus`` g(s)/G there (``layer.complex_modulus``),
     (``u_hat``, ``w_hat``) the surface response to (``t_hat``, ``n_hat``).  Returns

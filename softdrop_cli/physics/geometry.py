@@ -1,4 +1,4 @@
-"""Droplet geometry: a circular liquid arc of given area and contact angles (MODEL.md section 2).
+"""Droplet geometry: a circular liquid arc of given area and contact angles (docs/model.md 2).
 
 Given the contact angles theta_l, theta_r and the cross-sectional area A, with Theta = theta_l +
 theta_r the arc subtends the angle Theta and
@@ -39,7 +39,7 @@ def _theta_minus_sin(theta: float) -> float:
 
 
 def droplet_arc(theta_left: float, theta_right: float, area: float, surface_tension: float) -> DropletArc:
-    """Arc radius, arc length, Laplace pressure and contact half-width (MODEL.md section 2).
+    """Arc radius, arc length, Laplace pressure and contact half-width (docs/model.md 2).
 
     Angles in rad, each in (0, pi); ``area`` in length^2; ``surface_tension`` in force/length.
     """

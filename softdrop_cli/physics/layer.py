@@ -1,4 +1,4 @@
-"""Response of an incompressible elastic layer with surface tension (MODEL.md section 4).
+"""Response of an incompressible elastic layer with surface tension (docs/model.md 4).
 
 Nondimensional throughout: lengths / h, stresses / G (G the mean shear modulus), so line forces
 and surface tensions are in units of G h.  Fourier convention f^(s) = ∫ f(x) e^{-isx} dx, fields
@@ -11,7 +11,7 @@ kappa = k^2 sigma  ([stressBCstatic] with Upsilon d_xx w and k^2 Upsilon d_xx u)
 
 Two independent forms are implemented, and the tests hold them against each other:
 
-* ``surface_compliance``: the closed-form surface compliance of MODEL.md 4 (no surface tension),
+* ``surface_compliance``: the closed-form surface compliance of docs/model.md 4 (no surface tension),
   (u^, w^) = [[S+, 2i s^2], [-2i s^2, S-]] (T^, N^) / (2 s Delta),
   Delta = cosh 2s + 2 s^2 + 1, S+- = sinh 2s +- 2s, written with e2 = exp(-2s) so that nothing
   overflows for any s (up to 1e6 and beyond), with the s -> 0 limit u^ = T^, w^ = 0 (h/G = 1).
@@ -42,7 +42,7 @@ def _s_minus_series(s):
 
 
 def complex_modulus(s, tau: float, exponent: float):
-    """g/G = 1 + (i omega t_v)^n at omega = -s v ([complex_gmod], MODEL.md 8), s >= 0.
+    """g/G = 1 + (i omega t_v)^n at omega = -s v ([complex_gmod], docs/model.md 9), s >= 0.
 
     tau = v t_v / h (v > 0, s nondimensional): (-i s tau)^n = (s tau)^n e^{-i n pi/2}; negative s
     is the complex conjugate (real fields).
@@ -52,7 +52,7 @@ def complex_modulus(s, tau: float, exponent: float):
 
 
 def surface_compliance(s: np.ndarray):
-    """Closed-form surface compliance without surface tension, MODEL.md section 4.
+    """Closed-form surface compliance without surface tension, docs/model.md 4.
 
     Returns ``(c_tt, c_tn, c_nn)`` for s >= 0 with u^ = c_tt T^ + c_tn N^ and
     w^ = -c_tn T^ + c_nn N^ (c_tn is purely imaginary).  Finite for every s >= 0.

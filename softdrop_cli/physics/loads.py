@@ -1,4 +1,4 @@
-"""Contact-line loads and their Fourier transforms ([flr], [stressBCstatic], MODEL.md section 3).
+"""Contact-line loads and their Fourier transforms ([flr], [stressBCstatic], docs/model.md 3).
 
 Nondimensional: line forces in units of G h, pressure in units of G, lengths in units of h.
 With f^(s) = ∫ f e^{-isx} dx:

@@ -1,4 +1,4 @@
-"""Physical parameters of one static scene, in SI units (MODEL.md section 1).
+"""Physical parameters of one static scene, in SI units (docs/model.md 1).
 
 The config layer converts user units (um, kPa, mN/m) into these once; everything in
 ``softdrop_cli.physics`` works from them.
@@ -35,7 +35,7 @@ class StaticScene:
         thickness_m: layer thickness h [m].
         shear_modulus_Pa: mean shear modulus G [Pa].
         surface_energy_N_m: mean solid surface energy = surface stress Upsilon [N/m].
-        surface_stiffness_k2: dimensionless tangential surface stiffness k^2 (> 0), MODEL.md 3.
+        surface_stiffness_k2: dimensionless tangential surface stiffness k^2 (> 0), docs/model.md 3.
         area_m2: droplet cross-sectional area A [m^2].
         surface_tension_N_m: liquid surface tension gamma [N/m].
         gradient: the graded property, or None for a uniform substrate.  The mean values are

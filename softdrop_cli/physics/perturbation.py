@@ -1,4 +1,4 @@
-"""First-order (O(a)) corrections for a graded substrate (MODEL.md 5).
+"""First-order (O(a)) corrections for a graded substrate (docs/model.md 6).
 
 Surface-energy gradient [BVP1_Y], [MNY]: with Upsilon(x) = sigma + a g~(x) the O(a) problem is
 the uniform layer (tension sigma) under the extra surface loads

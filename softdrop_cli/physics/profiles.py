@@ -1,4 +1,4 @@
-"""Gradient profiles g~(x) of a graded substrate property ([Gvar], [Yvar], MODEL.md 1).
+"""Gradient profiles g~(x) of a graded substrate property ([Gvar], [Yvar], docs/model.md 1).
 
 A graded property is  P(x) = P_mean + a g~(x)  with g~ odd, g~(+-inf) = +-1 (so the property
 varies by 2a in total) and maximum slope g~'(0) / L.  The paper's profile is (2/pi) arctan(x/L);

@@ -1,4 +1,4 @@
-"""Closed-form reference solutions and limits (MODEL.md section 9): one truth for the tests,
+"""Closed-form reference solutions and limits (docs/model.md 10): one truth for the tests,
 the docs and the benchmarks.  These are written as literally as possible from their sources,
 with plain cosh/sinh (valid for moderate s h), never via the production code paths.
 """
@@ -11,7 +11,7 @@ import numpy as np
 
 
 def normal_kernel_k2_zero(s, thickness, shear_modulus, surface_tension):
-    """w^(s, h) / N^(s) for k^2 = 0 and no tangential load (MODEL.md 4):
+    """w^(s, h) / N^(s) for k^2 = 0 and no tangential load (docs/model.md 4):
 
         w^ = N^ / (Upsilon s^2 + 2 G |s| (cosh 2sh + 2 s^2 h^2 + 1)/(sinh 2sh - 2sh)).
 
@@ -30,7 +30,7 @@ def half_space_normal_kernel(s, shear_modulus, surface_tension):
 
 
 def layer_compliance_plain(s, thickness, shear_modulus):
-    """The tension-free compliance matrix of MODEL.md 4 with plain cosh/sinh (s h <~ 300):
+    """The tension-free compliance matrix of docs/model.md 4 with plain cosh/sinh (s h <~ 300):
 
         (u^, w^) = [[S+, 2i s^2 h^2], [-2i s^2 h^2, S-]] (T^, N^) / (2 G s Delta).
     Returns (c_tt, c_tn, c_nt, c_nn).
@@ -55,7 +55,7 @@ def symmetric_droplet_90deg(area):
 
 
 def karpitschka_rotation(line_force, surface_tension, shear_modulus, relaxation_time, speed, exponent):
-    """Ridge rotation of a single line force moving slowly over a thick layer (MODEL.md 9.6,
+    """Ridge rotation of a single line force moving slowly over a thick layer (docs/model.md 10.6,
     Karpitschka et al. 2015):
 
         phi = (gamma sin(theta) / (2 Upsilon)) (n / cos(n pi/2)) (2 G t_v v / Upsilon)^n,

@@ -3,7 +3,7 @@
 This is the innermost evaluation, ``E_total(theta_l, theta_r)``, of [Edef].  Everything is
 nondimensional (lengths / h, stresses / G, energies / (G h^2)); ``statics`` converts.
 
-Discretisation (MODEL.md 4, 6): a periodic domain of width X = n dx with the contact lines
+Discretisation (docs/model.md 4, 6): a periodic domain of width X = n dx with the contact lines
 x = -R, +R on the grid nodes n/2 - m, n/2 + m (dx = R/m, so the grid follows R as the angles
 change); wavenumbers s_k = 2 pi k / X, k = 0..n/2.  The fields are the analytic kink functions of
 ``surface`` plus a spectrally summed smooth remainder.  A graded surface energy adds the O(a)
@@ -69,7 +69,7 @@ class GradedModulus:
 
 @dataclass(frozen=True)
 class Rheology:
-    """Travelling droplet on a power-law viscoelastic layer (MODEL.md 8): tau = v t_v / h with
+    """Travelling droplet on a power-law viscoelastic layer (docs/model.md 9): tau = v t_v / h with
     v > 0 the speed along +x, n the exponent of g = G (1 + (i omega t_v)^n)."""
 
     tau: float
@@ -165,7 +165,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     otherwise).
 
     A graded modulus (``GradedModulus``) adds the O(a) eigenstress correction of ``stiffness``;
-    ``energy_elastic`` is then the paper's volume form with G kept whole (MODEL.md 6) and
+    ``energy_elastic`` is then the paper's volume form with G kept whole (docs/model.md 7) and
     ``energy_elastic_boundary`` the Clapeyron form, which differs at O(a^2).  With ``rheology``
     as well the correction is ``stiffness_moving``'s: [Eel_moving] and [Psolid2] with G~ kept
     (the energy then depends on ``shift``, which is what drives the droplet).

@@ -1,4 +1,4 @@
-"""O(a) correction for a stiffness gradient G(x) = Gbar + a g~(x) ([Gvar], [BVP1], MODEL.md 5).
+"""O(a) correction for a stiffness gradient G(x) = Gbar + a g~(x) ([Gvar], [BVP1], docs/model.md 6).
 
 Nondimensional (lengths / h, stresses / Gbar; uniform tensions sigma, kappa = k^2 sigma, as
 ``layer``).  Writing tau = 2 (1 + a g~) eps - p I and expanding, the O(a) problem is the uniform
@@ -6,7 +6,7 @@ layer loaded by the eigenstress tau* = 2 g~ eps0 (eps0 the O(1) strain, trace-fr
 the bulk force div tau* = g~ Lap u0 + g~' (2 d_x u0, d_z u0 + d_x w0) and the top tractions
 -tau*.n = (-g~ (d_z u0 + d_x w0), -2 g~ d_z w0); p1 is part of the unknown.
 
-Forcing.  tau* is built in PHYSICAL space (MODEL.md 5): eps0^(s, z_i) in closed form at the z
+Forcing.  tau* is built in PHYSICAL space (docs/model.md 6): eps0^(s, z_i) in closed form at the z
 nodes, inverse FFT, times g~(x), FFT (``eigenstress_forcing``) -- no principal-value
 convolution with F[g~']/s.  With g~ given as a callable the product is formed on a grid twice
 as dense (eps0^ evaluated up to twice the Nyquist wavenumber): no aliasing, and tau*^ is exact
@@ -46,7 +46,7 @@ z (the same code with delta -> inf) on the manufactured test of the tests (rando
 uniform modulus change) reaches 5e-7 (s_max h = 661) and 1e-5 (s_max h = 3000) with 128
 nodes, and stalls near 1e-6 with 256; the log map gives 2e-14 and 5e-13 with 32 nodes.
 
-Convergence study (scene of MODEL.md 1 unless noted, theta = (93, 99) deg, arctan profile,
+Convergence study (scene of docs/model.md 1 unless noted, theta = (93, 99) deg, arctan profile,
 errors against nz = 112: max|du1^| + max|dw1^| relative to max|w1^|, E2 relative to E00):
     scene (sigma, s_max h, ell)       nz = 16   24      32      default nz     (E2 there)
     paper, n = 2^14 (0.8, 661, 4.2)        7e-8    9e-13   2e-14   38: 3e-14      (1e-16)
@@ -65,7 +65,7 @@ layer (sharp: 3e-10 at the default) or a domain narrower than the layer (its sea
 (same domain) E1 converges at fourth order (1.2e-10, 7.6e-12, 4.8e-13 of E00 between 2^11 ..
 2^14 points on the paper's domain), B2, E2, E3 at fourth order or faster.
 
-Energies (``StiffnessCorrection``).  E(a) = 2 int int (1 + a g~)|eps0 + a eps1|^2 (MODEL.md 6):
+Energies (``StiffnessCorrection``).  E(a) = 2 int int (1 + a g~)|eps0 + a eps1|^2 (docs/model.md 7):
 E00 = ``state.evaluate``'s volume energy, E1 = 2 int int g~|eps0|^2 (physical space, dense
 grid) + 4 int int eps0:eps1, E2 = 2 int int |eps1|^2 + 4 int int g~ eps0:eps1 (the last is
 int int tau*:eps1, Parseval), E3 = 2 int int g~|eps1|^2 (physical space), each a Gauss sum over
@@ -691,7 +691,7 @@ class StiffnessCorrection:
     jump_w: tuple = (0.0, 0.0)
 
     def energy(self, a: float) -> float:
-        """Volume-form elastic energy E(a) (the default, MODEL.md 6)."""
+        """Volume-form elastic energy E(a) (the default, docs/model.md 7)."""
         e0, e1, e2, e3 = self.energy_volume
         return e0 + a * (e1 + a * (e2 + a * e3))
 
@@ -725,7 +725,7 @@ def _weighted_squares(fields, g):
 
 
 def eigenstress_forcing(e0zz, e0xz, nodes: ZNodes, g_fine, dx_fine, fft_fine):
-    """tau* = 2 g~ eps0 at the z nodes, built in physical space (MODEL.md 5).
+    """tau* = 2 g~ eps0 at the z nodes, built in physical space (docs/model.md 6).
 
     ``e0zz``, ``e0xz``: eps0^ at the fine grid's wavenumbers (nk_fine, nz), inverse-transformed
     node by node, multiplied by g~ on that grid (spacing dx_fine, same domain) and transformed

@@ -1,4 +1,4 @@
-"""O(a) stiffness correction of the travelling droplet ([Eel_moving] with the G~ term, MODEL.md 8).
+"""O(a) stiffness correction of the travelling droplet ([Eel_moving] with the G~ term, docs/model.md 9).
 
 Nondimensional as ``stiffness`` (lengths / h, stresses / Gbar).  The droplet travels at v along +x
 over G(x) = 1 + a g~(x + X); in the droplet's frame the power-law layer answers with the
@@ -15,7 +15,7 @@ with eigenstress tau*^/g and tensions sigma/g, kappa/g, solved by the same Green
 the same z nodes (``stiffness.eigenstress_response`` takes per-s tensions).  tau* is formed in
 physical space on a grid twice as dense (no aliasing), as in the static case.
 
-Energies.  [Eel_moving] with G kept whole (the paper's volume form, MODEL.md 6):
+Energies.  [Eel_moving] with G kept whole (the paper's volume form, docs/model.md 7):
     E(a) = 2 ∬ (1 + a g~) eps . S[eps] dx dz,            eps = eps0 + a eps1,
 S the storage operator, symbol Re(g/G).  The paper's integrand carries the complex factor
 1 + (-i s v t_v)^n; for a uniform layer only its real part survives the s-integral, and with G~

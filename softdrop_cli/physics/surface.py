@@ -1,7 +1,7 @@
 """Physical-space surface fields with the contact-line singularities treated analytically.
 
 With surface tension a normal line force c at x0 makes the surface slope jump by -c/sigma
-(MODEL.md 4, 6): at large s the half-space response is w^ = c e^{-isx0}/(2|s| + sigma s^2)
+(docs/model.md 4, 6): at large s the half-space response is w^ = c e^{-isx0}/(2|s| + sigma s^2)
 = (c/sigma) e^{-isx0} (1/s^2 - q/|s|^3 + O(s^-4)),  q = 2/sigma  (nondimensional, G = h = 1).
 A plain truncated Fourier sum of such a slope rings (Gibbs) and converges like 1/N.  We subtract
 *kink functions* with exactly these two leading terms and closed forms in x,
