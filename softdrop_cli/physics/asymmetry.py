@@ -26,6 +26,10 @@ from .profiles import max_slope
 from .statics import StaticState, solve_equilibrium
 
 
+SEARCH_MAX_FULL = 0.95            # threshold search: largest |a|/mean with the full model
+SEARCH_MAX_FIRST_ORDER = 1.0 - 1e-3   # ... and with the paper's expansion
+
+
 def mean_of(scene: StaticScene) -> float:
     """Mean value of the graded property (N/m or Pa)."""
     return scene.surface_energy_N_m if scene.gradient.property == "surface_energy" else scene.shear_modulus_Pa
@@ -86,7 +90,7 @@ class ThresholdResult:
 
 def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolerance: float = 1e-8,
                        fft_options: dict | None = None, max_solves: int = 25,
-                       amplitude_fraction_max: float = 1.0 - 1e-3,
+                       amplitude_fraction_max: float | None = None,
                        gradient_model: str = "auto") -> ThresholdResult:
     """Smallest a > 0 with |Delta theta(a)| = threshold (docs/model.md 8).
 
@@ -94,7 +98,12 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
     expansion at the small amplitudes of the search and the full model at the answer; the
     record's ``gradient_model_used`` is the answer's).  For an explicit "first_order" the
     modelling error of the answer comes from a full-model equilibrium at that amplitude,
-    carried to the amplitude through the local slope dDelta theta/da."""
+    carried to the amplitude through the local slope dDelta theta/da.
+
+    The search goes up to |a| = ``amplitude_fraction_max`` times the mean: by default
+    ``SEARCH_MAX_FULL`` = 0.95 with the full model (its Krylov solves need ~(1 - |a|/mean)^(-1/2)
+    iterations: ~60 at 95 %, ~500 at 99.9 %) and ``SEARCH_MAX_FIRST_ORDER`` = 0.999 with the
+    expansion; "no_threshold_in_range" says which."""
     t0 = time.perf_counter()
     grad = scene.gradient
     nan = math.nan
@@ -106,6 +115,9 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                                grad.property, nan, nan, nan, nan, threshold_deg, {})
     mean = mean_of(scene)
     target = math.radians(threshold_deg)
+    if amplitude_fraction_max is None:
+        amplitude_fraction_max = (SEARCH_MAX_FIRST_ORDER if gradient_model == "first_order"
+                                  else SEARCH_MAX_FULL)
     a_max = amplitude_fraction_max * mean
     slope_factor = max_slope(grad.profile, grad.length_m)
     samples: list[tuple[float, StaticState]] = []
@@ -153,7 +165,8 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                 if guess >= a_max:
                     return result("no_threshold_in_range",
                                   f"|Delta theta| = {math.degrees(f_g + target):.4g} deg < "
-                                  f"{threshold_deg:g} deg at the largest admissible |a| = {a_max:g}",
+                                  f"{threshold_deg:g} deg at the largest admissible |a| = {a_max:g} "
+                                  f"({amplitude_fraction_max:g} of the mean)",
                                   st=st_g)
                 slope = (f_g + target) / guess
                 step = -f_g / slope if slope > 0 else guess

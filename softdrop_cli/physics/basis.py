@@ -158,6 +158,7 @@ class BasisSettings:
     m: int
     kink_tension: float | None = None
     solver_tol: float = 1e-12
+    modulus_nodes: tuple | None = None    # (nz, delta) shared by every grid (warm starts)
 
 
 def _add(p, q):
@@ -262,15 +263,17 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         n_c = n // MODULUS_COARSENING
         dx_c = MODULUS_COARSENING * dx
         x_c = dx_c * (np.arange(n_c) - n_c // 2)
+        nz, delta = settings.modulus_nodes or (None, None)
         corrs = full_modulus_corrections(x_c, dx_c, s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
                                          profile, a, fft_factory, tol=settings.solver_tol,
-                                         warm=warm.setdefault(("modulus", n), {}))
+                                         warm=warm.setdefault("modulus", {}), nz=nz, delta=delta)
         iterations = corrs[0].iterations
         for j, (ld, corr) in enumerate(zip(loads, corrs)):
             t_hat, n_hat = ld.transforms(s)
             u_hat, w_hat = response(t_hat, n_hat)
             stiff = stiffness_first_order(x, dx, s, ld, nd, profile, fft.forward, fft.inverse,
-                                          interior=False, fft_factory=fft_factory)
+                                          interior=False, fft_factory=fft_factory,
+                                          energies=False)
             u_hat = u_hat + a * stiff.u_hat
             w_hat = w_hat + a * stiff.w_hat
             kc = corr.delta_u.size

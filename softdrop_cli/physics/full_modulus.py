@@ -64,6 +64,14 @@ class ModulusCorrection:
 MODULUS_COARSENING = 4
 
 
+def _resized(f, kk):
+    """Node transforms (k, nz) to kk modes: truncated, or zero-padded (same domain)."""
+    out = np.zeros((kk, f.shape[1]), dtype=complex)
+    m = min(kk, f.shape[0])
+    out[:m] = f[:m]
+    return out
+
+
 class _Packing:
     """Real packing of complex node transforms (kk, nz) x 2: Re of modes 0..kk-1, Im of 1..kk-1."""
 
@@ -159,13 +167,15 @@ def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: flo
 def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, profile,
                              amplitude: float, fft_factory, *, nz: int | None = None,
                              delta_scale: float = DEFAULT_DELTA_SCALE, tol: float = 1e-10,
-                             warm: dict | None = None,
+                             warm: dict | None = None, delta: float | None = None,
                              max_iter: int = 400) -> list[ModulusCorrection]:
     """``full_modulus_correction`` for several load sets at once (a load basis): one operator,
     the eigenstress products and responses of all sets in one block per GMRES step
     (``numerics.krylov.gmres_batch``; 1.8x cheaper per set than one at a time).  ``warm``:
     dict with the previous block's solution (same sizes), used as the initial guess and
-    updated."""
+    updated; a solution on another grid of the same domain (fewer or more modes, same z nodes:
+    pass ``nz`` and the absolute ``delta``) is carried over mode by mode, so the grids of an
+    equilibrium search warm-start each other."""
     a = amplitude
     kappa = k2 * sigma
     n, nk = x.size, s.size
@@ -178,7 +188,7 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
         raise RuntimeError("the shear modulus must stay positive: |a| max|g~| < mean")
     if nz is None:
         nz = default_nz(s[-1], delta_scale)
-    nodes = z_nodes(int(nz), float(delta_scale / s[-1]))
+    nodes = z_nodes(int(nz), float(delta_scale / s[-1] if delta is None else delta))
     nzn = nodes.nz
     n_f = 2 * n
     dx_f = dx / 2
@@ -215,7 +225,10 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
         _, _, ezz, exz = eigenstress_response_block(s[:kk], txz, tzz, nodes, sigma, kappa, sweeps)
         return block - np.stack([pack.pack(ezz[i], exz[i]) for i in range(nl)])
 
-    x0 = warm.get("d") if warm is not None and warm.get("shape") == rhs.shape else None
+    x0 = None
+    if warm is not None and warm.get("nodes") == (nzn, nodes.delta) and warm.get("nl") == nl:
+        old = _Packing(warm["kk"], nzn)
+        x0 = np.stack([pack.pack(*(_resized(f, kk) for f in old.unpack(v))) for v in warm["d"]])
     sols = gmres_batch(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
     if not all(r.converged for r in sols):
         worst = max(r.residual for r in sols)
@@ -223,7 +236,7 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
                            f"({sols[0].iterations} iterations, residual {worst:.2e})")
     block = np.stack([r.x for r in sols])
     if warm is not None:
-        warm["shape"], warm["d"] = rhs.shape, block
+        warm.update(nodes=(nzn, nodes.delta), nl=nl, kk=kk, d=block)
     dz, dxz = zip(*(pack.unpack(v) for v in block))
     tzz, txz = forcing(np.stack(dz), np.stack(dxz))
     u1, w1 = eigenstress_response_block(s[:kk], txz, tzz, nodes, sigma, kappa, sweeps,

@@ -213,7 +213,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
         shifted = (lambda xx: profile(xx + shift))
         # first order on this grid (surface fields only) ...
         stiff = stiffness_first_order(x, dx, s, loads, nd, shifted, fft.forward, fft.inverse,
-                                      interior=False, fft_factory=fft_factory)
+                                      interior=False, fft_factory=fft_factory, energies=False)
         u_hat = u_hat + a * stiff.u_hat
         w_hat = w_hat + a * stiff.w_hat
         # ... plus the rest of the series, smooth, on the grid with 1/MODULUS_COARSENING of the

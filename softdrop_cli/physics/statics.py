@@ -216,7 +216,7 @@ class _Problem:
         # 1e-3 R, so the solver's error in them must stay far below what that model resolves;
         # the surface-energy solves are cheap (1e-12), the modulus ones dearer per digit
         modulus = isinstance(self.graded, GradedModulus)
-        self.solver_tol = max(1e-12, min(1e-10, 1e-6 * tolerance)) if modulus else 1e-12
+        self.solver_tol = max(1e-12, min(1e-8, 1e-5 * tolerance)) if modulus else 1e-12
         # the solid energy of a graded surface energy holds int Upsilon' u dx, linear in the
         # far field: the fields must decay to tolerance^2 there (measured: at 60 % the domain
         # of the tolerance-1e-6 grid moved Delta theta by 1.4e-4 deg)
@@ -248,12 +248,26 @@ class _Problem:
     def grid(self) -> Grid:
         return Grid(self.resolution.n, self.resolution.m)
 
+    def modulus_nodes(self):
+        """z nodes of the full modulus model's correction, the same on every grid of this
+        problem (so that each grid warm-starts the next): those of the finest grid's
+        correction grid at the droplet's 90-degree half-width."""
+        if not isinstance(self.graded, GradedModulus) or self.graded.model != "full":
+            return None
+        from .full_modulus import MODULUS_COARSENING
+        from .stiffness import DEFAULT_DELTA_SCALE, default_nz
+
+        r90 = droplet_arc(math.pi / 2, math.pi / 2, self.nd.area, self.nd.gamma).half_width
+        s_max = math.pi / (MODULUS_COARSENING * r90 / self.resolution.m)
+        return default_nz(s_max), DEFAULT_DELTA_SCALE / s_max
+
     def basis(self, half_width: float, grid: Grid | None = None) -> LoadBasis:
         """The load basis at R = ``half_width`` on ``grid`` (cached per grid and R)."""
         grid = grid or self.grid
         key = (grid.n, grid.m, float(half_width))
         if key not in self.bases:
-            settings = BasisSettings(grid.n, grid.m, self.kink_tension, self.solver_tol)
+            settings = BasisSettings(grid.n, grid.m, self.kink_tension, self.solver_tol,
+                                     self.modulus_nodes())
             b = build_basis(self.nd, self.graded, half_width, settings, self.fft_factory,
                             warm=self.warm)
             self.basis_solves += 1
