@@ -97,6 +97,9 @@ def velocity_to_user(res) -> dict[str, Any]:
         out[f.key] = _num(getattr(res, f.attr) * f.factor)
     out["direction"] = res.direction
     out["dissipation_convention"] = res.dissipation_convention
+    # the moving droplet is the paper's first-order model (its static state too); uniform: none
+    out["gradient_model_used"] = (res.static.gradient_model_used if res.static is not None
+                                  else "first_order")
     out["dissipation_work_rate_W_m"] = _num(res.dissipation_work_rate_W_m)
     out["error_estimate"] = {f.key: _num(res.error_estimate.get(f.attr, math.nan) * f.factor)
                              for f in VELOCITY_FIELDS}

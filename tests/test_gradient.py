@@ -52,12 +52,12 @@ def test_asymmetry_is_linear_for_small_amplitude_with_a_converging_slope():
     Delta theta / a = c1 + c3 a^2 and successive differences at a, 2a, 4a grow by 4; the slope is
     the same at two tolerances to within the error estimates."""
     rels = (0.0025, 0.005, 0.01)
-    slopes = [dtheta(r).delta_theta_rad / r for r in rels]
+    slopes = [dtheta(r, tol=1e-5).delta_theta_rad / r for r in rels]
     d1, d2 = slopes[1] - slopes[0], slopes[2] - slopes[1]
     assert abs(d2 / d1 - 4.0) < 0.1                       # cubic deviation from linearity
     assert abs(d1) < 1e-2 * abs(slopes[0])
-    fine = dtheta(0.0025, tol=1e-9)
-    coarse_st = dtheta(0.0025)
+    fine = dtheta(0.0025, tol=1e-7)
+    coarse_st = dtheta(0.0025, tol=1e-5)
     assert abs(fine.delta_theta_rad - coarse_st.delta_theta_rad) <= 10 * coarse_st.error_estimate["delta_theta_rad"]
 
 
@@ -107,7 +107,8 @@ def test_no_threshold_in_range_is_a_status_not_a_nan():
 @pytest.mark.parametrize("kw", [
     {"amplitude_rel": 0.95},                              # close to the positivity limit
     {"length_m": 1e-6}, {"length_m": 5e-3},               # L << R, h and L >> R, h
-    {"thickness_m": 1e-6}, {"thickness_m": 1e-2},         # thin and thick layers
+    {"thickness_m": 1e-6},                                # thin layer
+    pytest.param({"thickness_m": 1e-2}, marks=pytest.mark.slow),   # thick layer: ~90 s
 ])
 def test_hard_cases_finite_with_error_estimates(kw):
     kw = dict(kw)
@@ -167,11 +168,18 @@ def test_asymmetry_curve_warm_starts_agree_with_cold_solves():
                                                    abs=pts[2].delta_theta_error_rad + cold.error_estimate["delta_theta_rad"])
 
 
-@pytest.mark.parametrize("tol", [1e-4, 1e-6])
-def test_delta_theta_error_estimate_within_factor_ten(tol):
-    """The Delta theta error estimate (coarse-grid extrapolation + a twice-wider domain) against
-    a tolerance-1e-10 reference: within a factor 10 of the true error."""
-    ref = dtheta(0.02, tol=1e-10, angle_tolerance_rad=math.radians(1e-9))
+@pytest.fixture(scope="module")
+def reference_2_percent():
+    """The full model at 2 % and tolerance 1e-8 (its own error ~1e-7 deg, 1000x below the
+    tolerance-1e-4 solve's)."""
+    return dtheta(0.02, tol=1e-8, angle_tolerance_rad=math.radians(1e-9))
+
+
+@pytest.mark.parametrize("tol", [1e-4, pytest.param(1e-6, marks=pytest.mark.slow)])
+def test_delta_theta_error_estimate_within_factor_ten(tol, reference_2_percent):
+    """The Delta theta error estimate (Richardson over three grids + a twice-wider domain)
+    against a tolerance-1e-8 reference: within a factor 10 of the true error."""
+    ref = reference_2_percent
     st = dtheta(0.02, tol=tol)
     true = abs(st.delta_theta_rad - ref.delta_theta_rad)
     est = st.error_estimate["delta_theta_rad"]

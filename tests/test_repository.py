@@ -22,7 +22,8 @@ def tracked_text_files():
 def test_no_tracked_file_points_outside_the_repository():
     """No absolute path of a development machine, no sibling folder: a clone has neither."""
     parent = str(ROOT.parent)
-    bad = re.compile(r"\.\./shared|/work/|/home/|/root/|/Users/|" + re.escape(parent + "/"))
+    machine = "|".join("/" + d + "/" for d in ("work", "home", "root", "Users"))   # not literal
+    bad = re.compile(r"\.\./" + "shared|" + machine + "|" + re.escape(parent + "/"))
     hits = [(name, m.group(0)) for name, text in tracked_text_files()
             for m in [bad.search(text)] if m]
     assert not hits, hits

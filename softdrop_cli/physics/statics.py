@@ -437,9 +437,14 @@ def _model_minimum(nd: Nondim, pts):
         extra = np.polyval(dcoef, r / r0 - 1.0) / r0 if dcoef.size else 0.0
         return _liquid(nd, r)[1] + extra
 
-    lo, hi = 0.7 * rs.min(), 1.3 * rs.max()
-    if slope(lo) * slope(hi) > 0:
-        return None
+    # the model is trusted within a factor 1.3 of the samples: a minimum beyond is approached
+    # in steps of that size (a scene far from the 90-degree start, e.g. a huge gamma/G)
+    lo, hi = rs.min() / 1.3, 1.3 * rs.max()
+    s_lo, s_hi = slope(lo), slope(hi)
+    if s_lo * s_hi > 0:
+        if not (np.isfinite(s_lo) and np.isfinite(s_hi)):
+            return None
+        return lo if s_lo > 0 else hi          # E*(R) still falling towards that end
     return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
 
 
