@@ -88,6 +88,8 @@ VELOCITY_FIELDS = (
     Field("dissipation_W_m", "dissipation_W_m", "W/m", 1.0,
           "power dissipated in the substrate per unit contact-line length"),
     Field("delta_theta_deg", "delta_theta_rad", "deg", DEG, "static contact-angle asymmetry"),
+    Field("driving_force_N_m", "driving_force_N_m", "N/m", 1.0,
+          "force along +x on the resting droplet, -dE_total/dX (pinned droplets too)"),
 )
 
 
@@ -100,9 +102,11 @@ def velocity_to_user(res) -> dict[str, Any]:
     # the moving droplet is the paper's first-order model (its static state too); uniform: none
     out["gradient_model_used"] = (res.static.gradient_model_used if res.static is not None
                                   else "first_order")
+
     out["dissipation_work_rate_W_m"] = _num(res.dissipation_work_rate_W_m)
     out["error_estimate"] = {f.key: _num(res.error_estimate.get(f.attr, math.nan) * f.factor)
                              for f in VELOCITY_FIELDS}
+
     out["wall_time_s"] = res.wall_time_s
     return out
 

@@ -153,3 +153,30 @@ def test_velocity_hard_cases_finite_or_clear_status(g_pa, t_v, n):
         assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
     else:
         assert res.message
+
+
+def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
+    """driving_force_N_m = -dE_total/dX at rest (the force the asymmetry stands for) is the
+    limit of the moving droplet's release rate per unit speed as v -> 0 (same model, same
+    angles): to 1e-8 relative at v t_v / h = 1e-12, and it points along the motion."""
+    import math
+
+    from softdrop_cli.physics.dynamics import TravellingDroplet, droplet_velocity
+    from softdrop_cli.physics.params import Gradient, StaticScene
+    from softdrop_cli.physics.statics import _Problem
+
+    scene = StaticScene(50e-6, 1e3, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("surface_energy", 0.002, 50e-6))
+    res = droplet_velocity(scene, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-6)
+    assert res.status == "moving"
+    force, err = res.driving_force_N_m, res.error_estimate["driving_force_N_m"]
+    assert 0 < err < 0.05 * abs(force)
+    assert math.copysign(1, force) == res.direction
+    drop = TravellingDroplet(_Problem(scene, 1e-6, None), res.static.theta_left_rad,
+                             res.static.theta_right_rad, 2 / 3, 2.0)
+    slow = drop.balance(1e-12)[0] * scene.shear_modulus_Pa * scene.thickness_m
+    assert slow == pytest.approx(force, rel=1e-8)
+    # pinned droplets report it too
+    weak = dataclasses.replace(scene, gradient=Gradient("surface_energy", 2e-4, 50e-6))
+    pinned = droplet_velocity(weak, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-5)
+    assert pinned.status == "pinned" and 0 < pinned.driving_force_N_m < force

@@ -159,6 +159,7 @@ def test_stiffness_velocity_balance_conventions_and_mirror():
     assert back.velocity_m_s == pytest.approx(full.velocity_m_s, rel=1e-6)
 
 
+@pytest.mark.slow           # 24 s; the surface-energy b -> 1/n runs by default (test_dynamics)
 def test_stiffness_exponent_tends_to_one_over_n():
     """Oracle 8 for the stiffness gradient: at small gradients (release ∝ a, dissipation ∝ v^n)
     v ∝ slope^b with b -> 1/n = 1.5 (measured 1.4996 +- 0.0002 at 2-8 % on 5 kPa; the paper's
@@ -176,8 +177,10 @@ def test_stiffness_exponent_tends_to_one_over_n():
     assert abs(b - 1.5) < 0.01 and b_err < 0.01
 
 
-@pytest.mark.parametrize("g_pa,t_v,n", [(2e3, 0.03, N), (20e3, 0.03, N), (5e3, 1e-6, N),
-                                        (5e3, 1e3, N), (5e3, 0.03, 0.1), (5e3, 0.03, 0.9)])
+@pytest.mark.parametrize("g_pa,t_v,n", [(2e3, 0.03, N),
+                                        pytest.param(20e3, 0.03, N, marks=pytest.mark.slow),  # 42 s
+                                        (5e3, 1e-6, N), (5e3, 1e3, N), (5e3, 0.03, 0.1),
+                                        (5e3, 0.03, 0.9)])
 def test_stiffness_velocity_hard_cases(g_pa, t_v, n):
     """Soft and stiff means, relaxation times and exponents at the ends of their ranges: a finite
     speed with an error estimate, or a pinned / no_root status with a message."""

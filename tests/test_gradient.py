@@ -52,12 +52,12 @@ def test_asymmetry_is_linear_for_small_amplitude_with_a_converging_slope():
     Delta theta / a = c1 + c3 a^2 and successive differences at a, 2a, 4a grow by 4; the slope is
     the same at two tolerances to within the error estimates."""
     rels = (0.0025, 0.005, 0.01)
-    slopes = [dtheta(r, tol=1e-5).delta_theta_rad / r for r in rels]
+    slopes = [dtheta(r).delta_theta_rad / r for r in rels]
     d1, d2 = slopes[1] - slopes[0], slopes[2] - slopes[1]
     assert abs(d2 / d1 - 4.0) < 0.1                       # cubic deviation from linearity
     assert abs(d1) < 1e-2 * abs(slopes[0])
     fine = dtheta(0.0025, tol=1e-7)
-    coarse_st = dtheta(0.0025, tol=1e-5)
+    coarse_st = dtheta(0.0025)
     assert abs(fine.delta_theta_rad - coarse_st.delta_theta_rad) <= 10 * coarse_st.error_estimate["delta_theta_rad"]
 
 

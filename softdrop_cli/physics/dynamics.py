@@ -36,7 +36,7 @@ from scipy.optimize import brentq
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
 from .state import Rheology
-from .statics import StaticState, _Problem, solve_equilibrium
+from .statics import StaticState, _Problem, driving_force, solve_equilibrium
 
 DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
 SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
@@ -63,6 +63,8 @@ class VelocityResult:
     static: StaticState | None = field(default=None, repr=False)
     n_evaluations: int = 0
     wall_time_s: float = 0.0
+    driving_force_N_m: float = math.nan       # -dE_total/dX at rest (statics.driving_force)
+    driving_force_error_N_m: float = math.nan
 
 
 def mirrored(scene: StaticScene) -> StaticScene:
@@ -107,10 +109,14 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     t0 = time.perf_counter()
     nan = math.nan
 
+    at_rest = [nan, nan]            # the static driving force and its error
+
     def out(status, message, v=nan, direction=0, release=nan, diss=nan, dth=nan, errors=None,
             st=None, n=0, work=nan):
+        errors = dict(errors or {})
+        errors["driving_force_N_m"] = at_rest[1]
         return VelocityResult(status, message, v, direction, release, diss, dth, dissipation,
-                              errors or {}, work, st, n, time.perf_counter() - t0)
+                              errors, work, st, n, time.perf_counter() - t0, *at_rest)
 
     if dissipation not in DISSIPATION_FACTOR:
         return out("failed", f"dissipation = {dissipation!r}: allowed full, paper")
@@ -124,6 +130,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
                                      gradient_model="first_order", model_error=False)
     if st.status != "ok":
         return out("failed", f"static equilibrium failed: {st.message}", st=st)
+    at_rest[:] = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options)
     dth = st.delta_theta_rad
     if abs(dth) < math.radians(threshold_deg):
         return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "

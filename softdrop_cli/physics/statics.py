@@ -31,6 +31,7 @@ the periodic-image bound.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -792,3 +793,62 @@ def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: f
                                           gradient_model="full", **kwargs)
         state.wall_time_s += reference.wall_time_s
     return _with_model_error(state, reference, relative_variation(scene), used)
+
+
+# --------------------------------------------------------------------------------------------
+# the static driving force
+# --------------------------------------------------------------------------------------------
+
+DRIVING_SHIFT = 1e-3          # central-difference step in X, units of h (as the dynamics)
+
+
+def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: float,
+                    shift: float) -> float:
+    """E_total (nondimensional) of the state with the droplet moved by X = ``shift`` relative to
+    the gradient (the profile is g~(x + X)), on ``grid``."""
+    if not problem.uses_bases:
+        return problem.fields(theta_l, theta_r, grid, shift=shift).energy_total
+    nd = problem.nd
+    base = problem.graded.profile
+    graded = dataclasses.replace(problem.graded, profile=lambda x: base(np.asarray(x) + shift))
+    arc = droplet_arc(theta_l, theta_r, nd.area, nd.gamma)
+    settings = BasisSettings(grid.n, grid.m, problem.kink_tension, problem.solver_tol,
+                             problem.modulus_nodes())
+    b = build_basis(nd, graded, arc.half_width, settings, problem.fft_factory, warm=problem.warm)
+    problem.basis_solves += 1
+    e_el, e_s, _ = b.energies(load_coefficients(theta_l, theta_r, nd.gamma, arc.pressure))
+    return e_el + e_s + nd.gamma * arc.arc_length
+
+
+@single_blas_thread
+def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 1e-8,
+                  fft_options: dict | None = None) -> tuple[float, float]:
+    """The force along +x on the resting droplet, F = -dE_total/dX [N/m], at the static
+    equilibrium ``state`` (its angles held, the droplet moved by X relative to the gradient),
+    with the same model as the state (``state.gradient_model_used``), and its error estimate.
+
+    Central difference over X = +-1e-3 h with the shift on the smooth profile; the error is the
+    Richardson extrapolation over the grids with 1/2 and 1/4 of the points plus the periodic-
+    image bound.  This is the force the asymmetry stands for, and the slow limit of the moving
+    droplet's release rate per unit speed.  A uniform layer has F = 0 exactly.
+    """
+    used = state.gradient_model_used
+    if used == "uniform" or state.status != "ok":
+        return (0.0, 0.0) if used == "uniform" else (float("nan"), float("nan"))
+    problem = _Problem(scene, tolerance, fft_options, used)
+    tl, tr = state.theta_left_rad, state.theta_right_rad
+    values = []
+    for grid in (problem.grid, problem.grid.coarsened(), problem.grid.coarsened().coarsened()):
+        ep, em = (_energy_shifted(problem, grid, tl, tr, sgn * DRIVING_SHIFT) for sgn in (1, -1))
+        values.append(-(ep - em) / (2.0 * DRIVING_SHIFT))
+    scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
+    err = float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
+    return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
+
+
+def state_model_force_error(state: StaticState, force: float) -> float:
+    """A first-order state's modelling error carried to its driving force: the force scales
+    with the asymmetry it stands for, so its relative modelling error is that of Delta theta."""
+    model = state.model_error_estimate.get("delta_theta_rad", 0.0)
+    dth = abs(state.delta_theta_rad)
+    return abs(force) * model / dth if dth > 0 and model else 0.0
