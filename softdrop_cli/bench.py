@@ -411,6 +411,50 @@ def bench_models(*, quick: bool = False) -> list[Row]:
                  "err_deg": abs(math.degrees(full.delta_theta_rad - ref_g.delta_theta_rad)),
                  "est_deg": math.degrees(full.error_estimate["delta_theta_rad"]),
                  "time x": t_full / t_ours})
+    rows += _stiffness_against_fe(quick)
+    return rows
+
+
+FE_STIFFNESS_50 = 0.974021       # deg: the converged FE value (tests/fe_reference.py), +- 1.4e-5
+
+
+def _stiffness_against_fe(quick: bool) -> list[Row]:
+    """The full stiffness model at 50 % of 5 kPa against the finite-element solution of the
+    same problem (tests/fe_reference.py, a test dependency) at the mesh level that reaches
+    ~1e-4 deg: 'time x' is the FE's time over ours (target >= 5).  Errors against the
+    converged FE value."""
+    import math
+    import sys
+    from pathlib import Path
+
+    from .physics.params import Gradient, StaticScene
+
+    scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("shear_modulus", 2500.0, 50e-6))
+    rows = []
+    ours, t_ours = _cold_equilibrium(scene, tolerance=1e-3, gradient_model="full")
+    rows.append({"what": "stiffness 50 % full 1e-3", "time_s": t_ours,
+                 "evaluations": ours.n_evaluations,
+                 "err_deg": abs(math.degrees(ours.delta_theta_rad) - FE_STIFFNESS_50),
+                 "est_deg": math.degrees(ours.error_estimate["delta_theta_rad"]), "time x": 1.0})
+    tests = Path(__file__).resolve().parent.parent / "tests"
+    try:
+        sys.path.insert(0, str(tests))
+        import fe_reference as fr            # noqa: PLC0415
+    except ImportError as exc:                # scikit-fem (test extra) absent
+        rows.append({"what": f"FE not available ({exc})", "time_s": "", "evaluations": "",
+                     "err_deg": "", "est_deg": "", "time x": ""})
+        return rows
+    finally:
+        sys.path.remove(str(tests))
+    for level in ([-1] if quick else [-1, 0]):
+        t0 = time.perf_counter()
+        fe = fr.fe_equilibrium(scene, level=level)
+        t_fe = time.perf_counter() - t0
+        rows.append({"what": f"stiffness 50 % FE level {level} ({fe.n_dof} dof)", "time_s": t_fe,
+                     "evaluations": fe.n_fe_solves,
+                     "err_deg": abs(math.degrees(fe.delta_theta_rad) - FE_STIFFNESS_50),
+                     "est_deg": "", "time x": t_fe / t_ours})
     return rows
 
 

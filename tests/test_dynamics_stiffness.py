@@ -179,7 +179,9 @@ def test_stiffness_exponent_tends_to_one_over_n():
 
 @pytest.mark.parametrize("g_pa,t_v,n", [(2e3, 0.03, N),
                                         pytest.param(20e3, 0.03, N, marks=pytest.mark.slow),  # 42 s
-                                        (5e3, 1e-6, N), (5e3, 1e3, N), (5e3, 0.03, 0.1),
+                                        (5e3, 1e-6, N),
+                                        pytest.param(5e3, 1e3, N, marks=pytest.mark.slow),
+                                        pytest.param(5e3, 0.03, 0.1, marks=pytest.mark.slow),
                                         (5e3, 0.03, 0.9)])
 def test_stiffness_velocity_hard_cases(g_pa, t_v, n):
     """Soft and stiff means, relaxation times and exponents at the ends of their ranges: a finite

@@ -94,7 +94,7 @@ def test_zero_amplitude_is_the_uniform_solution_and_mirror_mirrors():
     assert abs(plus.theta_left_rad - minus.theta_right_rad) <= err
 
 
-@pytest.mark.parametrize("rel", [0.05, 0.2, 0.6])
+@pytest.mark.parametrize("rel", [0.05, pytest.param(0.2, marks=pytest.mark.slow), 0.6])
 def test_first_order_modelling_error_bounds_the_truth(rel):
     """The first-order result's model_error_estimate (surface energy, G = 1 kPa): never below
     the distance to a tighter full-model solve, and within 10x of it where the modelling error
