@@ -67,13 +67,6 @@ def combine_parts(parts: list[SingularParts], c) -> SingularParts:
                          float(sum(cj * p.box1 for cj, p in zip(c, parts))))
 
 
-def combine_loads(loads: list[ContactLoads], c) -> ContactLoads:
-    out = loads[0].scaled(c[0])
-    for cj, ld in zip(c[1:], loads[1:]):
-        out = out + ld.scaled(cj)
-    return out
-
-
 # --------------------------------------------------------------------------------------------
 # geometry of the curve R = const
 # --------------------------------------------------------------------------------------------

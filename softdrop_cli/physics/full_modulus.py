@@ -37,12 +37,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.krylov import gmres, gmres_batch
+from ..numerics.krylov import gmres_batch
 from .loads import ContactLoads
-from . import layer
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
-                        eigenstress_forcing, eigenstress_response, eigenstress_response_block,
-                        layer_strain_at_nodes, seam_window, z_nodes)
+                        eigenstress_response_block, layer_strain_at_nodes, seam_window, z_nodes)
 from .surface import SingularParts
 
 @dataclass
@@ -101,7 +99,8 @@ def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: flo
                             delta_scale: float = DEFAULT_DELTA_SCALE, tol: float = 1e-10,
                             warm: dict | None = None, max_iter: int = 400) -> ModulusCorrection:
     """Solve (1) for G(x) = 1 + a g~(x) on the grid x (wavenumbers s) and return the surface
-    displacement beyond first order, the response to the eigenstress 2 a g~ d.
+    displacement beyond first order, the response to the eigenstress 2 a g~ d (one load set:
+    ``full_modulus_corrections``).
 
     ``profile``: the callable g~(x) (evaluated on the dense grid too); ``fft_factory(n)``: a
     ``RealFFT`` of size n.  The contact lines need not be grid nodes here (no kink functions
@@ -109,59 +108,9 @@ def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: flo
     initial guess and updated.  Raises RuntimeError if GMRES does not converge or the modulus
     is not positive.
     """
-    a = amplitude
-    kappa = k2 * sigma
-    n, nk = x.size, s.size
-    kk = nk - 1
-    ds = s[1]
-    half = 0.5 * n * dx
-    taper = min(2.0, 0.1 * half, 0.5 * (half - loads.half_width))
-    if 1.0 - abs(a) * np.max(np.abs(profile(x))) <= 0.0:
-        raise RuntimeError("the shear modulus must stay positive: |a| max|g~| < mean")
-    if nz is None:
-        nz = default_nz(s[-1], delta_scale)
-    nodes = z_nodes(int(nz), float(delta_scale / s[-1]))
-    n_f = 2 * n
-    dx_f = dx / 2
-    s_f = ds * np.arange(n_f // 2 + 1)
-    fft_f = fft_factory(n_f)
-    x_f = dx_f * (np.arange(n_f) - n_f // 2)
-    g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
-    e0zz_f, e0xz_f = layer_strain_at_nodes(s_f, *loads.transforms(s_f), sigma, kappa, nodes)
-    t0zz, t0xz, _ = eigenstress_forcing(e0zz_f, e0xz_f, nodes, g_f, dx_f, fft_f)
-    del e0zz_f, e0xz_f
-    pack = _Packing(kk, nodes.nz)
-    pad = np.zeros((s_f.size, nodes.nz), dtype=complex)
-    sweeps = SweepOperator(s[1:kk], nodes)
-
-    def forcing_of(dzz, dxz):
-        pz, px = pad.copy(), pad.copy()
-        pz[:kk], px[:kk] = dzz, dxz
-        tzz, txz, _ = eigenstress_forcing(pz, px, nodes, g_f, dx_f, fft_f)
-        return a * tzz[:kk], a * txz[:kk]
-
-    def respond(txz, tzz, interior=True):
-        res = eigenstress_response(s[:kk], txz, tzz, nodes, sigma, kappa, interior, sweeps)
-        return res
-
-    # right-hand side: a eps1 (the first-order strain)
-    first = respond(a * t0xz[:kk], a * t0zz[:kk])
-    rhs = pack.pack(first.e_zz, first.e_xz)
-
-    def apply(v):
-        res = respond(*forcing_of(*pack.unpack(v))[::-1])
-        return v - pack.pack(res.e_zz, res.e_xz)
-
-    x0 = warm.get("d") if warm is not None and warm.get("size") == pack.size else None
-    sol = gmres(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
-    if not sol.converged:
-        raise RuntimeError(f"GMRES for the graded modulus did not converge "
-                           f"({sol.iterations} iterations, residual {sol.residual:.2e})")
-    if warm is not None:
-        warm["size"], warm["d"] = pack.size, sol.x
-    tzz, txz = forcing_of(*pack.unpack(sol.x))
-    res = respond(txz, tzz, interior=False)
-    return ModulusCorrection(res.u_hat, res.w_hat, sol.iterations, sol.residual, nodes.nz)
+    return full_modulus_corrections(x, dx, s, [loads], sigma, k2, profile, amplitude,
+                                    fft_factory, nz=nz, delta_scale=delta_scale, tol=tol,
+                                    warm=warm, max_iter=max_iter)[0]
 
 
 def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, profile,
