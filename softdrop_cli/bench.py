@@ -251,13 +251,16 @@ def _graded_scene(rel: float = 0.02):
 
 @register("graded")
 def bench_graded(*, quick: bool = False) -> list[Row]:
-    """Graded equilibrium and threshold (surface-energy gradient, 2 % of 40 mN/m on 1 kPa).
+    """Graded equilibria, both models and both gradients: time against the achieved error.
 
-    Rows 'equilibrium': time per graded equilibrium against the achieved and estimated error of
-    Delta theta (reference: tolerance 1e-10).  Rows 'threshold': time per threshold search.
-    Row 'nelder-mead': scipy's Nelder-Mead on the same E_total(theta_l, theta_r) (full re-solve per
-    evaluation, tolerance 1e-6 grid) run until its Delta theta is as accurate as the structured
-    quasi-Newton's; 'time x' is its time over the quasi-Newton's at equal accuracy.
+    Rows 'surface energy full/first order': 20 % of 40 mN/m on 1 kPa, Delta theta against the
+    full model at tolerance 1e-8; 'stiffness full/first order': 50 % of Gbar = 5 kPa, against
+    the converged finite-element value (tests/fe_reference.py, 0.974021 +- 1.4e-5 deg).  The
+    first-order rows level off at the expansion's modelling error (its own error estimate
+    without it: est).  Rows 'threshold': time per threshold search (surface energy, 2 %).
+    Row 'nelder-mead': scipy's Nelder-Mead on the first-order E_total(theta_l, theta_r) (full
+    re-solve per evaluation, tolerance 1e-6 grid) run until its Delta theta is as accurate as
+    the structured quasi-Newton's; 'time x' is its time over the quasi-Newton's.
     """
     import math
 
@@ -266,18 +269,29 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
     from .physics.asymmetry import threshold_gradient
     from .physics.statics import _Problem, solve_equilibrium
 
-    scene = _graded_scene()
-    ref = solve_equilibrium(scene, tolerance=1e-10)
     rows = []
-    for tol in ([1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]):
-        t0 = time.perf_counter()
-        st = solve_equilibrium(scene, tolerance=tol)
-        t = time.perf_counter() - t0
-        rows.append({"what": "equilibrium", "tolerance": tol, "grid_points": st.grid_points,
-                     "time_s": t, "evaluations": st.n_evaluations,
-                     "dtheta_err_deg": abs(math.degrees(st.delta_theta_rad - ref.delta_theta_rad)),
-                     "dtheta_est_deg": math.degrees(st.error_estimate["delta_theta_rad"]), "time x": ""})
-    for tol in ([1e-5] if quick else [1e-5, 1e-7]):
+    se = _graded_scene(0.2)
+    ref_se = solve_equilibrium(se, tolerance=1e-8, gradient_model="full").delta_theta_rad
+    stiff = dataclasses.replace(se, shear_modulus_Pa=5000.0,
+                                gradient=dataclasses.replace(se.gradient, property="shear_modulus",
+                                                             amplitude=2500.0))
+    ref_stiff = math.radians(FE_STIFFNESS_50)
+    cases = [("surface energy full", se, "full", ref_se, [1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7]),
+             ("surface energy first order", se, "first_order", ref_se, [1e-4, 1e-6]),
+             ("stiffness full", stiff, "full", ref_stiff, [1e-2] if quick else [1e-2, 3e-3, 1e-3]),
+             ("stiffness first order", stiff, "first_order", ref_stiff, [1e-3] if quick else [1e-3, 1e-4])]
+    for what, scene, model, ref, tols in cases:
+        for tol in tols:
+            t0 = time.perf_counter()
+            st = solve_equilibrium(scene, tolerance=tol, gradient_model=model, model_error=False)
+            t = time.perf_counter() - t0
+            est = st.error_estimate["delta_theta_rad"] - st.model_error_estimate.get("delta_theta_rad", 0.0)
+            rows.append({"what": what, "tolerance": tol, "grid_points": st.grid_points,
+                         "time_s": t, "evaluations": st.n_evaluations,
+                         "dtheta_err_deg": abs(math.degrees(st.delta_theta_rad - ref)),
+                         "dtheta_est_deg": math.degrees(est), "time x": ""})
+    scene = _graded_scene()
+    for tol in ([1e-5] if quick else [1e-5, 1e-6]):
         t0 = time.perf_counter()
         res = threshold_gradient(scene, 1.8, tolerance=tol)
         rows.append({"what": "threshold", "tolerance": tol, "grid_points": "",
@@ -285,9 +299,10 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
                      "evaluations": res.n_solves, "dtheta_err_deg": "",
                      "dtheta_est_deg": math.degrees(res.error_estimate["delta_theta_at_threshold_rad"]),
                      "time x": ""})
-    # structured quasi-Newton vs Nelder-Mead at equal accuracy (same grid, tolerance 1e-6)
+    # structured quasi-Newton vs Nelder-Mead at equal accuracy (first order, tolerance 1e-6)
+    ref = solve_equilibrium(scene, tolerance=1e-9, gradient_model="first_order", model_error=False)
     t0 = time.perf_counter()
-    qn = solve_equilibrium(scene, tolerance=1e-6)
+    qn = solve_equilibrium(scene, tolerance=1e-6, gradient_model="first_order", model_error=False)
     t_qn = time.perf_counter() - t0
     target = abs(qn.delta_theta_rad - ref.delta_theta_rad)        # the accuracy to match
     problem = _Problem(scene, 1e-6, None)

@@ -484,12 +484,19 @@ def _wp_curves(bench: fd.BenchData) -> dict[str, list[dict]]:
     if "graded" in t:
         g = t["graded"]
         what = np.asarray(g["what"], dtype=object)
-        eq = what == "equilibrium"
-        curves["angle"].append({"label": r"graded equilibrium (2 %), $\Delta\theta$",
-                                "time": g["time_s"][eq], "err": g["dtheta_err_deg"][eq],
-                                "est": g["dtheta_est_deg"][eq],
-                                "n": g["grid_points"][eq] if "grid_points" in g else None,
-                                "tol": g["tolerance"][eq], "color": "C1"})
+        series = [("equilibrium", r"graded equilibrium (2 %), $\Delta\theta$", "C1", "o"),
+                  ("surface energy full", r"surface energy 20 %, full model, $\Delta\theta$", "C1", "o"),
+                  ("surface energy first order", r"surface energy 20 %, first order", "C1", "s"),
+                  ("stiffness full", r"stiffness 50 %, full model (vs FE)", "C3", "o"),
+                  ("stiffness first order", r"stiffness 50 %, first order (vs FE)", "C3", "s")]
+        for name, label, color, marker in series:
+            eq = what == name
+            if not eq.any():
+                continue
+            curves["angle"].append({"label": label, "time": g["time_s"][eq],
+                                    "err": g["dtheta_err_deg"][eq], "est": g["dtheta_est_deg"][eq],
+                                    "n": g["grid_points"][eq] if "grid_points" in g else None,
+                                    "tol": g["tolerance"][eq], "color": color, "marker": marker})
         for name, marker in (("quasi-newton", "D"), ("nelder-mead", "X")):
             k = what == name
             if k.any():
@@ -539,21 +546,22 @@ def work_precision(inv: fd.Inventory, out_dir: Path | None = None,
                     p = _order(np.asarray(c["n"], float), err) if c.get("n") is not None else None
                     orders[c["label"]] = p
                     lab = c["label"] + (f" (order p = {p:.1f})" if p is not None else "")
-                    a.plot(err, time_s, "o-", color=c["color"], label=lab)
+                    a.plot(err, time_s, c.get("marker", "o") + "-", color=c["color"], label=lab)
                     for e, tt, tol in zip(err, time_s, np.asarray(c["tol"], float)):
                         if np.isfinite(e) and e > 0:
                             a.annotate(f"{tol:.0e}", (e, tt), textcoords="offset points",
                                        xytext=(3, 3), fontsize=5, color=c["color"])
                     if c.get("est") is not None:
                         est = np.asarray(c["est"], float)
-                        a.plot(est, time_s, "o:", color=c["color"], mfc="white", lw=0.8,
-                               label="  its a-posteriori error estimate")
+                        a.plot(est, time_s, c.get("marker", "o") + ":", color=c["color"],
+                               mfc="white", lw=0.8, label="  its a-posteriori error estimate")
                 a.set_xscale("log")
                 a.set_yscale("log")
                 a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=6,
                          title="p: error ∝ N$^{-p}$ (N grid points); labels: tolerance",
                          title_fontsize=5.5)
-            axes[0].set_title("(a) equilibrium angles, paper scene (G = 1 kPa)")
+            axes[0].set_title("(a) equilibrium angles (first order: its estimate leaves out "
+                              "the modelling error)", fontsize=7)
             axes[1].set_title("(b) droplet speed (t$_v$ = 0.03 s, n = 2/3)")
             fig.work_orders = orders  # type: ignore[attr-defined]
         paths = _save(fig, "work_precision", out_dir, formats) if out_dir is not None else []
