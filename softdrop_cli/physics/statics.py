@@ -749,7 +749,8 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     paper's expansion) or "full" (all orders in a); the record says which was used
     (``gradient_model_used``).  A first-order result carries its modelling error in
     ``model_error_estimate`` (added to ``error_estimate``): when asked for explicitly, from a
-    full-model solve of the same scene (``model_error=False`` skips it).
+    full-model solve of the same scene; with ``model_error=False`` (and under ``auto``) the
+    a-priori bound MODEL_BOUND (|a|/mean)^2 |value| instead, no second solve.
     Uniform layers and the full models go through load bases (``_equilibrium_on_bases``),
     the expansion through the quasi-Newton iteration on states.  ``initial``: angles to start
     from (warm start); ``hessian``: the expansion's previous Hessian.  Non-finite or
