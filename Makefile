@@ -52,7 +52,7 @@ $(OUT)/.solver-stamp: $(SOLVER_SRC) | $(STAMP)
 	touch $@
 
 $(OUT)/bench.h5: $(OUT)/.solver-stamp softdrop_cli/bench.py
-	$(PY) -m softdrop_cli.bench --only static --only graded --only velocity --out $@
+	$(PY) -m softdrop_cli.bench --quick --only static --only graded --only velocity --out $@
 
 figures: venv $(OUT)/.solver-stamp $(OUT)/bench.h5
 	mkdir -p $(FIGDIR)

@@ -177,7 +177,7 @@ def _claim_stiffness_1kpa(inv: fd.Inventory) -> Claim:
     reach = done & (rv <= RV_LIMIT)
     means = st.x
     yes, no = means[reach], means[done & ~reach]
-    c.ours = (f"reach it: {', '.join(f'{m:g}' for m in yes) or 'none'} kPa; do not: "
+    c.ours = (f"reach it: {(', '.join(f'{m:g}' for m in yes) + ' kPa') if yes.size else 'none'}; do not: "
               f"{', '.join(f'{m:g}' for m in no) or 'none'} kPa")
     if (~done).any():
         c.notes.append(f"{(~done).sum()} mean(s) not computed: {', '.join(f'{m:g}' for m in means[~done])} kPa")
@@ -198,6 +198,14 @@ def _claim_falls_with_mean(inv: fd.Inventory, prop: str) -> Claim:
               "", "", NA, "threshold max slope 2a/(πL) increases with the mean at every step, by "
               "more than the error estimates")
     s, files = fd.threshold_series(inv, prop)
+    if s is not None and s.ok.sum() == 0 and s.status.size >= 2 and np.all(
+            s.status == "no_threshold_in_range"):
+        # the premise fails: no mean has a threshold at all, so none can fall with the mean
+        c.ours = (f"no threshold within the searched range at any mean ({', '.join(f'{m:g}' for m in s.x)} "
+                  f"{unit})")
+        c.verdict = FAILS
+        c.notes.append("the threshold search goes to |a| = 0.95 of the mean with the full model")
+        return c
     if s is None or s.ok.sum() < 2:
         c.ours = NA
         c.notes.append(_why(files, f"{fd.PROPERTY_LABEL[prop]} threshold"))
@@ -276,7 +284,7 @@ def _claim_exponent(inv: fd.Inventory, prop: str) -> Claim:
     c.verdict = HOLDS if abs(med - b0) <= B_TOLERANCE else FAILS
     if len(per) > 1:
         c.notes.append(f"b depends on the mean: {bs.min():.3f}–{bs.max():.3f} over {sym} = "
-                       f"{per[0][0]:g}–{per[-1][0]:g}; small-v theory (docs/model.md 10.8): b → 1/n = 1.5")
+                       f"{per[0][0]:g}–{per[-1][0]:g}; small-v theory (docs/model.md 10): b → 1/n = 1.5")
     return c
 
 
@@ -565,8 +573,8 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
     ch = modelling_choices(inv)
     now = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     lines = ["# Reproduction report", "",
-             "Bardall et al., *Gradient Induced Droplet Motion Over Soft Solids* "
-             "(*Gradient Induced Droplet Motion Over Soft Solids*), reproduced with softdrop "
+             "A. Bardall, S.-Y. Chen, K. E. Daniels, M. Shearer, *Gradient Induced Droplet Motion "
+             "Over Soft Solids*, reproduced with softdrop "
              f"{softdrop_cli.__version__} ({now}; `softdrop report`, generated: do not edit). "
              "Numbers come from the HDF5 files listed at the end; the verdict rules are fixed in "
              "`softdrop_cli/report.py` and stated in each row.", "",
