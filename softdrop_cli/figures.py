@@ -99,7 +99,13 @@ def _why_missing(files: list[fd.SweepData], what: str) -> str:
     if not files:
         return f"no {what} results among the input files"
     msgs = [m for f in files for m in f.failures()]
-    return msgs[0] if msgs else f"no computed {what} points"
+    if msgs:
+        return msgs[0]
+    none = [f for f in files if f.status.size and np.all(f.status == "no_threshold_in_range")]
+    if none:
+        return (f"no threshold in the searched range at any mean "
+                f"({none[0].status.size} means computed; see the report)")
+    return f"no computed {what} points"
 
 
 def _save(fig: Any, name: str, out_dir: Path, formats: tuple[str, ...]) -> list[Path]:
@@ -493,9 +499,11 @@ def _wp_curves(bench: fd.BenchData) -> dict[str, list[dict]]:
             eq = what == name
             if not eq.any():
                 continue
+            # the first-order curves level off at the modelling error: no convergence order
+            order_n = g["grid_points"][eq] if "grid_points" in g and "first" not in name else None
             curves["angle"].append({"label": label, "time": g["time_s"][eq],
                                     "err": g["dtheta_err_deg"][eq], "est": g["dtheta_est_deg"][eq],
-                                    "n": g["grid_points"][eq] if "grid_points" in g else None,
+                                    "n": order_n,
                                     "tol": g["tolerance"][eq], "color": color, "marker": marker})
         for name, marker in (("quasi-newton", "D"), ("nelder-mead", "X")):
             k = what == name
