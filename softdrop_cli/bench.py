@@ -744,61 +744,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-BENCH_FORMAT = "softdrop-bench/1"
-
-
 def write_tables(path: str, tables: dict[str, tuple[list[Row], str, float]], *,
                  quick: bool = False) -> None:
-    """The benchmark tables as HDF5, written under a temporary name and renamed into place.
+    """The benchmark tables as HDF5 (:func:`softdrop_cli.io.bench_file.write_bench_file`)."""
+    from softdrop_cli.io.bench_file import write_bench_file
 
-    ``/`` attrs: softdrop_format = "softdrop-bench/1", header (versions, CPUs), quick, created_utc.
-    ``/<benchmark>/<column>``: one 1-D dataset per table column (float64, NaN where a row has no
-    number; a column holding any text is stored as UTF-8 strings); group attrs title, doc,
-    columns_json (column order), wall_time_s.
-    """
-    import json
-    import os
-    import tempfile
-    from datetime import datetime, timezone
-
-    import h5py
-
-    import softdrop_cli
-
-    def numeric(v: Any) -> bool:
-        return isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
-
-    parent = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as h5:
-            h5.attrs["softdrop_format"] = BENCH_FORMAT
-            h5.attrs["softdrop_version"] = softdrop_cli.__version__
-            h5.attrs["header"] = _header()
-            h5.attrs["quick"] = int(quick)
-            h5.attrs["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-            for name, (rows, doc, wall) in tables.items():
-                grp = h5.create_group(name)
-                grp.attrs["title"] = doc.splitlines()[0] if doc else name
-                grp.attrs["doc"] = doc
-                grp.attrs["wall_time_s"] = wall
-                cols: list[str] = []
-                for r in rows:
-                    cols += [k for k in r if k not in cols]
-                grp.attrs["columns_json"] = json.dumps(cols)
-                for c in cols:
-                    vals = [r.get(c) for r in rows]
-                    if all(numeric(v) or v in ("", None) for v in vals):
-                        data = np.array([float(v) if numeric(v) else np.nan for v in vals])
-                        grp.create_dataset(c, data=data)
-                    else:
-                        grp.create_dataset(c, data=["" if v is None else str(v) for v in vals],
-                                           dtype=h5py.string_dtype("utf-8"))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    write_bench_file(path, tables, header=_header(), quick=quick)
 
 
 if __name__ == "__main__":

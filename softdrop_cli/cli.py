@@ -1,4 +1,7 @@
-"""The ``softdrop`` command line: parse, call one function, print or write. No physics here.
+"""The ``softdrop`` command line: a thin layer over the Python API (:mod:`softdrop_cli.api`).
+
+Each command parses its options, calls one API function and prints the record it returns
+(``--json``: ``record.to_dict()``) or writes it. No physics here.
 
 Exit codes: 0 success, 1 numerical failure (solver status not "ok", or the solver raised),
 2 bad input (scene file, option values, output path). No traceback reaches the user. With
@@ -20,15 +23,10 @@ from typing import Any, Iterator, NoReturn, Optional
 import typer
 
 import softdrop_cli
-from softdrop_cli.config import ConfigError, Scene, load_scene, validate_angle_deg
-from softdrop_cli.store import (
-    RESULT_FIELDS,
-    OutputPathError,
-    check_output_path,
-    model_error_to_user,
-    state_to_user,
-    write_scene_file,
-)
+from softdrop_cli import api
+from softdrop_cli.config import ConfigError, Scene, validate_angle_deg
+from softdrop_cli.io.paths import OutputPathError, check_output_path
+from softdrop_cli.schema import STATE
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -37,7 +35,7 @@ VALIDATION_NOTE_POINTS = 20_000  # grids this big say "validating" before they a
 
 app = typer.Typer(
     name="softdrop",
-    help="Droplets on soft elastic layers: statics and dynamics of a 2D droplet on a graded soft layer (docs/model.md).",
+    help="A 2D droplet on a soft elastic layer graded in surface energy or stiffness: equilibrium angles, contact-angle asymmetry, threshold gradient, steady speed, parameter sweeps to HDF5 (docs/model.md).",
     pretty_exceptions_enable=False,
     add_completion=False,
     no_args_is_help=True,
@@ -105,14 +103,15 @@ def _warn_lines(found: list[str]) -> None:
 
 def _load(file: str) -> Scene:
     try:
-        return load_scene(file)
+        return api.load_scene(file)
     except ConfigError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
 
 
 def _call_solver(fn, *args, **kwargs):
-    """Run one physics call; any exception is a numerical failure: one line, exit 1. Returns
-    (result, the distinct warnings it raised)."""
+    """One call into the API; any exception is a numerical failure: one line, exit 1 (with
+    --json the warnings it raised go into the error record). The record carries the warnings
+    of a call that returns."""
     with _collect_warnings() as found:
         try:
             result = fn(*args, **kwargs)
@@ -121,8 +120,10 @@ def _call_solver(fn, *args, **kwargs):
         else:
             error = None
     if error is not None:
+        if found and _json_pending is not None:
+            _json_pending["warnings"] = list(found)
         _fail(f"solver failed: {_exception_text(error)}", EXIT_FAILURE)
-    return result, found
+    return result
 
 
 def _version_callback(value: bool) -> None:
@@ -136,7 +137,7 @@ def main(
     version: bool = typer.Option(False, "--version", callback=_version_callback, is_eager=True,
                                  help="Print the version and exit."),
 ) -> None:
-    """Droplets on soft elastic layers: statics and dynamics of a 2D droplet on a graded soft layer (docs/model.md)."""
+    """A 2D droplet on a soft elastic layer graded in surface energy or stiffness: equilibrium angles, contact-angle asymmetry, threshold gradient, steady speed, parameter sweeps to HDF5 (docs/model.md)."""
     _json_printed()  # no JSON context left over from an earlier command (in-process callers)
 
 
@@ -149,89 +150,32 @@ def validate(file: str = typer.Argument(..., metavar="FILE", help="Scene file (T
         typer.echo("  " + line)
 
 
-def _statics() -> Any:
-    """The static solver (imported on use: ``validate`` does not need it)."""
-    from softdrop_cli.physics import statics
+def _report_table(record: Any) -> str:
+    """The human-readable table of one state (the fields with an error estimate)."""
+    from softdrop_cli.linear_theory import LINEAR_THEORY_OUTSIDE, LINEAR_THEORY_STRAINED
 
-    return statics
-
-
-def _solve(scene: Scene, angles_rad: tuple[float, float] | None) -> Any:
-    """One call into the physics kernel: equilibrium, or the state at given angles."""
-    statics = _statics()
-    kwargs = dict(tolerance=scene.numerics.tolerance, fft_options=scene.numerics.fft_options(),
-                  gradient_model=scene.numerics.gradient_model)
-    if angles_rad is None:
-        return statics.solve_equilibrium(scene.static_scene(), **kwargs)
-    return statics.evaluate_state(scene.static_scene(), *angles_rad, **kwargs)
-
-
-def _linear_theory(state: Any, sc: Scene) -> dict[str, Any]:
-    from softdrop_cli.results import linear_theory_of_state
-
-    return linear_theory_of_state(state, sc.substrate.thickness_m)
-
-
-def _add_linear_theory(record: dict[str, Any], state: Any, sc: Scene) -> None:
-    """``linear_theory`` and its ratio into a JSON record, its sentence into the message."""
-    from softdrop_cli.results import with_note
-
-    lt = _linear_theory(state, sc)
-    record["linear_theory"], record["linear_theory_ratio"] = (lt["linear_theory"],
-                                                              lt["linear_theory_ratio"])
-    record["message"] = with_note(record.get("message", ""), lt["note"])
-
-
-def _report_json(file: str, mode: str, state: Any, wall_time_s: float, sc: Scene | None = None,
-                 found: list[str] | None = None) -> str:
-    from softdrop_cli.results import with_note
-
-    values, errors = state_to_user(state)
-    lt = _linear_theory(state, sc) if sc is not None else {"note": ""}
-    record: dict[str, Any] = {"config_file": file, "mode": mode}
-    record.update(values)
-    record["error_estimate"] = errors
-    record["gradient_model_used"] = str(getattr(state, "gradient_model_used", "uniform"))
-    record["model_error_estimate"] = model_error_to_user(state)
-    if sc is not None:
-        record["linear_theory"] = lt["linear_theory"]
-        record["linear_theory_ratio"] = lt["linear_theory_ratio"]
-    record.update(
-        status=str(state.status),
-        message=with_note(state.message, lt["note"]),
-        n_evaluations=int(state.n_evaluations),
-        wall_time_s=wall_time_s,
-        softdrop_version=softdrop_cli.__version__,
-    )
-    if found:
-        record["warnings"] = list(found)
-    return json.dumps(record, indent=2, allow_nan=False)
-
-
-def _report_table(file: str, mode: str, state: Any, wall_time_s: float,
-                  sc: Scene | None = None) -> str:
-    values, errors = state_to_user(state)
-    what = ("equilibrium (minimum of E_total)" if mode == "equilibrium"
+    file = record.scene.source_path
+    values, errors = record.values(), record.errors()
+    what = ("equilibrium (minimum of E_total)" if record.mode == "equilibrium"
             else "state at the given contact angles")
     lines = [f"{file}: {what}"]
-    width = max(len(f.name) for f in RESULT_FIELDS)
-    unit_width = max(len(f.unit) for f in RESULT_FIELDS)
-    for f in RESULT_FIELDS:
-        v, e = values[f.user_key], errors[f.user_key]
+    rows = [f for f in STATE if f.json and f.has_error]
+    width = max(len(f.label or f.name) for f in rows)
+    unit_width = max(len(f.unit) for f in rows)
+    for f in rows:
+        v, e = values[f.name], errors[f.name]
         shown = "n/a" if v is None else f"{v:.10g}"
         err = "" if e is None else f"  +- {e:.1e}"
-        lines.append(f"  {f.name:<{width}}  {shown:>17} {f.unit:<{unit_width}}{err}".rstrip())
+        lines.append(f"  {f.label or f.name:<{width}}  {shown:>17} {f.unit:<{unit_width}}{err}".rstrip())
+    state = record.raw
     lines.append(f"  {'status':<{width}}  {state.status}"
                  + (f": {state.message}" if state.message else ""))
-    if sc is not None:
-        lt = _linear_theory(state, sc)
-        if lt["linear_theory"] is not None:
-            from softdrop_cli.results import LINEAR_THEORY_OUTSIDE, LINEAR_THEORY_STRAINED
-
-            lines.append(f"  {'linear theory':<{width}}  {lt['linear_theory']}: max(H/h, H/R) = "
-                         f"{lt['linear_theory_ratio']:.3g} (valid up to "
-                         f"{LINEAR_THEORY_STRAINED:g}, outside above {LINEAR_THEORY_OUTSIDE:g})")
-    lines.append(f"  {'evaluations':<{width}}  {state.n_evaluations} in {wall_time_s:.3g} s")
+    lt = record.linear_theory
+    if lt["linear_theory"] is not None:
+        lines.append(f"  {'linear theory':<{width}}  {lt['linear_theory']}: max(H/h, H/R) = "
+                     f"{lt['linear_theory_ratio']:.3g} (valid up to "
+                     f"{LINEAR_THEORY_STRAINED:g}, outside above {LINEAR_THEORY_OUTSIDE:g})")
+    lines.append(f"  {'evaluations':<{width}}  {state.n_evaluations} in {record.wall_time_s:.3g} s")
     return "\n".join(lines)
 
 
@@ -251,57 +195,43 @@ def scene(
 ) -> None:
     """Static droplet: equilibrium contact angles, or energies at given angles."""
     mode = "equilibrium" if theta_left is None and theta_right is None else "evaluate"
-    _json_begin(as_json, config_file=file, mode=mode,
-                **{f.user_key: None for f in RESULT_FIELDS},
-                error_estimate={f.user_key: None for f in RESULT_FIELDS},
-                linear_theory=None, linear_theory_ratio=None)
+    _json_begin(as_json, config_file=file, mode=mode, **STATE.empty(), linear_theory=None)
     # --- parse and check everything before any work
     if (theta_left is None) != (theta_right is None):
         _fail("--theta-left and --theta-right must be given together", EXIT_BAD_INPUT)
     sc = _load(file)
-    angles_rad = None
     try:
         if theta_left is not None and theta_right is not None:
-            angles_rad = (math.radians(validate_angle_deg(theta_left, "--theta-left")),
-                          math.radians(validate_angle_deg(theta_right, "--theta-right")))
+            validate_angle_deg(theta_left, "--theta-left")
+            validate_angle_deg(theta_right, "--theta-right")
         sc.static_scene()  # raises ConfigError for what the kernel cannot take
         if out is not None:
             check_output_path(out, force, inputs=(file,))
     except (ConfigError, OutputPathError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
 
-    # --- one call into the physics
-    start = time.perf_counter()
-    with _collect_warnings() as found:
-        try:
-            state, error = _solve(sc, angles_rad), None
-        except Exception as exc:  # noqa: BLE001 - ImportError, or any solver crash
-            state, error = None, exc
-    if found and _json_pending is not None:
-        _json_pending["warnings"] = list(found)
-    if isinstance(error, ImportError):
-        _fail(f"the static solver is not available ({error})", EXIT_FAILURE)
-    if error is not None:
-        _fail(f"solver failed: {_exception_text(error)}", EXIT_FAILURE)
-    wall_time_s = time.perf_counter() - start
+    # --- one call into the API
+    if mode == "equilibrium":
+        record = _call_solver(api.equilibrium, sc)
+    else:
+        record = _call_solver(api.evaluate, sc, theta_left, theta_right)
 
     # --- print, then write
     try:
-        text = (_report_json(file, mode, state, wall_time_s, sc, found) if as_json
-                else _report_table(file, mode, state, wall_time_s, sc))
+        text = (json.dumps(record.to_dict(), indent=2, allow_nan=False) if as_json
+                else _report_table(record))
     except Exception as exc:  # noqa: BLE001 - a malformed result record
         _fail(f"cannot report the solver's result: {_exception_text(exc)}", EXIT_FAILURE)
     typer.echo(text)
     _json_printed()
     if not as_json:
-        _warn_lines(found)
-    if state.status != "ok":
+        _warn_lines(record.warnings)
+    if record.status != "ok":
         note = f"; {out} not written" if out is not None else ""
-        _fail(f"solver status {state.status!r}: {state.message}{note}", EXIT_FAILURE)
+        _fail(f"solver status {record.status!r}: {record.raw.message}{note}", EXIT_FAILURE)
     if out is not None:
         try:
-            write_scene_file(out, state=state, scene=sc, mode=mode, wall_time_s=wall_time_s,
-                             force=force)
+            record.save(out, force=force)
         except OutputPathError as exc:
             _fail(str(exc), EXIT_BAD_INPUT)
         except Exception as exc:  # noqa: BLE001 - disk full, bad profile arrays, ...
@@ -315,26 +245,21 @@ def scene(
 # --------------------------------------------------------------------------------------------
 
 
-def _graded(file: str):
+def _graded(file: str) -> Scene:
     sc = _load(file)
     try:
-        static = sc.static_scene()
+        api.require_gradient(sc)
     except ConfigError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
-    if static.gradient is None:
-        where = f"{file}: "
-        _fail(where + "this command needs a [gradient] section with property = "
-              '"surface_energy" or "shear_modulus"', EXIT_BAD_INPUT)
-    return sc, static
+    return sc
 
 
-def _emit(payload: dict, as_json: bool, lines: list[str], found: list[str] | None = None) -> None:
-    if found and as_json:
-        payload = dict(payload, warnings=list(found))
+def _emit(record: Any, as_json: bool, lines: list[str]) -> None:
+    payload = record.to_dict()
     typer.echo(json.dumps(payload, indent=2, allow_nan=False) if as_json else "\n".join(lines))
     _json_printed()
     if not as_json:
-        _warn_lines(found or [])
+        _warn_lines(record.warnings)
 
 
 def _parse_range(text: str) -> list[float]:
@@ -357,28 +282,21 @@ def threshold(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Threshold gradient: the smallest amplitude whose asymmetry reaches motion.threshold_deg."""
-    from softdrop_cli.physics.asymmetry import threshold_gradient
-    from softdrop_cli.results import threshold_to_user
-
     _json_begin(as_json, config_file=file)
-    sc, static = _graded(file)
-    res, found = _call_solver(threshold_gradient, static, sc.motion.threshold_deg,
-                              tolerance=sc.numerics.tolerance,
-                              fft_options=sc.numerics.fft_options(),
-                              gradient_model=sc.numerics.gradient_model)
-    out = threshold_to_user(res)
-    out["config_file"] = file
+    sc = _graded(file)
+    rec = _call_solver(api.threshold, sc)
+    out = rec.to_dict()
     lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
-             f"  status                    {res.status}: {res.message}"]
-    if res.status == "ok":
+             f"  status                    {rec.status}: {rec.message}"]
+    if rec.status == "ok":
         e = out["error_estimate"]
         lines += [f"  amplitude                 {out['threshold_amplitude']:.7g} {out['threshold_amplitude_unit']}"
                   f"  +- {e['threshold_amplitude']:.1e}",
                   f"  relative variation        {out['threshold_relative_variation']:.7g}",
                   f"  max slope                 {out['threshold_max_slope_per_um']:.7g} {out['threshold_slope_unit']}",
-                  f"  equilibria                {res.n_solves} in {res.wall_time_s:.3g} s"]
-    _emit(out, as_json, lines, found)
-    if res.status == "failed":
+                  f"  equilibria                {rec.raw.n_solves} in {rec.wall_time_s:.3g} s"]
+    _emit(rec, as_json, lines)
+    if rec.status == "failed":
         raise typer.Exit(EXIT_FAILURE)
 
 
@@ -390,26 +308,17 @@ def asymmetry(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Contact-angle asymmetry Delta theta against the relative variation |a|/mean."""
-    from softdrop_cli.physics.asymmetry import asymmetry_curve
-    from softdrop_cli.results import asymmetry_to_user
-
     _json_begin(as_json, config_file=file)
-    sc, static = _graded(file)
+    sc = _graded(file)
     rels = _parse_range(relative_variation)
-    start = time.perf_counter()
-    pts, found = _call_solver(asymmetry_curve, static, rels, tolerance=sc.numerics.tolerance,
-                              fft_options=sc.numerics.fft_options(),
-                              gradient_model=sc.numerics.gradient_model)
-    rows = asymmetry_to_user(pts, static.gradient.property)
-    for row, p in zip(rows, pts):
-        _add_linear_theory(row, p.state, sc)
-    payload = {"config_file": file, "property": static.gradient.property, "points": rows,
-               "wall_time_s": time.perf_counter() - start}
-    lines = [f"{file}: Delta theta against |a|/mean ({static.gradient.property})",
+    rec = _call_solver(api.asymmetry, sc, rels)
+    rows = [p.to_dict() for p in rec.points]
+    nan = float("nan")
+    lines = [f"{file}: Delta theta against |a|/mean ({rec.graded_property})",
              "  |a|/mean   Delta theta [deg]      +-   status"]
-    lines += [f"  {r['relative_variation']:8.4f}   {r['delta_theta_deg'] if r['delta_theta_deg'] is not None else float('nan'):16.8f}"
-              f"   {r['delta_theta_error_deg'] if r['delta_theta_error_deg'] is not None else float('nan'):.1e}   {r['status']}" for r in rows]
-    _emit(payload, as_json, lines, found)
+    lines += [f"  {r['relative_variation']:8.4f}   {r['delta_theta_deg'] if r['delta_theta_deg'] is not None else nan:16.8f}"
+              f"   {r['delta_theta_error_deg'] if r['delta_theta_error_deg'] is not None else nan:.1e}   {r['status']}" for r in rows]
+    _emit(rec, as_json, lines)
     if any(r["status"] != "ok" for r in rows):
         raise typer.Exit(EXIT_FAILURE)
 
@@ -420,32 +329,22 @@ def velocity(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Steady droplet speed on the viscoelastic layer, or its pinned / no_root status."""
-    from softdrop_cli.physics.dynamics import droplet_velocity
-    from softdrop_cli.results import velocity_to_user
-
     _json_begin(as_json, config_file=file)
-    sc, static = _graded(file)
-    res, found = _call_solver(droplet_velocity, static,
-                              relaxation_time_s=sc.viscoelastic.relaxation_time_s,
-                              exponent=sc.viscoelastic.exponent,
-                              threshold_deg=sc.motion.threshold_deg,
-                              dissipation=sc.motion.dissipation, tolerance=sc.numerics.tolerance,
-                              fft_options=sc.numerics.fft_options())
-    out = velocity_to_user(res)
-    out["config_file"] = file
+    sc = _graded(file)
+    rec = _call_solver(api.velocity, sc)
+    out = rec.to_dict()
+    res = rec.raw
     lines = [f"{file}: droplet velocity ({res.dissipation_convention} dissipation)",
-             f"  status                    {res.status}: {res.message}"]
+             f"  status                    {res.status}: {out['message']}"]
     if res.status == "moving":
         e = out["error_estimate"]
         lines += [f"  velocity                  {out['velocity_um_s']:.7g} um/s  +- {e['velocity_um_s']:.1e}"
                   f"  (direction {res.direction:+d} along x)",
                   f"  energy release rate       {out['energy_release_rate_W_m']:.7g} W/m",
                   f"  dissipation               {out['dissipation_W_m']:.7g} W/m"]
-    if getattr(res, "static", None) is not None:
-        _add_linear_theory(out, res.static, sc)
     if out["delta_theta_deg"] is not None:
         lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
-    _emit(out, as_json, lines, found)
+    _emit(rec, as_json, lines)
     if res.status == "failed":
         raise typer.Exit(EXIT_FAILURE)
 
@@ -600,7 +499,7 @@ def show(
     from pathlib import Path
 
     from softdrop_cli.sweep.progress import format_duration
-    from softdrop_cli.sweep.store import read_summary
+    from softdrop_cli.io.sweep_file import read_summary
 
     if not Path(file).is_file():
         _fail(f"{file}: no such file", EXIT_BAD_INPUT)

@@ -10,6 +10,9 @@ Errors are raised as ``ConfigError`` whose text names the file, the line, the ke
 ``section.key``, the bad value and what is allowed, e.g.::
 
     scene.toml:4: substrate.shear_modulus_kPa = -1.0 is out of range: must be > 0
+
+A :class:`Scene` built in Python (``Scene(thickness_um=50, ...)``, :class:`Gradient`,
+:class:`Numerics`) goes through the same validation and gives the same messages.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from typing import Any, Mapping
 
 from softdrop_cli.physics.params import Gradient as PhysicsGradient
 from softdrop_cli.physics.params import StaticScene
+from softdrop_cli.schema import GRADED_PROPERTIES
 
 __all__ = [
     "ConfigError",
@@ -36,10 +40,11 @@ __all__ = [
     "Section",
     "PARAMETERS",
     "SECTIONS",
-    "GRADED_PROPERTIES",
+    "MEAN_KEY",
     "Substrate",
     "Droplet",
     "Gradient",
+    "GradientRecord",
     "Viscoelastic",
     "Motion",
     "Numerics",
@@ -239,7 +244,7 @@ PARAMETERS: tuple[Param, ...] = (
     Param("droplet", "surface_tension_mN_m", float, MN_M, _POS, REQUIRED, "surface_tension_N_m",
           "liquid surface tension gamma", "paper: 64 mN/m"),
     # [gradient]
-    Param("gradient", "property", str, NONE, Choice(("surface_energy", "shear_modulus", "none")),
+    Param("gradient", "property", str, NONE, Choice((*GRADED_PROPERTIES, "none")),
           "none", "property", "which substrate property is graded", "paper: one of the two"),
     Param("gradient", "amplitude", float, None, Range(), 0.0, "amplitude_SI",
           "gradient amplitude a, in the graded property's unit (mN/m or kPa); "
@@ -277,12 +282,10 @@ PARAMETERS: tuple[Param, ...] = (
           "our choice"),
 )
 
-# graded property -> the [substrate] key holding its mean (and therefore the amplitude's unit)
-GRADED_PROPERTIES: Mapping[str, str | None] = {
-    "surface_energy": "surface_energy_mN_m",
-    "shear_modulus": "shear_modulus_kPa",
-    "none": None,
-}
+# graded property -> the [substrate] key holding its mean (and therefore the amplitude's unit),
+# from the one table of graded properties (softdrop_cli.schema.GRADED_PROPERTIES)
+MEAN_KEY: Mapping[str, str | None] = {**{name: g.mean_key for name, g in GRADED_PROPERTIES.items()},
+                                      "none": None}
 
 _BY_SECTION: dict[str, dict[str, Param]] = {s.name: {} for s in SECTIONS}
 for _p in PARAMETERS:
@@ -296,7 +299,7 @@ def _param(name: str) -> Param:
 
 
 def _amplitude_unit(prop: str) -> Unit:
-    mean_key = GRADED_PROPERTIES.get(prop)
+    mean_key = MEAN_KEY.get(prop)
     return NONE if mean_key is None else _BY_SECTION["substrate"][mean_key].unit
 
 
@@ -307,6 +310,9 @@ def _amplitude_unit(prop: str) -> Unit:
 
 @dataclass(frozen=True)
 class Substrate:
+    """The layer (SI): thickness h [m], mean shear modulus G [Pa], mean solid surface energy
+    gamma_s [N/m], tangential surface stiffness k^2 [1]."""
+
     thickness_m: float
     shear_modulus_Pa: float
     surface_energy_N_m: float
@@ -315,13 +321,16 @@ class Substrate:
 
 @dataclass(frozen=True)
 class Droplet:
+    """The droplet (SI): cross-sectional area A [m^2], liquid surface tension gamma [N/m]."""
+
     area_m2: float
     surface_tension_N_m: float
 
 
 @dataclass(frozen=True)
-class Gradient:
-    """``amplitude_SI`` is in Pa (shear_modulus) or N/m (surface_energy); 0 for "none"."""
+class GradientRecord:
+    """The validated ``[gradient]`` section (SI): ``property``, ``amplitude_SI`` [Pa for
+    shear_modulus, N/m for surface_energy; 0 for "none"], ``length_m`` [m], ``profile``."""
 
     property: str
     amplitude_SI: float
@@ -331,55 +340,258 @@ class Gradient:
 
 @dataclass(frozen=True)
 class Viscoelastic:
+    """Power-law rheology: relaxation time t_v [s], exponent n [1]."""
+
     relaxation_time_s: float
     exponent: float
 
 
 @dataclass(frozen=True)
 class Motion:
+    """Motion threshold |Delta theta| [deg] and the dissipation convention ("full", "paper")."""
+
     threshold_deg: float
     dissipation: str
 
 
+def _default(section: str, key: str) -> Any:
+    return _BY_SECTION[section][key].default
+
+
 @dataclass(frozen=True)
 class Numerics:
-    tolerance: float
-    fft_backend: str
-    fft_effort: str
-    fft_threads: int
+    """Solver settings: the ``[numerics]`` section, checked as in a scene file.
+
+    Parameters
+    ----------
+    tolerance : float
+        Accuracy target of the solver, in [1e-13, 1e-2] (default 1e-8): the error estimates of
+        angles and energies are of this relative size.
+    fft_backend : {"pyfftw", "scipy"}
+        FFT library (pyFFTW falls back to scipy.fft where it is missing).
+    fft_effort : {"estimate", "measure", "patient", "exhaustive"}
+        FFTW planning effort.
+    fft_threads : int
+        FFT threads (>= 1).
+    gradient_model : {"auto", "first_order", "full"}
+        Graded substrates: "full" (all orders in the amplitude), "first_order" (the paper's
+        expansion, with its modelling error), "auto" (first order only where its truncation is
+        far below the tolerance).
+
+    Raises
+    ------
+    ConfigError
+        For a value out of range, naming the key and what is allowed, e.g.
+        ``numerics.tolerance = 1.0 is out of range: must be in [1e-13, 0.01]``.
+    """
+
+    tolerance: float = 1e-8
+    fft_backend: str = "pyfftw"
+    fft_effort: str = "estimate"
+    fft_threads: int = 1
     gradient_model: str = "auto"
+
+    def __post_init__(self) -> None:
+        problems = _Problems("Numerics", "")
+        for p in _BY_SECTION["numerics"].values():
+            _check_value(p, getattr(self, p.field), NONE, problems)
+        problems.raise_if_any()
+        object.__setattr__(self, "tolerance", float(self.tolerance))
 
     def fft_options(self) -> dict[str, Any]:
         """The ``fft_options`` mapping the physics functions take."""
         return {"backend": self.fft_backend, "effort": self.fft_effort, "threads": self.fft_threads}
 
+    def solver_options(self) -> dict[str, Any]:
+        """``tolerance``, ``fft_options`` and ``gradient_model``: the keywords of the static
+        solvers (``physics.statics``, ``physics.asymmetry``)."""
+        return {"tolerance": self.tolerance, "fft_options": self.fft_options(),
+                "gradient_model": self.gradient_model}
+
+
+@dataclass(frozen=True)
+class Gradient:
+    """A graded substrate property, in user units, for :class:`Scene` built in Python.
+
+    Parameters
+    ----------
+    property : {"surface_energy", "shear_modulus"}
+        The graded property.
+    amplitude : float, optional
+        The amplitude a in the property's unit (mN/m or kPa); |a| < the mean.
+    relative_variation : float, optional
+        a / mean instead of ``amplitude`` (exactly one of the two), |a|/mean < 1.
+    length_um : float
+        The profile's length scale L [um] (default 50, the paper's).
+    profile : {"arctan", "tanh", "linear"}
+        The profile shape (default "arctan", the paper's).
+
+    Examples
+    --------
+    >>> Gradient("surface_energy", relative_variation=0.1)      # 10 % of the mean gamma_s
+    >>> Gradient("shear_modulus", amplitude=0.3, length_um=25)  # 0.3 kPa
+    """
+
+    property: str
+    amplitude: float | None = None
+    relative_variation: float | None = None
+    length_um: float = 50.0
+    profile: str = "arctan"
+
+    def section(self, substrate: Mapping[str, Any]) -> dict[str, Any]:
+        """The ``[gradient]`` section (user units) for the ``[substrate]`` values given."""
+        if (self.amplitude is None) == (self.relative_variation is None):
+            raise ConfigError(f"Gradient({self.property!r}): give exactly one of amplitude or "
+                              "relative_variation")
+        out: dict[str, Any] = {"property": self.property, "length_um": self.length_um,
+                               "profile": self.profile}
+        if self.amplitude is not None:
+            out["amplitude"] = self.amplitude
+        else:
+            out["relative_variation"] = self.relative_variation
+        return _resolve_relative_variation(out, substrate)
+
+
+def _resolve_relative_variation(gradient: dict[str, Any],
+                                substrate: Mapping[str, Any]) -> dict[str, Any]:
+    """``relative_variation`` -> ``amplitude`` = rv x the mean (user units), as the grids do."""
+    if "relative_variation" not in gradient:
+        return gradient
+    gradient = dict(gradient)
+    rv = gradient.pop("relative_variation")
+    if not isinstance(rv, (int, float)) or isinstance(rv, bool) or not -1.0 < rv < 1.0:
+        raise ConfigError(f"gradient.relative_variation = {_fmt(rv)} is out of range: must be "
+                          "in (-1, 1)")
+    mean_key = MEAN_KEY.get(gradient.get("property", "none"))
+    if mean_key is None:
+        raise ConfigError("gradient.relative_variation is not allowed with gradient.property = "
+                          f"{_fmt(gradient.get('property', 'none'))}")
+    mean = substrate.get(mean_key)
+    if isinstance(mean, (int, float)) and not isinstance(mean, bool):
+        gradient["amplitude"] = float(rv) * float(mean)
+    return gradient
+
 
 _RECORDS = {
     "substrate": Substrate,
     "droplet": Droplet,
-    "gradient": Gradient,
+    "gradient": GradientRecord,
     "viscoelastic": Viscoelastic,
     "motion": Motion,
     "numerics": Numerics,
 }
 
 
-@dataclass(frozen=True)
+_KEY_SECTION = {p.key: p.section for p in PARAMETERS}
+
+
+@dataclass(frozen=True, init=False)
 class Scene:
+    """A validated scene: the droplet, the layer, its gradient, rheology, motion and numerics.
+
+    Built from a file (:func:`load_scene`), from TOML text (:func:`parse_scene`), from a dict
+    (:func:`scene_from_data`) or in Python with keywords in user units; all four go through the
+    same validation (``ConfigError`` naming the key and what is allowed). The records hold SI
+    values (``scene.substrate.thickness_m``); :meth:`to_dict` gives the user units back.
+
+    Parameters
+    ----------
+    substrate, droplet, viscoelastic, motion : dict, optional
+        A section as in a scene file (user units), e.g. ``substrate={"thickness_um": 50, ...}``.
+    gradient : Gradient or dict, optional
+        The graded property (:class:`Gradient`, or a ``[gradient]`` dict); none: uniform layer.
+    numerics : Numerics or dict, optional
+        Solver settings.
+    source_path : str
+        The name messages and results give the scene (``config_file`` in JSON); default
+        "<Scene>".
+    **keys
+        Any key of a scene file by its bare name (``thickness_um=50``,
+        ``surface_tension_mN_m=64``, ``tolerance=1e-4``; the names are unique across sections),
+        and ``relative_variation`` (with ``property``) for the amplitude as a fraction of the mean.
+
+    Examples
+    --------
+    >>> scene = Scene(thickness_um=50, shear_modulus_kPa=1, surface_energy_mN_m=40,
+    ...               area_um2=600 * math.pi, surface_tension_mN_m=64,
+    ...               gradient=Gradient("surface_energy", relative_variation=0.1))
+    >>> scene.substrate.thickness_m
+    5e-05
+    """
+
     substrate: Substrate
     droplet: Droplet
-    gradient: Gradient
+    gradient: GradientRecord
     viscoelastic: Viscoelastic
     motion: Motion
     numerics: Numerics
     source_path: str
     source_text: str
 
-    def static_scene(self) -> StaticScene:
-        """The physics kernel's static parameters (SI), including the graded property.
+    def __init__(self, substrate: Any = None, droplet: Any = None, gradient: Any = None,
+                 viscoelastic: Any = None, motion: Any = None, numerics: Any = None,
+                 source_path: str = "<Scene>", source_text: str | None = None,
+                 **keys: Any) -> None:
+        given = {"substrate": substrate, "droplet": droplet, "gradient": gradient,
+                 "viscoelastic": viscoelastic, "motion": motion, "numerics": numerics}
+        if isinstance(substrate, Substrate):  # the validated records (scene_from_data, replace)
+            wrong = [n for n, v in given.items() if not isinstance(v, _RECORDS[n])]
+            if wrong or keys:
+                raise TypeError("Scene(): give either the six validated records or user-unit "
+                                f"sections and keys (not both; {', '.join(wrong or keys)})")
+            for name, value in given.items():
+                object.__setattr__(self, name, value)
+            object.__setattr__(self, "source_path", str(source_path))
+            object.__setattr__(self, "source_text", source_text or "")
+            return
+        data = _keyword_data(given, keys)
+        built = scene_from_data(data, source_path, "")
+        for name in _RECORDS:
+            object.__setattr__(self, name, getattr(built, name))
+        object.__setattr__(self, "source_path", str(source_path))
+        object.__setattr__(self, "source_text",
+                           built.to_toml() if source_text is None else source_text)
 
-        The kernel refuses what it cannot yet solve (a stiffness gradient) with a clear status.
-        """
+    def replace(self, **changes: Any) -> "Scene":
+        """A new scene with some values changed, in user units (same keywords as the
+        constructor), validated again; e.g. ``scene.replace(tolerance=1e-4)``,
+        ``scene.replace(gradient=Gradient("surface_energy", relative_variation=0.2))``."""
+        data: dict[str, Any] = self.resolved_dict()
+        if self.gradient.property == "none" and "gradient" not in changes and not (
+                {"property", "amplitude", "relative_variation"} & set(changes)):
+            data.pop("gradient")
+        for name in list(_RECORDS):
+            if name in changes:
+                value = changes.pop(name)
+                if isinstance(value, Mapping) and name != "gradient":
+                    data[name] = {**data.get(name, {}), **value}
+                else:
+                    data[name] = value
+        if "amplitude" in changes or "relative_variation" in changes:
+            data["gradient"] = {k: v for k, v in dict(data.get("gradient", {})).items()
+                                if k not in ("amplitude", "relative_variation")} \
+                if isinstance(data.get("gradient"), Mapping) else data.get("gradient")
+        return Scene(source_path=changes.pop("source_path", self.source_path), **data, **changes)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """All values in user units, sectioned as in a scene file (= :meth:`resolved_dict`)."""
+        return self.resolved_dict()
+
+    def to_toml(self) -> str:
+        """The scene as scene-file text (user units, every value): ``parse_scene`` of it gives
+        this scene back."""
+        lines: list[str] = []
+        for section, values in self.resolved_dict().items():
+            if section == "gradient" and values.get("property") == "none":
+                continue
+            lines.append(f"[{section}]")
+            for key, value in values.items():
+                lines.append(f"{key} = {_fmt(value)}")
+            lines.append("")
+        return "\n".join(lines)
+
+    def static_scene(self) -> StaticScene:
+        """The physics kernel's static parameters (SI), including the graded property."""
         s, d, g = self.substrate, self.droplet, self.gradient
         gradient = None
         if g.property != "none":
@@ -573,7 +785,7 @@ def _check_gradient(values: dict[str, dict[str, Any]], raw_gradient: dict[str, A
     if prop is None or amp is None:
         return
     raw_gradient = raw_gradient or {}
-    mean_key = GRADED_PROPERTIES[prop]
+    mean_key = MEAN_KEY[prop]
     if mean_key is None:
         if amp != 0.0:
             problems.add("gradient", "amplitude",
@@ -618,6 +830,46 @@ def parse_scene(text: str, path: str = "<string>") -> Scene:
     """Parse and validate scene-file text. Raises ``ConfigError``."""
     path = str(path)
     return scene_from_data(load_toml_text(text, path), path, text)
+
+
+def _keyword_data(sections: Mapping[str, Any], keys: Mapping[str, Any]) -> dict[str, Any]:
+    """Scene data (as ``tomllib`` gives it) from the keyword form of :class:`Scene`."""
+    data: dict[str, Any] = {}
+    for name, value in sections.items():
+        if value is None:
+            continue
+        if isinstance(value, Numerics):
+            value = {p.key: getattr(value, p.field) for p in _BY_SECTION["numerics"].values()}
+        elif isinstance(value, Gradient):
+            value = value
+        elif isinstance(value, Mapping):
+            value = dict(value)
+        else:
+            raise TypeError(f"Scene(): {name} must be a dict"
+                            + (", Gradient" if name == "gradient" else "")
+                            + (", Numerics" if name == "numerics" else "")
+                            + f", not {type(value).__name__}")
+        data[name] = value
+    rv = keys.pop("relative_variation", None) if "relative_variation" in keys else None
+    for key, value in keys.items():
+        section = _KEY_SECTION.get(key)
+        if section is None:
+            close = _closest(key, list(_KEY_SECTION) + ["relative_variation"])
+            raise TypeError(f"Scene(): unknown keyword {key!r}"
+                            + (f"; did you mean {close!r}?" if close else ""))
+        if isinstance(data.get(section), Gradient):
+            raise TypeError(f"Scene(): {key}= and gradient=Gradient(...) together")
+        data.setdefault(section, {})[key] = value
+    if rv is not None:
+        if isinstance(data.get("gradient"), Gradient):
+            raise TypeError("Scene(): relative_variation= and gradient=Gradient(...) together")
+        data.setdefault("gradient", {})["relative_variation"] = rv
+    substrate = data.get("substrate", {})
+    if isinstance(data.get("gradient"), Gradient):
+        data["gradient"] = data["gradient"].section(substrate)
+    elif isinstance(data.get("gradient"), dict):
+        data["gradient"] = _resolve_relative_variation(data["gradient"], substrate)
+    return data
 
 
 def scene_from_data(data: Mapping[str, Any], path: str = "<string>", text: str = "") -> Scene:

@@ -2,8 +2,8 @@
 
 Every function reads an :class:`~softdrop_cli.figdata.Inventory` (HDF5 files already read by
 :func:`softdrop_cli.figdata.load`) and never computes physics: it plots the stored numbers (and
-fits power laws to them). A panel whose data are missing or failed (e.g. the stiffness gradient
-while its solver is not available) says "not available" and why, instead of failing.
+fits power laws to them). A panel whose data are missing or failed says "not available" and
+why, instead of failing.
 
 * :func:`dalpha`          Fig. "dalpha": Delta theta against |a|/mean (a: surface energy, b:
                           stiffness; 1.8 deg dashed; inset 0-5 %) and the threshold gradient
@@ -33,6 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from softdrop_cli import figdata as fd  # noqa: E402
+from softdrop_cli.schema import GRADED_PROPERTIES  # noqa: E402
 
 __all__ = ["Figure", "FIGURES", "dalpha", "velplots", "ridge", "work_precision", "render_all",
            "power_law"]
@@ -44,9 +45,10 @@ STYLE = {
     "savefig.dpi": 200, "figure.dpi": 100, "pdf.fonttype": 42,
 }
 WIDTH_IN = 7.0                       # a two-column journal page
-SYMBOL = {"surface_energy": r"\bar\gamma_s", "shear_modulus": r"\bar G"}
-SHORT_LABEL = {"surface_energy": "surface-energy", "shear_modulus": "stiffness"}
-SLOPE_LABEL = {"surface_energy": "mN/m per µm", "shear_modulus": "kPa per µm"}
+# labels of the graded properties, from the one table (softdrop_cli.schema.GRADED_PROPERTIES)
+SYMBOL = {name: g.symbol for name, g in GRADED_PROPERTIES.items()}
+SHORT_LABEL = {name: g.short for name, g in GRADED_PROPERTIES.items()}
+SLOPE_LABEL = {name: f"{g.unit} per µm" for name, g in GRADED_PROPERTIES.items()}
 
 
 @dataclass
@@ -266,7 +268,7 @@ def dalpha(inv: fd.Inventory, out_dir: Path | None = None,
 
 def _fixed_label(inv: fd.Inventory, prop: str) -> str | None:
     """The fixed other property of this gradient's files, e.g. 'G = 1 kPa'."""
-    other = "shear_modulus_kPa" if prop == "surface_energy" else "surface_energy_mN_m"
+    other = next(g.mean_key for name, g in GRADED_PROPERTIES.items() if name != prop)
     values = {f.fixed("substrate", other) for f in inv.sweeps if f.prop == prop
               and f.kind in ("asymmetry", "threshold", "velocity")} - {None}
     if len(values) != 1:

@@ -2,9 +2,8 @@
 
 Reads the same result files as ``softdrop figures`` (HDF5 only, no physics) and writes Markdown:
 one row per claim of the paper with our computed number, its error estimate and a verdict,
-``holds`` / ``does not hold`` / ``not available`` (no data, or the solver failed: e.g. the
-stiffness gradient while its solver is not available). Every verdict follows a rule stated in the
-row, fixed in this file; nothing is tuned to the outcome.
+``holds`` / ``does not hold`` / ``not available`` (no data, or the solver failed). Every verdict
+follows a rule stated in the row, fixed in this file; nothing is tuned to the outcome.
 
 Then the modelling choices the paper leaves open (docs/model.md), each with its effect measured from
 the small sweeps of ``configs/fig_model_*.toml`` and the dissipation-convention pairs of the
@@ -22,6 +21,8 @@ import numpy as np
 
 import softdrop_cli
 from softdrop_cli import figdata as fd
+from softdrop_cli.io.atomic import atomic_write
+from softdrop_cli.schema import ASYMMETRY_POINT, GRADED_PROPERTIES, THRESHOLD
 
 __all__ = ["Claim", "Choice", "HOLDS", "FAILS", "NA", "claims", "modelling_choices",
            "render_markdown", "write_report"]
@@ -31,7 +32,7 @@ B_TOLERANCE = 0.03          # |b - b_paper|: about the difference of the paper's
 UNIVERSAL_TOLERANCE = 0.20  # max/min - 1 of v across means at equal gradient ("largely universal")
 ABOUT_1_KPA = (0.7, 1.4)    # "about 1 kPa or lower": the largest reaching mean lies in this range
 RV_LIMIT = 0.6              # the paper's |a|/G <= 0.6
-LABEL = {"surface_energy": "Surface-energy", "shear_modulus": "Stiffness"}
+LABEL = {name: g.short.capitalize() for name, g in GRADED_PROPERTIES.items()}
 PAPER_B = {"surface_energy": 1.48, "shear_modulus": 1.51}
 
 
@@ -79,7 +80,7 @@ def _value_at(series: fd.Series | None, mean: float) -> int | None:
 
 
 def _fixed_other(files: list[fd.SweepData], prop: str) -> float | None:
-    other = "shear_modulus_kPa" if prop == "surface_energy" else "surface_energy_mN_m"
+    other = next(g.mean_key for name, g in GRADED_PROPERTIES.items() if name != prop)
     values = {f.fixed("substrate", other) for f in files} - {None}
     return float(values.pop()) if len(values) == 1 else None
 
@@ -389,9 +390,15 @@ def claims(inv: fd.Inventory) -> list[Claim]:
 # the paper's expansion against the full model
 # --------------------------------------------------------------------------------------------
 
-FO_QUANTITY = {"asymmetry": ("delta_theta_deg", "delta_theta_model_error_deg", "Δθ (deg)"),
-               "threshold": ("threshold_relative_variation",
-                             "threshold_relative_variation_model_error", "threshold |a|/mean")}
+# kind -> (result dataset, its modelling-error dataset, label), from the schema
+FO_QUANTITY = {
+    "asymmetry": ("delta_theta_deg", ASYMMETRY_POINT.field("delta_theta_deg").model_error,
+                  "Δθ (deg)"),
+    "threshold": ("threshold_relative_variation",
+                  THRESHOLD.field("threshold_relative_variation").model_error,
+                  "threshold |a|/mean")}
+_SE_AMPLITUDE = THRESHOLD.field("threshold_amplitude").dataset("surface_energy")
+_SE_SLOPE = THRESHOLD.field("threshold_max_slope_per_um").dataset("surface_energy")
 
 
 def first_order_vs_full(inv: fd.Inventory) -> list[dict]:
@@ -440,8 +447,8 @@ def _k2_choice(inv: fd.Inventory) -> Choice:
     effects, errors = [], []
     for f in thr:
         k2 = f.coords["surface_stiffness_k2"]
-        a = f.data["threshold_amplitude_mN_m"]
-        e = f.data["threshold_amplitude_mN_m_error"]
+        a = f.data[_SE_AMPLITUDE]
+        e = f.data[_SE_AMPLITUDE + "_error"]
         ok = f.status == "ok"
         if ok.any():
             ref = a[np.isclose(k2, 1.0) & ok]
@@ -534,11 +541,11 @@ def _profile_choice(inv: fd.Inventory) -> Choice:
                 if not ok:
                     parts.append(f"{prof}: {NA}")
                     continue
-                av = float(f.data["threshold_amplitude_mN_m"].ravel()[0])
-                sv = float(f.data["threshold_max_slope_mN_m_per_um"].ravel()[0])
+                av = float(f.data[_SE_AMPLITUDE].ravel()[0])
+                sv = float(f.data[_SE_SLOPE].ravel()[0])
                 parts.append(f"{prof}: a = {av:.4g} mN/m ({100 * (av / a - 1):+.0f} %), max slope "
                              f"{sv:.4g} mN/m/µm ({100 * (sv / ref.y[i] - 1):+.0f} %)")
-                errs.append(f"{float(f.data['threshold_amplitude_mN_m_error'].ravel()[0]):.1e} mN/m")
+                errs.append(f"{float(f.data[_SE_AMPLITUDE + '_error'].ravel()[0]):.1e} mN/m")
     if parts:
         ch.effect = "; ".join(parts)
         ch.error = ", ".join(errs)
@@ -630,20 +637,6 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
 
 
 def write_report(inv: fd.Inventory, out: str | Path, figure_names: list[str] | None = None) -> Path:
-    import os
-    import tempfile
-
-    out = Path(out)
+    """Write the Markdown report, atomically (a failed write leaves nothing behind)."""
     text = render_markdown(inv, figure_names)
-    fd_, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    try:
-        with os.fdopen(fd_, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes it 0600
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):         # a failed write leaves nothing behind
-            os.unlink(tmp)
-    return out
+    return atomic_write(Path(out), lambda tmp: tmp.write_text(text, encoding="utf-8"))

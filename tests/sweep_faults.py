@@ -45,7 +45,7 @@ def _run(point: dict[str, Any]) -> dict[str, Any]:
 
 if "faulty" not in kinds.KINDS:
     kinds.register_kind(kinds.Kind("faulty", "scene, with injected faults", _run,
-                                   kinds.KINDS["scene"].fields))
+                                   kinds.KINDS["scene"].schema))
 
 
 def _faulty_point(spec: dict[str, Any], params: dict[str, Any]) -> dict[str, Any]:
@@ -63,7 +63,7 @@ def synthetic_point(params: dict[str, Any]) -> dict[str, Any]:
     kind = kinds.get_kind(params["kind"])
     i = params["index"]
     out: dict[str, Any] = {f.name: 0.5 + i for f in kind.fields}
-    out["error_estimate"] = {f.name: 1e-3 for f in kind.fields if f.error}
+    out["error_estimate"] = {f.name: 1e-3 for f in kind.fields if f.has_error}
     out.update(status="ok", message=f"synthetic point {i}", wall_time_s=0.0, index=i,
                hash=params["hash"], pid=os.getpid())
     return out

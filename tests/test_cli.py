@@ -17,8 +17,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from softdrop_cli import cli
-from softdrop_cli.store import PROFILE_FIELDS, RESULT_FIELDS
+from softdrop_cli import api, cli, schema
+
+# the measured quantities of a state (the fields with an error estimate) and the profile
+RESULT_FIELDS = [f for f in schema.STATE if f.json and f.has_error]
+PROFILE_FIELDS = schema.PROFILE
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = str(ROOT / "configs" / "default.toml")
@@ -110,7 +113,7 @@ class FakeStatics:
 @pytest.fixture
 def fake(monkeypatch):
     statics = FakeStatics()
-    monkeypatch.setattr(cli, "_statics", lambda: statics)
+    monkeypatch.setattr(api, "_statics", lambda: statics)
     return statics
 
 
@@ -188,7 +191,7 @@ def test_scene_equilibrium_json(fake):
     assert record["status"] == "ok" and record["n_evaluations"] == 42
     assert record["wall_time_s"] >= 0
     err = record["error_estimate"]
-    assert set(err) == {f.user_key for f in RESULT_FIELDS}
+    assert set(err) == {f.name for f in RESULT_FIELDS}
     assert err["theta_left_deg"] == pytest.approx(math.degrees(1e-7))
     assert err["delta_theta_deg"] == pytest.approx(math.degrees(3e-7))  # |e_l| + |e_r| bound
     assert err["contact_half_width_um"] == pytest.approx(1e-6)
@@ -217,14 +220,14 @@ def test_scene_table_has_units(fake):
     result = invoke("scene", DEFAULT)
     assert result.exit_code == 0, result.output
     for f in RESULT_FIELDS:
-        line = next(line for line in result.stdout.splitlines() if line.split()[0] == f.name)
+        line = next(line for line in result.stdout.splitlines() if line.split()[0] == f.label)
         assert f" {f.unit}" in line
     assert "status" in result.stdout and "ok" in result.stdout
 
 
 def test_non_finite_results_are_json_null(monkeypatch):
     statics = FakeStatics(fake_state(pressure_Pa=math.nan))
-    monkeypatch.setattr(cli, "_statics", lambda: statics)
+    monkeypatch.setattr(api, "_statics", lambda: statics)
     record = json.loads(invoke("scene", DEFAULT, "--json").stdout)
     assert record["pressure_Pa"] is None
 
@@ -266,7 +269,7 @@ def test_graded_scene_reaches_the_solver_with_its_gradient_in_si(fake):
 
 def test_not_converged_exit_1(monkeypatch, tmp_path):
     statics = FakeStatics(fake_state(status="not_converged"))
-    monkeypatch.setattr(cli, "_statics", lambda: statics)
+    monkeypatch.setattr(api, "_statics", lambda: statics)
     out = tmp_path / "r.h5"
     result = invoke("scene", DEFAULT, "--json", "--out", str(out))
     assert result.exit_code == 1
@@ -277,7 +280,7 @@ def test_not_converged_exit_1(monkeypatch, tmp_path):
 
 def test_solver_exception_exit_1_one_line(monkeypatch):
     statics = FakeStatics(exc=FloatingPointError("overflow in cosh\nsecond line"))
-    monkeypatch.setattr(cli, "_statics", lambda: statics)
+    monkeypatch.setattr(api, "_statics", lambda: statics)
     result = invoke("scene", DEFAULT)
     assert result.exit_code == 1
     assert result.stderr == "softdrop: error: solver failed: FloatingPointError: overflow in cosh\n"
@@ -286,11 +289,11 @@ def test_solver_exception_exit_1_one_line(monkeypatch):
 
 def test_missing_solver_exit_1(monkeypatch):
     def missing():
-        raise ImportError("no statics yet")
-    monkeypatch.setattr(cli, "_statics", missing)
+        raise ImportError("no statics")
+    monkeypatch.setattr(api, "_statics", missing)
     result = invoke("scene", DEFAULT)
     assert result.exit_code == 1
-    assert "solver is not available" in result.stderr
+    assert result.stderr == "softdrop: error: solver failed: ImportError: no statics\n"
 
 
 # --------------------------------------------------------------------------- --out (plumbing)
@@ -309,14 +312,14 @@ def test_out_writes_hdf5_layout(fake, tmp_path):
                     "created_utc", "status", "mode"):
             assert key in attrs, key
         assert attrs["created_utc"].endswith("Z")
-        for _, name, unit, factor, _ in PROFILE_FIELDS:
-            ds = h5["profile"][name]
-            assert ds.attrs["units"] == unit and ds.attrs["long_name"]
+        for f in PROFILE_FIELDS:
+            ds = h5["profile"][f.name]
+            assert ds.attrs["units"] == f.unit and ds.attrs["long_name"]
         x, u, w = fake.state.surface_profile()
         np.testing.assert_allclose(h5["profile/x_um"][()], x * 1e6, rtol=1e-15)
         np.testing.assert_allclose(h5["profile/w_um"][()], w * 1e6, rtol=1e-15)
         for f in RESULT_FIELDS:
-            ds = h5["scene"][f.user_key]
+            ds = h5["scene"][f.name]
             assert ds.shape == ()
             assert ds.attrs["units"] == f.unit and ds.attrs["long_name"] == f.long_name
         assert h5["scene/theta_right_deg"][()] == pytest.approx(math.degrees(1.60), rel=1e-14)

@@ -87,7 +87,7 @@ def test_good_file_converts_to_si_exactly():
     assert s.substrate.surface_stiffness_k2 == 1.0
     assert s.droplet.area_m2 == pytest.approx(1884.9556e-12, rel=1e-15)
     assert s.droplet.surface_tension_N_m == 0.064
-    assert s.gradient == config.Gradient("surface_energy", 0.01, 5e-5, "arctan")
+    assert s.gradient == config.GradientRecord("surface_energy", 0.01, 5e-5, "arctan")
     assert s.viscoelastic == config.Viscoelastic(0.03, 0.6667)
     assert s.motion == config.Motion(1.8, "full")
     assert s.numerics == config.Numerics(1e-8, "pyfftw", "estimate", 1)
@@ -102,7 +102,7 @@ def test_stiffness_amplitude_is_in_kPa():
 
 def test_defaults_are_the_papers():
     s = parse_scene(MINIMAL)
-    assert s.gradient == config.Gradient("none", 0.0, 5e-5, "arctan")
+    assert s.gradient == config.GradientRecord("none", 0.0, 5e-5, "arctan")
     assert s.substrate.surface_stiffness_k2 == 1.0
     assert s.viscoelastic == config.Viscoelastic(0.03, 2.0 / 3.0)
     assert s.motion == config.Motion(1.8, "full")

@@ -1,7 +1,7 @@
 """Figures and the reproduction report from small HDF5 fixtures.
 
 Surface-energy files come from tiny real sweeps (numerics.tolerance 1e-4) and real
-``softdrop scene --out`` files; stiffness files are written with the sweep store's own writer
+``softdrop scene --out`` files; stiffness files are written with the sweep file's own writer
 (real stiffness sweeps take minutes), once with every graded point failed (the path of a solver
 that fails or is not available, as the stiffness one once was) and once with made-up numbers,
 so that both paths (not available / available) are tested.
@@ -21,7 +21,7 @@ from softdrop_cli import bench, cli, figdata, figures, report
 from softdrop_cli.sweep.grid import parse_grid
 from softdrop_cli.sweep.kinds import KINDS
 from softdrop_cli.sweep.runner import run_sweep
-from softdrop_cli.sweep.store import ResultTable, write_sweep_file
+from softdrop_cli.io.sweep_file import ResultTable, write_sweep_file
 
 runner = CliRunner()
 

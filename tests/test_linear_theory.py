@@ -15,7 +15,7 @@ import pytest
 from robust_common import N_POINTS, invoke, reference, scene_file  # noqa: F401
 
 def test_linear_theory_thresholds():
-    from softdrop_cli.results import linear_theory
+    from softdrop_cli.linear_theory import linear_theory
 
     h, r = 50e-6, 30e-6
     assert linear_theory([2e-6, 1e-6], r, h)["linear_theory"] == "valid"        # 0.067
@@ -51,7 +51,7 @@ def test_sweep_files_carry_the_linear_theory(reference):
         verdict = ds["linear_theory"].values
         assert ratio.shape == verdict.shape == (N_POINTS,)
         assert np.all(ratio > 0)
-        from softdrop_cli.results import linear_theory_verdict
+        from softdrop_cli.linear_theory import linear_theory_verdict
 
         assert [str(v) for v in verdict] == [linear_theory_verdict(r) for r in ratio]
         messages = [str(m) for m in ds["message"].values]

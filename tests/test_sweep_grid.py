@@ -13,10 +13,14 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from softdrop_cli import cli
+from softdrop_cli import cli, schema
 from softdrop_cli.config import ConfigError
 from softdrop_cli.sweep import kinds, runner as sweep_runner
 from softdrop_cli.sweep.grid import DEFAULT_MAX_POINTS, canonical_json, parse_grid
+
+
+def _schema(*fields):
+    return schema.Schema("test", tuple(fields))
 
 ROOT = Path(__file__).resolve().parents[1]
 cli_runner = CliRunner()
@@ -62,7 +66,7 @@ relative_variation = [0.1, 0.2, 0.3]
 def fake_asymmetry(monkeypatch):
     """A stand-in 'asymmetry' kind (accepts graded scenes), registered for this test only."""
     kind = kinds.Kind("asymmetry", "test stand-in", lambda point: {"status": "ok"},
-                      (kinds.ResultVar("x", "1", "x"),))
+                      _schema(schema.Field("x", "1", "x", error_key="x")))
     monkeypatch.setitem(kinds.KINDS, "asymmetry", kind)
     return kind
 
@@ -242,7 +246,7 @@ def test_a_kinds_own_check_refuses_scenes_before_any_work(tmp_path, no_run, monk
                               "G <= 1.5 kPa only")
 
     kind = kinds.Kind("asymmetry", "test stand-in", lambda point: {"status": "ok"},
-                      (kinds.ResultVar("x", "1", "x"),), check=check)
+                      _schema(schema.Field("x", "1", "x", error_key="x")), check=check)
     monkeypatch.setitem(kinds.KINDS, "asymmetry", kind)
     monkeypatch.chdir(tmp_path)
     Path("grid.toml").write_text(GRID.replace('kind = "scene"', 'kind = "asymmetry"'))
@@ -319,8 +323,8 @@ def test_large_grid_validates_quickly():
 
 def test_a_kind_cannot_name_a_field_like_an_axis_or_a_dataset():
     for bad in ("shear_modulus_kPa", "relative_variation", "amplitude", "status", "x_error"):
-        fields = (kinds.ResultVar(bad, "1", "clash"),) + (
-            (kinds.ResultVar("x", "1", "x"),) if bad == "x_error" else ())
+        fields = (schema.Field(bad, "1", "clash", error_key=bad),) + (
+            (schema.Field("x", "1", "x", error_key="x"),) if bad == "x_error" else ())
         with pytest.raises(ValueError, match="bad or repeated field names"):
-            kinds.register_kind(kinds.Kind("clash", "test", lambda p: {}, fields))
+            kinds.register_kind(kinds.Kind("clash", "test", lambda p: {}, _schema(*fields)))
     assert "clash" not in kinds.KINDS

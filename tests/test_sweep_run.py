@@ -192,7 +192,7 @@ def test_run_point_is_importable_and_never_raises():
     assert res["wall_time_s"] > 0 and math.isfinite(res["theta_left_deg"])
     bad = dict(grid.point(0), kind="threshold")        # a uniform scene has no threshold
     res = run_point(bad)
-    assert res["status"] == "failed" and "no [gradient]" in res["message"]
+    assert res["status"] == "failed" and "needs a [gradient]" in res["message"]
     unknown = dict(grid.point(0), kind="no-such-kind")
     res = run_point(unknown)
     assert res["status"] == "failed" and "not allowed" in res["message"]

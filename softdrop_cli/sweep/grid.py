@@ -43,7 +43,7 @@ import numpy as np
 
 from softdrop_cli import config
 from softdrop_cli.config import (
-    GRADED_PROPERTIES,
+    MEAN_KEY,
     read_text_file,
     PARAMETERS,
     SECTIONS,
@@ -51,9 +51,9 @@ from softdrop_cli.config import (
     Scene,
     scene_from_data,
 )
-from softdrop_cli.sweep.kinds import KINDS, PLANNED_KINDS, kind_problem
+from softdrop_cli.sweep.kinds import KINDS, kind_problem
 
-__all__ = ["Axis", "Grid", "load_grid", "parse_grid", "canonical_json", "DEFAULT_MAX_POINTS",
+__all__ = ["Axis", "SweepGrid", "load_grid", "parse_grid", "canonical_json", "DEFAULT_MAX_POINTS",
            "MEMORY_PER_POINT_BYTES", "memory_available_bytes"]
 
 DEFAULT_MAX_POINTS = 100_000
@@ -110,7 +110,7 @@ class Axis:
 
 
 @dataclass
-class Grid:
+class SweepGrid:
     """A validated grid. Points are built on demand (:meth:`point`); hashes are kept."""
 
     path: str
@@ -168,7 +168,7 @@ class Grid:
         amp = np.array([self.point_data(i)["gradient"]["amplitude"] for i in range(self.size)],
                        dtype=float)
         return {"amplitude": (amp, units, "gradient amplitude a = relative_variation x mean of "
-                                          f"substrate.{GRADED_PROPERTIES[prop]}")}
+                                          f"substrate.{MEAN_KEY[prop]}")}
 
     def describe(self) -> str:
         """``3 x 4 = 12 points over shear_modulus_kPa (3), area_um2 (4)``."""
@@ -188,7 +188,7 @@ class Grid:
         rv = self.base.get("gradient", {}).get("relative_variation")
         if rv is not None or any((a.section, a.key) == RELATIVE_VARIATION for a in self.axes):
             axis = next((a for a in self.axes if (a.section, a.key) == RELATIVE_VARIATION), None)
-            mean_key = GRADED_PROPERTIES[scene["gradient"]["property"]]
+            mean_key = MEAN_KEY[scene["gradient"]["property"]]
             scene["gradient"]["relative_variation"] = list(axis.values) if axis else rv
             scene["gradient"]["amplitude"] = f"relative_variation * substrate.{mean_key}"
         return {
@@ -216,7 +216,7 @@ def _point_data(base: dict[str, dict[str, Any]], axes: tuple[Axis, ...],
     grad = data.get("gradient")
     if isinstance(grad, dict) and "relative_variation" in grad:
         rv = grad.pop("relative_variation")
-        mean_key = GRADED_PROPERTIES.get(grad.get("property", "none"))
+        mean_key = MEAN_KEY.get(grad.get("property", "none"))
         mean = data.get("substrate", {}).get(mean_key) if mean_key else None
         if isinstance(mean, (int, float)) and not isinstance(mean, bool):
             grad["amplitude"] = float(rv) * float(mean)
@@ -355,7 +355,7 @@ def _parse_sweep_section(raw: Any, path: str, problems: _Problems) -> tuple[Any,
     stem = Path(path).stem if path not in ("", "<string>") else "sweep"
     if raw is None:
         problems.items.append((0, f"{path}: section [sweep] is missing (required; it needs kind = "
-                                  + " | ".join(f'"{k}"' for k in PLANNED_KINDS) + ")"))
+                                  + " | ".join(f'"{k}"' for k in KINDS) + ")"))
         return None, stem, DEFAULT_MAX_POINTS
     if not isinstance(raw, dict):
         problems.add(None, "sweep", f"sweep = {config._fmt(raw)} has the wrong type: expected a "
@@ -370,7 +370,7 @@ def _parse_sweep_section(raw: Any, path: str, problems: _Problems) -> tuple[Any,
     kind = raw.get("kind")
     if kind is None:
         problems.add("sweep", None, "sweep.kind is missing: required, one of "
-                     + ", ".join(f'"{k}"' for k in PLANNED_KINDS))
+                     + ", ".join(f'"{k}"' for k in KINDS))
     elif not isinstance(kind, str):
         problems.add("sweep", "kind", f"sweep.kind = {config._fmt(kind)} has the wrong type: "
                                       f"expected a string, got {config._type_name(kind)}")
@@ -378,8 +378,6 @@ def _parse_sweep_section(raw: Any, path: str, problems: _Problems) -> tuple[Any,
     else:
         why = kind_problem(kind)
         if why is not None:
-            if kind in PLANNED_KINDS:
-                why += " (available: " + ", ".join(f'"{k}"' for k in KINDS) + ")"
             problems.add("sweep", "kind", why)
             kind = None
     name = raw.get("name", stem)
@@ -465,7 +463,7 @@ def _memory_problem(size: int, lengths: list[int]) -> str | None:
 
 
 def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = None,
-               progress: Callable[[int, int], None] | None = None) -> Grid:
+               progress: Callable[[int, int], None] | None = None) -> SweepGrid:
     """Parse and fully validate a grid file's text (every point). Raises ``ConfigError``.
 
     ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``. The grid's size
@@ -497,7 +495,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
     # --- split axes from scalars
     prop = data.get("gradient", {}).get("property", "none") if isinstance(
         data.get("gradient"), dict) else "none"
-    prop = prop if isinstance(prop, str) and prop in GRADED_PROPERTIES else "none"
+    prop = prop if isinstance(prop, str) and prop in MEAN_KEY else "none"
     axes: list[Axis] = []
     base: dict[str, Any] = {}
     for section, content in data.items():
@@ -530,7 +528,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
     grad = data.get("gradient") if isinstance(data.get("gradient"), dict) else {}
     has_amp, has_rv = "amplitude" in grad, "relative_variation" in grad
     if has_rv:
-        if GRADED_PROPERTIES.get(prop) is None:
+        if MEAN_KEY.get(prop) is None:
             problems.add("gradient", "relative_variation",
                          "gradient.relative_variation is not allowed with gradient.property = "
                          '"none" (set gradient.property to "surface_energy" or "shear_modulus")')
@@ -554,7 +552,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
                              f"{shown} is out of range: must be in (-1, 1) "
                              "(the graded property must stay positive)")
                 break
-    elif GRADED_PROPERTIES.get(prop) is not None and not has_amp:
+    elif MEAN_KEY.get(prop) is not None and not has_amp:
         problems.add("gradient", None,
                      f'gradient.amplitude is missing: with gradient.property = "{prop}" give '
                      "exactly one of gradient.amplitude or gradient.relative_variation")
@@ -568,7 +566,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
                                     f"{limit} (set [sweep] max_points or --max-points to allow it)")
         problems.raise_if_any()
 
-    grid = Grid(path=path, text=text, kind=kind or "", name=name if isinstance(name, str) else "",
+    grid = SweepGrid(path=path, text=text, kind=kind or "", name=name if isinstance(name, str) else "",
                 max_points=limit, axes=axes_t, base=base)
 
     # --- every point through the scene validator (and the kind's own check)
@@ -614,7 +612,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
 
 
 def load_grid(path: str | Path, *, max_points: int | None = None,
-              progress: Callable[[int, int], None] | None = None) -> Grid:
+              progress: Callable[[int, int], None] | None = None) -> SweepGrid:
     """Read and validate a grid file. Raises ``ConfigError`` (also for unreadable files)."""
     return parse_grid(read_text_file(path, "grid file"), str(path), max_points=max_points,
                       progress=progress)

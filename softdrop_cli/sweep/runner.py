@@ -47,8 +47,9 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator
 
 import softdrop_cli
-from softdrop_cli.store import OutputPathError, check_output_path
-from softdrop_cli.sweep.grid import Grid
+from softdrop_cli.io.paths import OutputPathError, check_output_path, temp_prefix
+from softdrop_cli.io.sweep_file import ResultTable, write_sweep_file
+from softdrop_cli.sweep.grid import SweepGrid
 from softdrop_cli.sweep.journal import (
     Journal,
     JournalError,
@@ -59,7 +60,6 @@ from softdrop_cli.sweep.journal import (
     read_journal,
 )
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind, get_kind
-from softdrop_cli.sweep.store import ResultTable, temp_prefix, write_sweep_file
 
 TEMP_SUFFIX = ".tmp"
 TEMP_RANDOM_CHARS = 8  # tempfile.mkstemp's random part
@@ -249,9 +249,11 @@ def run_point(params: dict[str, Any]) -> dict[str, Any]:
             out = dict(get_kind(params["kind"]).run(params))
         except Exception as exc:  # noqa: BLE001 - a failing point is recorded, the sweep goes on
             out = {"status": "failed", "message": _describe_exception(exc)}
-    if caught:
-        kinds_seen = list(dict.fromkeys(f"{w.category.__name__}: {' '.join(str(w.message).split())}"
-                                        for w in caught))
+    # the warnings the API collected into the record, and any raised outside it
+    seen = [str(w) for w in out.pop("warnings", None) or []]
+    seen += [f"{w.category.__name__}: {' '.join(str(w.message).split())}" for w in caught]
+    if seen:
+        kinds_seen = list(dict.fromkeys(seen))
         note = "numerical warnings: " + "; ".join(kinds_seen[:3]) + (
             f"; ... ({len(kinds_seen)} kinds)" if len(kinds_seen) > 3 else "")
         msg = str(out.get("message", ""))
@@ -298,7 +300,7 @@ def normalize_result(raw: Any, kind: Kind, index: int, point_hash: str,
         "status": status,
         "message": message,
         "values": values,
-        "error_estimate": {f.name: num(errors.get(f.name, nan)) for f in kind.fields if f.error},
+        "error_estimate": {f.name: num(errors.get(f.name, nan)) for f in kind.fields if f.has_error},
         "wall_time_s": num(raw.get("wall_time_s", nan)),
         "pid": raw.get("pid"),
         "attempt": attempt,
@@ -328,7 +330,7 @@ def record_problem(rec: Any, kind: Kind) -> str | None:
     for f in kind.fields:
         if not _is_number(values.get(f.name)):
             return f"has no number for '{f.name}' in 'values'"
-        if f.error and not _is_number(errors.get(f.name, math.nan)):
+        if f.has_error and not _is_number(errors.get(f.name, math.nan)):
             return f"has a malformed error estimate for '{f.name}'"
     if status == "ok":
         bad = [n for n in kind.finite_when_ok if not math.isfinite(values[n])]
@@ -720,7 +722,7 @@ def _check_existing(path: Path, *, resume: bool, force: bool) -> None:
                               f"recorded in {jpath.name}, or --force to start over")
 
 
-def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: str = "loky",
+def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, backend: str = "loky",
               scheduler: str | None = None, resume: bool = False, force: bool = False,
               fail_fast: bool = False, checkpoint_s: float = 60.0,
               point_fn: Callable[[dict[str, Any]], dict[str, Any]] = run_point,
@@ -939,7 +941,7 @@ def run_sweep(grid: Grid, out: str | os.PathLike, *, workers: int = 2, backend: 
 MAX_RECORD_NOTES = 10
 
 
-def _take_journal(contents: Any, jsource: Path, grid: Grid, kind: Kind, results: ResultTable,
+def _take_journal(contents: Any, jsource: Path, grid: SweepGrid, kind: Kind, results: ResultTable,
                   retry_failed: bool, kept: list[dict[str, Any]] | None) -> list[str]:
     """Put the journal's records into ``results`` (the newest record of a point counts; a point
     whose newest record is rejected is computed again); ``kept`` collects the accepted records
@@ -977,7 +979,7 @@ def _take_journal(contents: Any, jsource: Path, grid: Grid, kind: Kind, results:
     return notes
 
 
-def _fft_meta(grid: Grid) -> dict[str, Any]:
+def _fft_meta(grid: SweepGrid) -> dict[str, Any]:
     """FFT backend (as actually used, after any fallback) and planner effort of the grid."""
     from softdrop_cli.numerics.fft import backend_info
 

@@ -1,4 +1,5 @@
-"""The HDF5 file of a sweep (h5py; readable with ``xarray.open_dataset(..., engine="h5netcdf")``).
+"""The HDF5 file of a sweep: the writer, ``softdrop show``'s summary, the figure reader and
+:func:`open_sweep` (an ``xarray.Dataset``).
 
 Layout (``N`` = number of axes, the grid's shape ``(n_1, ..., n_N)`` in file order)::
 
@@ -14,8 +15,8 @@ Layout (``N`` = number of axes, the grid's shape ``(n_1, ..., n_N)`` in file ord
                               attrs units, long_name, toml_key
         amplitude             (only if the grid gives relative_variation) the gradient
                               amplitude of each point, N-D, attrs units, long_name, input = 1
-        <field>               N-D float64 result per field of the kind's table; attrs units,
-                              long_name
+        <field>               N-D float64 result per column of the kind's schema
+                              (``softdrop_cli.schema``); attrs units, long_name
         <field>_error         N-D absolute error estimate (same units); NaN = no estimate
         status                N-D int8: the code table is in the attrs status_codes_json,
                               flag_values and flag_meanings
@@ -27,7 +28,7 @@ file of an unfinished sweep (``complete = 0``), where ``status == 0`` (pending).
 written under a temporary name and renamed into place: a reader never sees a half-written file.
 
 Kinds with a ``linear_theory_ratio`` field also get ``linear_theory``, an N-D string
-("valid" | "strained" | "outside", "" where not computed) from the ratio (``results.py``).
+("valid" | "strained" | "outside", "" where not computed) from the ratio (``softdrop_cli.linear_theory``).
 
 Every string is stored as valid UTF-8 without NUL: a NUL becomes the four characters ``\x00``
 and text that is not UTF-8 (e.g. a file name in another encoding) is backslash-escaped, so no
@@ -40,56 +41,21 @@ import json
 import math
 import os
 import platform
-import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 
-import softdrop_cli
+from softdrop_cli.io.atomic import atomic_write
+from softdrop_cli.io.hdf5 import decode, h5_text, versions
+from softdrop_cli.schema import GRADED_PROPERTIES
 from softdrop_cli.sweep.kinds import STATUS_CODE, STATUSES, Kind
 
-__all__ = ["SWEEP_FORMAT", "ResultTable", "write_sweep_file", "read_summary", "versions",
-           "temp_prefix", "h5_text"]
+__all__ = ["SWEEP_FORMAT", "ResultTable", "write_sweep_file", "read_summary", "SweepData",
+           "read_sweep_file", "is_sweep_file", "open_sweep"]
 
 SWEEP_FORMAT = "softdrop-sweep/1"
-
-
-def h5_text(value: Any) -> str:
-    """``str(value)`` as HDF5 can store it: valid UTF-8, no NUL."""
-    text = str(value)
-    if "\x00" in text:
-        text = text.replace("\x00", "\\x00")
-    try:
-        text.encode("utf-8")
-    except UnicodeEncodeError:
-        text = text.encode("utf-8", "backslashreplace").decode("utf-8")
-    return text
-
-
-def temp_prefix(out: Path) -> str:
-    return f".{out.name}."
-
-
-def versions() -> dict[str, str]:
-    import h5py
-    import joblib
-    import scipy
-
-    from softdrop_cli.numerics.fft import backend_info
-
-    info = backend_info()
-    return {
-        "softdrop_version": softdrop_cli.__version__,
-        "python_version": platform.python_version(),
-        "numpy_version": np.__version__,
-        "scipy_version": scipy.__version__,
-        "h5py_version": h5py.version.version,
-        "hdf5_version": h5py.version.hdf5_version,
-        "pyfftw_version": str(info.get("pyfftw_version") or "unavailable"),
-        "fftw_version": str(info.get("fftw_version") or "unavailable"),
-        "joblib_version": joblib.__version__,
-    }
 
 
 def _status_attrs() -> dict[str, Any]:
@@ -110,7 +76,7 @@ class ResultTable:
     def __init__(self, kind: Kind, n: int):
         self.kind, self.n = kind, n
         self.values = {f.name: np.full(n, np.nan) for f in kind.fields}
-        self.errors = {f.name: np.full(n, np.nan) for f in kind.fields if f.error}
+        self.errors = {f.name: np.full(n, np.nan) for f in kind.fields if f.has_error}
         self.status = np.zeros(n, dtype=np.int8)
         self.message = np.full(n, "", dtype=object)
         self.wall_time_s = np.full(n, np.nan)
@@ -121,7 +87,7 @@ class ResultTable:
             self._done += 1
         for f in self.kind.fields:
             self.values[f.name][i] = rec["values"].get(f.name, math.nan)
-            if f.error:
+            if f.has_error:
                 self.errors[f.name][i] = rec["error_estimate"].get(f.name, math.nan)
         self.status[i] = STATUS_CODE[rec["status"]]
         self.message[i] = rec["message"]
@@ -157,13 +123,7 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
     counts = table.counts()
     n_failed = sum(counts[s.name] for s in STATUSES if s.failure)
 
-    fd, tmp_name = tempfile.mkstemp(prefix=temp_prefix(out), suffix=".tmp", dir=out.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    try:
+    def write(tmp: Path) -> None:
         with h5py.File(tmp, "w") as h5:
             a = h5.attrs
             a["softdrop_format"] = SWEEP_FORMAT
@@ -207,16 +167,16 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
             for name, (data, units, long_name) in grid.derived_inputs().items():
                 put(name, data, {"units": units, "long_name": long_name, "input": 1})
             for f in kind.fields:
-                put(f.name, values[f.name], {"units": f.units, "long_name": f.long_name})
-                if f.error:
+                put(f.name, values[f.name], {"units": f.unit, "long_name": f.long_name})
+                if f.has_error:
                     put(f"{f.name}_error", errors[f.name],
-                        {"units": f.units, "long_name": f"absolute error estimate of {f.long_name}"})
+                        {"units": f.unit, "long_name": f"absolute error estimate of {f.long_name}"})
             put("status", status, {"long_name": "point status (see flag_meanings)",
                                    **_status_attrs()})
             put("message", np.array([h5_text(m) for m in message], dtype=object),
                 {"long_name": "solver message or exception"}, dtype=h5py.string_dtype("utf-8"))
             if "linear_theory_ratio" in values:
-                from softdrop_cli.results import linear_theory_verdict
+                from softdrop_cli.linear_theory import linear_theory_verdict
 
                 verdict = np.array([linear_theory_verdict(r) if s else "" for r, s in
                                     zip(values["linear_theory_ratio"], status)], dtype=object)
@@ -225,14 +185,8 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
                                                "linear_theory_ratio)"},
                     dtype=h5py.string_dtype("utf-8"))
             put("wall_time_s", wall, {"units": "s", "long_name": "wall time of the point in its worker"})
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        if not dry_run:
-            os.replace(tmp, out)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return out
+
+    return atomic_write(out, write, fsync=True, dry_run=dry_run)
 
 
 def read_summary(path: str | os.PathLike, max_failures: int = 10) -> dict[str, Any]:
@@ -294,3 +248,176 @@ def read_summary(path: str | os.PathLike, max_failures: int = 10) -> dict[str, A
         "failures": failures,
         "n_failures": int(bad.size),
     }
+
+
+# --------------------------------------------------------------------------------------------
+# reading for figures and reports
+# --------------------------------------------------------------------------------------------
+
+
+def max_slope_factor(profile: str, length_um: float) -> float:
+    """max |g~'| of the gradient profile, per um (2/(pi L) for the paper's arctan)."""
+    from softdrop_cli.physics.profiles import max_slope  # a closed form, not a solve
+
+    return float(max_slope(profile, float(length_um)))
+
+
+def is_sweep_file(h5: Any) -> bool:
+    """Whether an open HDF5 file is a sweep file."""
+    return decode(h5.attrs.get("softdrop_format", "")) == SWEEP_FORMAT
+
+
+@dataclass
+class SweepData:
+    """One sweep file: its kind, resolved scene (user units), axes and result arrays."""
+
+    path: str
+    kind: str
+    name: str
+    scene: dict[str, Any]                       # resolved scene; axis values as lists
+    axes: list[str]                             # axis dataset names, in file order
+    axis_keys: list[str]                        # their TOML keys (substrate.shear_modulus_kPa)
+    coords: dict[str, np.ndarray]
+    data: dict[str, np.ndarray]                 # every N-D float dataset of the kind's group
+    units: dict[str, str]
+    status: np.ndarray                          # N-D status names (str)
+    message: np.ndarray                         # N-D messages (str)
+    complete: bool
+    attrs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def prop(self) -> str:
+        return str(self.scene.get("gradient", {}).get("property", "none"))
+
+    @property
+    def gradient_model(self) -> str:
+        """numerics.gradient_model of the sweep ("auto" for files written before it existed)."""
+        return str(self.scene.get("numerics", {}).get("gradient_model", "auto"))
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(self.status.shape)
+
+    def fixed(self, section: str, key: str) -> Any:
+        """A scene value that is not an axis (None if it is one or absent)."""
+        v = self.scene.get(section, {}).get(key)
+        return None if isinstance(v, list) else v
+
+    def grid(self, name: str) -> np.ndarray:
+        """An axis or a fixed scene value broadcast over the grid (float N-D)."""
+        if name in self.coords:
+            dim = self.axes.index(name)
+            shape = [1] * len(self.axes)
+            shape[dim] = -1
+            return np.broadcast_to(self.coords[name].reshape(shape), self.shape).astype(float)
+        for section in self.scene.values():
+            if isinstance(section, dict) and name in section and not isinstance(section[name], list):
+                return np.full(self.shape, float(section[name]))
+        raise KeyError(name)
+
+    def mean(self) -> np.ndarray:
+        """The mean of the graded property at every point (its unit)."""
+        return self.grid(GRADED_PROPERTIES[self.prop].mean_key)
+
+    def amplitude(self) -> np.ndarray:
+        """The gradient amplitude at every point (unit of the graded property)."""
+        if "amplitude" in self.data:
+            return np.asarray(self.data["amplitude"], float)
+        if "amplitude" in self.coords:
+            return self.grid("amplitude")
+        rv = self.scene.get("gradient", {}).get("relative_variation")
+        if rv is not None and not isinstance(rv, list):
+            return float(rv) * self.mean()
+        return self.grid("amplitude")
+
+    def relative_variation(self) -> np.ndarray:
+        return np.abs(self.amplitude()) / self.mean()
+
+    def max_slope(self) -> np.ndarray:
+        """Maximum slope a max|g~'| of the gradient (property unit per um)."""
+        g = self.scene["gradient"]
+        return np.abs(self.amplitude()) * max_slope_factor(g.get("profile", "arctan"),
+                                                           g.get("length_um", 50.0))
+
+    def varies_only(self, allowed: Iterable[str]) -> bool:
+        return set(self.axes) <= set(allowed)
+
+    def failures(self) -> list[str]:
+        """Distinct messages of failed / not converged points."""
+        bad = np.isin(self.status, ["failed", "not_converged", "pending"])
+        return sorted({str(m) if str(m) else str(s) for m, s in zip(self.message[bad], self.status[bad])})
+
+
+def read_sweep_file(path: str | os.PathLike, h5: Any = None) -> SweepData:
+    """Read a sweep file into a :class:`SweepData` (``h5``: the file already open)."""
+    import h5py
+
+    if h5 is None:
+        with h5py.File(path, "r") as opened:
+            return read_sweep_file(path, opened)
+    path = str(path)
+
+    a = h5.attrs
+    kind = decode(a["sweep_kind"])
+    config = json.loads(decode(a["config_resolved_json"]))
+    grp = h5[kind]
+    axes = [ax["name"] for ax in config["axes"]]
+    coords = {n: np.asarray(grp[n][()], float) for n in axes}
+    data, units = {}, {}
+    for name, obj in grp.items():
+        if not isinstance(obj, h5py.Dataset) or name in axes or name in ("status", "message"):
+            continue
+        if obj.dtype.kind not in "biuf":  # string datasets (linear_theory): not a number
+            continue
+        data[name] = np.asarray(obj[()], float)
+        units[name] = decode(obj.attrs.get("units", ""))
+    for n in axes:
+        units[n] = decode(grp[n].attrs.get("units", ""))
+    codes = json.loads(decode(grp["status"].attrs["status_codes_json"]))
+    name_of = {v["code"]: k for k, v in codes.items()}
+    raw = np.asarray(grp["status"][()])
+    status = np.vectorize(lambda c: name_of.get(int(c), "unknown"), otypes=[object])(raw) \
+        if raw.size else raw.astype(object)
+    message = np.asarray(grp["message"].asstr()[()], dtype=object).reshape(raw.shape)
+    return SweepData(path, kind, decode(a.get("sweep_name", Path(path).stem)), config["scene"], axes,
+                     [ax["key"] for ax in config["axes"]], coords, data, units,
+                     status.reshape(raw.shape), message, bool(int(a.get("complete", 0))),
+                     {k: (v.item() if isinstance(v, np.generic) else v) for k, v in a.items()
+                      if k not in ("grid_text",)})
+
+
+def open_sweep(path: str | os.PathLike) -> Any:
+    """A sweep file as an ``xarray.Dataset``, loaded into memory (the file is closed again).
+
+    Parameters
+    ----------
+    path : str or path-like
+        A file written by ``softdrop sweep`` (or :func:`softdrop_cli.run_sweep`).
+
+    Returns
+    -------
+    xarray.Dataset
+        The group of the sweep's kind: one dimension and coordinate per axis (user units), a
+        variable per result column (attribute ``units``, ``long_name``), its ``<name>_error``,
+        ``status`` (int8 codes, ``flag_meanings``), ``message`` and ``wall_time_s``. The file's
+        root attributes (``sweep_kind``, ``grid_hash``, ``complete``, versions, ...) are the
+        dataset's attributes.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a softdrop sweep file.
+    """
+    import h5py
+    import xarray as xr
+
+    with h5py.File(path, "r") as h5:
+        if not is_sweep_file(h5):
+            raise ValueError(f"{path}: not a softdrop sweep file (no softdrop_format = "
+                             f"{SWEEP_FORMAT!r})")
+        kind = decode(h5.attrs["sweep_kind"])
+        root = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in h5.attrs.items()}
+    with xr.open_dataset(path, group=kind, engine="h5netcdf") as ds:
+        loaded = ds.load()
+    loaded.attrs = {**root, **loaded.attrs}
+    return loaded
