@@ -252,13 +252,17 @@ class Column:
     model_error_of: Field | None = None     # this column is the modelling error of that field
 
 
-@dataclass(frozen=True)
+@dataclass(eq=False)
 class Schema:
     """The fields of one record kind, and how its JSON shows their errors.
 
     ``json_errors``: "nested" -- ``error_estimate`` and ``model_error_estimate`` dicts keyed by
     field name (state, threshold, velocity); "flat" -- per-field keys ``json_error_key`` and
     ``json_model_error_key`` (the asymmetry rows).
+
+    The tables are the module's objects, read at every use by the records, the writers and the
+    sweep kinds, so a field appended to ``fields`` (``STATE.fields += (Field(...),)``) appears
+    in every output at once.
     """
 
     kind: str
