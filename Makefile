@@ -22,12 +22,15 @@ run: venv
 	$(VENV)/bin/softdrop scene configs/default.toml --json
 	$(MAKE) figures
 
+# the suite on two worker processes, a test file to a worker (its module fixtures built once);
+# TEST_WORKERS=0 runs it in one process
+TEST_WORKERS ?= 2
 test: venv
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # everything, including tests marked slow (pyproject's addopts deselects them by default)
 test-all: venv
-	$(PY) -m pytest -q -m ''
+	$(PY) -m pytest -q -m '' -n $(TEST_WORKERS) --dist loadfile
 
 bench: venv
 	$(PY) -m softdrop_cli.bench
