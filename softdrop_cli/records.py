@@ -111,7 +111,8 @@ class StateRecord(_Fields):
 
     @property
     def status(self) -> str:
-        """"ok", "failed" or "not_converged"."""
+        """"ok", "failed", "not_converged" or "unstable" (the functional has no stable
+        minimum: the symmetric state is a saddle)."""
         return str(self.raw.status)
 
     @cached_property

@@ -400,6 +400,32 @@ def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = Fals
     return e_total, tl, tr, arc, out
 
 
+class _Unstable(Exception):
+    """The functional has no minimum in the asymmetry (status "unstable")."""
+
+
+# the antisymmetric curvature of E_total below which a state counts as unstable: d2E/dt2 is
+# resolved to ~eps |E| / _T_STEP^2 (rounding of the differences); a margin of 100 above it
+_UNSTABLE_NOISE = 100.0
+
+
+def _antisymmetric_curvature(problem: _Problem, b: LoadBasis, t: float):
+    """(d2E_total/dt2 along the curve R = const at t, its rounding floor), nondimensional."""
+    h = _T_STEP
+    e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-1, 0, 1)]
+    curv = (e[2] - 2.0 * e[1] + e[0]) / (h * h)
+    return curv, _UNSTABLE_NOISE * np.finfo(float).eps * abs(e[1]) / (h * h)
+
+
+def _unstable_message(problem: _Problem, curvature: float, r: float) -> str:
+    scale = problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2   # E: units G h^2
+    return (f"no stable equilibrium: at the symmetric state (R = {r:.6g} h) E_total [Edef] "
+            f"curves down along the asymmetry, d2E/dDelta_theta2 = {curvature * scale:.3g} "
+            "J/m per rad^2 < 0 (the paper's functional holds Delta theta only by the elastic "
+            "and solid-surface energies, and here the solid surface energy's negative "
+            "antisymmetric curvature outweighs the elastic one; docs/model.md)")
+
+
 def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bool):
     """t* minimising E_total along the curve R = const of basis ``b`` (Newton on 4th-order
     differences of the exact, smooth E(t); t = 0 by symmetry on a uniform layer).  Returns
@@ -410,7 +436,12 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
     t = t0
     step = previous = np.inf
     for _ in range(40):
-        e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-2, -1, 0, 1, 2)]
+        try:
+            e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-2, -1, 0, 1, 2)]
+        except ValueError:          # t beyond every droplet of this R: E fell all the way
+            raise _Unstable(f"E_total [Edef] has no minimum in the asymmetry at R = "
+                            f"{b.half_width:.6g} h: it keeps falling up to |Delta theta| = "
+                            f"{math.degrees(abs(t)):.4g} deg") from None
         g = (8.0 * (e[3] - e[1]) - (e[4] - e[0])) / (12.0 * h)
         c = (-e[4] + 16.0 * e[3] - 30.0 * e[2] + 16.0 * e[1] - e[0]) / (12.0 * h * h)
         step = -g / c if c > 0 else -math.copysign(0.05, g)
@@ -546,8 +577,14 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     grid2 = grid1.coarsened()
     levels = []
     for grid in (grid2, grid1, fine):
-        r, t, samples, status, message, r_step, t_step = _solve_on_bases(
-            problem, grid, start, search=not levels)
+        try:
+            r, t, samples, status, message, r_step, t_step = _solve_on_bases(
+                problem, grid, start, search=not levels)
+        except _Unstable as exc:
+            out = _failed(str(exc))
+            out.status = "unstable"
+            out.n_evaluations = problem.n_evaluations
+            return out
         if status != "ok":
             out = _failed(message)
             out.status = status
@@ -555,6 +592,15 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             return out
         levels.append((grid, r, t, samples, r_step, t_step))
         start = (r, t)
+    # a minimum, not a saddle: the curvature along the asymmetry at the fine grid's state (on a
+    # uniform layer the search is along R only, t = 0 by symmetry, so this is its one check)
+    g_f, r_f, t_f = levels[-1][0], levels[-1][1], levels[-1][2]
+    curv, floor = _antisymmetric_curvature(problem, problem.basis(r_f, g_f), t_f)
+    if curv < floor:
+        out = _failed(_unstable_message(problem, curv, r_f))
+        out.status = "unstable"
+        out.n_evaluations = problem.n_evaluations
+        return out
     states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
@@ -577,10 +623,6 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
         noise = np.finfo(float).eps * abs(e_f) / _T_STEP / max(
             abs(_curve_curvature(problem, problem.basis(r), t)), 1e-300)
     dtheta_err = dt_rich + domain + t_step + 2.0 * noise
-    import os
-    if os.environ.get("SOFTDROP_DEBUG"):
-        print("debug: rich", rich, "dt_rich", dt_rich, "domain", domain, "minimiser", minimiser,
-              "r_step", r_step, "noise", noise, "angles", angles)
     angle_err = tuple(float(v) + domain + minimiser + noise for v in rich)
     status = "ok"
     message = f"converged with {sum(len(lv[3]) for lv in levels)} load bases on 3 grids"
@@ -639,8 +681,19 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
     step = np.full(2, np.inf)
     g = problem.gradient(x)
     for it in range(max_iterations):
-        if not np.all(np.linalg.eigvalsh(hess) > 0):
-            status, message = "failed", "energy Hessian is not positive definite"
+        eig, vec = np.linalg.eigh(hess)
+        if not np.all(eig > 0):
+            v = vec[:, 0]
+            if abs(v[0] + v[1]) < 0.5 * math.sqrt(2.0):   # mostly along theta_r - theta_l
+                status, message = "unstable", (
+                    "no stable equilibrium: the energy Hessian at theta = "
+                    f"({math.degrees(x[0]):.4g}, {math.degrees(x[1]):.4g}) deg has the "
+                    "negative curvature "
+                    f"{eig[0] * problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2:.3g}"
+                    " J/m per rad^2 along the asymmetry (the solid surface energy's "
+                    "antisymmetric curvature outweighs the elastic one; docs/model.md)")
+            else:
+                status, message = "failed", "energy Hessian is not positive definite"
             break
         step = -np.linalg.solve(hess, g)
         big = np.max(np.abs(step))
@@ -663,8 +716,9 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
             status, message = "ok", f"converged in {it + 1} quasi-Newton steps"
             step = residual
             break
-    if status == "failed":
+    if status in ("failed", "unstable"):
         out = _failed(message, *x)
+        out.status = status
         out.n_evaluations = problem.n_evaluations
         return out
     # angle error: the minima the coarser grids would give, extrapolated like the energies

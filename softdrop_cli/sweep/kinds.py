@@ -70,6 +70,8 @@ STATUSES: tuple[Status, ...] = (
     Status(4, "pinned", "the droplet stays pinned (asymmetry below the motion threshold)", False),
     Status(5, "no_threshold_in_range", "no threshold gradient in the searched range", False),
     Status(6, "no_root", "release and dissipation do not balance in the speed range", False),
+    Status(7, "unstable", "the energy functional has no stable minimum: the symmetric state is "
+           "a saddle (E_total curves down along the asymmetry)", False),
 )
 STATUS_CODE: dict[str, int] = {s.name: s.code for s in STATUSES}
 

@@ -1,0 +1,83 @@
+"""The paper's functional can lose its minimum: a clear status, never an exception.
+
+E_total [Edef] holds the asymmetry Delta theta only by the elastic and the solid-surface
+energies (gamma L_drop and Pi depend on theta_l + theta_r alone), and the solid surface energy
+curves *down* along the asymmetry. With a large tangential surface stiffness k^2 on a stiffer
+layer the elastic part no longer outweighs it: at k^2 = 10 on 5 kPa the symmetric state is a
+saddle (d2E/dDelta_theta2 = -2.6e-8 J/m per rad^2, converged to 4 digits from tolerance 1e-5 to
+1e-7; the finite-element functional of tests/fe_reference.py gives it to 4 digits, slow test
+below), at k^2 = 1 it is a minimum. The solver says "unstable" with the curvature, for
+uniform and graded layers and both gradient models, instead of a saddle reported as "ok" or a
+ValueError from the runaway of the asymmetry.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.statics import evaluate_state, solve_equilibrium
+
+AREA = 600 * math.pi * 1e-12
+
+
+def scene(k2, g_pa=5e3, gradient=None):
+    return StaticScene(50e-6, g_pa, 0.04, k2, AREA, 0.064, gradient)
+
+
+def antisymmetric_second_difference(sc, theta, d=math.radians(1.0), tol=1e-5):
+    """E(theta - d, theta + d) + E(theta + d, theta - d) - 2 E(theta, theta), J/m: direct
+    state evaluations (no load basis, no minimiser)."""
+    e = [evaluate_state(sc, theta - k * d, theta + k * d, tolerance=tol).energy_total_J_m
+         for k in (-1, 0, 1)]
+    return e[0] + e[2] - 2.0 * e[1]
+
+
+def test_a_saddle_of_the_functional_is_reported_unstable():
+    sc = scene(10.0)
+    st = solve_equilibrium(sc, tolerance=1e-4)
+    assert st.status == "unstable"
+    assert "no stable equilibrium" in st.message and "J/m per rad^2" in st.message
+    # the oracle: direct evaluations curve down along the asymmetry, by the amount the message
+    # states (E'' along Delta theta = second difference / (2 d)^2)
+    d = math.radians(1.0)
+    d2 = antisymmetric_second_difference(sc, math.radians(90.876))
+    assert d2 < 0
+    stated = float(st.message.split("d2E/dDelta_theta2 = ")[1].split()[0])
+    assert stated == pytest.approx(d2 / (2 * d) ** 2, rel=0.05)
+
+
+def test_at_the_default_k2_the_same_layer_has_a_minimum():
+    sc = scene(1.0)
+    st = solve_equilibrium(sc, tolerance=1e-4)
+    assert st.status == "ok"
+    assert antisymmetric_second_difference(sc, st.theta_left_rad) > 0
+
+
+@pytest.mark.parametrize("model", ["full", "first_order"])
+def test_a_gradient_on_an_unstable_layer_is_unstable_not_an_exception(model):
+    sc = scene(10.0, gradient=Gradient("shear_modulus", 0.3 * 5e3, 50e-6))
+    st = solve_equilibrium(sc, tolerance=1e-3, gradient_model=model, model_error=False)
+    assert st.status == "unstable", st.message
+    assert "minimum" in st.message or "stable" in st.message
+
+
+@pytest.mark.slow
+def test_the_finite_element_functional_has_the_same_saddle():
+    """tests/fe_reference.py (Taylor-Hood, an independent discretisation of the same
+    functional): the same sign of the antisymmetric curvature at k^2 = 10 and k^2 = 1, and at
+    k^2 = 10 the same size (measured on level 0: -3.1913e-11 J/m against our -3.1914e-11 for
+    the +-1 deg second difference; level -1 differs from level 0 by 4e-3)."""
+    from fe_reference import fe_state
+
+    theta, d = math.radians(90.876), math.radians(1.0)
+    for k2, sign in ((10.0, -1.0), (1.0, 1.0)):
+        sc = scene(k2)
+        e = [fe_state(sc, theta - k * d, theta + k * d, level=0).energy_total_J_m
+             for k in (-1, 0, 1)]
+        fe = e[0] + e[2] - 2.0 * e[1]
+        ours = antisymmetric_second_difference(sc, theta)
+        assert math.copysign(1.0, fe) == sign
+        assert fe == pytest.approx(ours, rel=0.02)
