@@ -81,3 +81,15 @@ def test_the_finite_element_functional_has_the_same_saddle():
         ours = antisymmetric_second_difference(sc, theta)
         assert math.copysign(1.0, fe) == sign
         assert fe == pytest.approx(ours, rel=0.02)
+
+
+@pytest.mark.slow
+def test_a_near_rigid_layer_ends_with_a_clear_status():
+    """G = 1 MPa, 30 % surface-energy gradient (~20 s): the R search of the load bases steps
+    to a curve without a minimum in the asymmetry while the symmetric state is stable there:
+    status "failed" naming it (a limitation of the minimiser, not of the functional), never a
+    ValueError and never "unstable"."""
+    sc = scene(1.0, g_pa=1e6, gradient=Gradient("surface_energy", 0.3 * 0.04, 50e-6))
+    st = solve_equilibrium(sc, tolerance=1e-3)
+    if st.status != "ok":
+        assert st.status == "failed" and "the minimiser lost the minimum" in st.message

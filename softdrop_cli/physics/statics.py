@@ -401,7 +401,12 @@ def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = Fals
 
 
 class _Unstable(Exception):
-    """The functional has no minimum in the asymmetry (status "unstable")."""
+    """E_total has no minimum along the asymmetry on the curve R = ``half_width``."""
+
+    def __init__(self, message: str, half_width: float):
+        super().__init__(message)
+        self.half_width = half_width
+
 
 
 # the antisymmetric curvature of E_total below which a state counts as unstable: d2E/dt2 is
@@ -441,7 +446,7 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
         except ValueError:          # t beyond every droplet of this R: E fell all the way
             raise _Unstable(f"E_total [Edef] has no minimum in the asymmetry at R = "
                             f"{b.half_width:.6g} h: it keeps falling up to |Delta theta| = "
-                            f"{math.degrees(abs(t)):.4g} deg") from None
+                            f"{math.degrees(abs(t)):.4g} deg", b.half_width) from None
         g = (8.0 * (e[3] - e[1]) - (e[4] - e[0])) / (12.0 * h)
         c = (-e[4] + 16.0 * e[3] - 30.0 * e[2] + 16.0 * e[1] - e[0]) / (12.0 * h * h)
         step = -g / c if c > 0 else -math.copysign(0.05, g)
@@ -581,8 +586,19 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             r, t, samples, status, message, r_step, t_step = _solve_on_bases(
                 problem, grid, start, search=not levels)
         except _Unstable as exc:
-            out = _failed(str(exc))
-            out.status = "unstable"
+            # no minimum along the asymmetry on some curve: the functional's fault only if the
+            # symmetric state there is a saddle; else the minimiser's (a clear failure)
+            # (checked at the search's start, near the droplet's own R, and where it ran away)
+            checks = [(r_c, *_antisymmetric_curvature(problem, problem.basis(r_c, grid), 0.0))
+                      for r_c in (start[0], exc.half_width)]
+            r_c, curv, floor = min(checks, key=lambda c: c[1] - c[2])
+            if curv < floor:
+                out = _failed(_unstable_message(problem, curv, r_c) + "; and the minimiser "
+                              f"found no minimum along the asymmetry ({exc})")
+                out.status = "unstable"
+            else:
+                out = _failed(f"{exc}; the symmetric state there is stable (curvature "
+                              f"{curv:.3g} G h^2 per rad^2): the minimiser lost the minimum")
             out.n_evaluations = problem.n_evaluations
             return out
         if status != "ok":
