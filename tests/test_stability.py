@@ -85,10 +85,11 @@ def test_the_finite_element_functional_has_the_same_saddle():
 
 @pytest.mark.slow
 def test_a_near_rigid_layer_ends_with_a_clear_status():
-    """G = 1 MPa, 30 % surface-energy gradient (~20 s): the R search of the load bases steps
-    to a curve without a minimum in the asymmetry while the symmetric state is stable there:
-    status "failed" naming it (a limitation of the minimiser, not of the functional), never a
-    ValueError and never "unstable"."""
+    """G = 1 MPa, 30 % surface-energy gradient (~10 min at tolerance 1e-3 on a busy machine):
+    the R model of the load-basis search fits a concave D(R) and pointed to a curve without a
+    minimum in the asymmetry (a ValueError before). Now it ends ok (34.81 deg), or, should a
+    search still reach such a curve, "failed" naming the minimiser: never "unstable" (the
+    symmetric state is stable there) and never an exception."""
     sc = scene(1.0, g_pa=1e6, gradient=Gradient("surface_energy", 0.3 * 0.04, 50e-6))
     st = solve_equilibrium(sc, tolerance=1e-3)
     if st.status != "ok":

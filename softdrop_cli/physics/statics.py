@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -467,7 +468,9 @@ def _model_minimum(nd: Nondim, pts):
     rs = np.array([p[0] for p in pts])
     ds_ = np.array([p[1] for p in pts])
     r0 = rs[-1]
-    coef = np.polyfit(rs / r0 - 1.0, ds_, len(pts) - 1)
+    with warnings.catch_warnings():          # near-coincident samples (a search closing in)
+        warnings.simplefilter("ignore", np.exceptions.RankWarning)
+        coef = np.polyfit(rs / r0 - 1.0, ds_, len(pts) - 1)
     dcoef = np.polyder(coef)
 
     def slope(r):
@@ -478,10 +481,27 @@ def _model_minimum(nd: Nondim, pts):
     # in steps of that size (a scene far from the 90-degree start, e.g. a huge gamma/G)
     lo, hi = rs.min() / 1.3, 1.3 * rs.max()
     s_lo, s_hi = slope(lo), slope(hi)
+    if not (np.isfinite(s_lo) and np.isfinite(s_hi)):
+        return None
+    # the samples' own downhill side: where the model contradicts it (a concave fit that
+    # extrapolates uphill of the data, or a root of the slope that is a maximum) step from the
+    # best sample by the samples' spread instead (measured: on a 1 MPa layer the curve minima
+    # in t move fast with R, D(R) fits concave and the model pointed 30 % the wrong way)
+    e_star = np.array([_liquid(nd, rr)[0] for rr in rs]) + ds_
+    best = int(np.argmin(e_star))
+    spread = max(rs.max() - rs.min(), 1e-3 * r0)
+    downhill = 0
+    if rs[best] == rs.min():
+        downhill = -1
+    elif rs[best] == rs.max():
+        downhill = 1
     if s_lo * s_hi > 0:
-        if not (np.isfinite(s_lo) and np.isfinite(s_hi)):
-            return None
-        return lo if s_lo > 0 else hi          # E*(R) still falling towards that end
+        go = -1 if s_lo > 0 else 1             # E*(R) still falling towards that end
+        if downhill and go != downhill:
+            return rs[best] + downhill * spread
+        return lo if go < 0 else hi
+    if s_lo > 0 > s_hi:                        # the model's stationary point is a maximum
+        return rs[best] + downhill * spread   # the best sample itself when it is inside
     return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
 
 
