@@ -40,6 +40,9 @@ def test_a_saddle_of_the_functional_is_reported_unstable():
     st = solve_equilibrium(sc, tolerance=1e-4)
     assert st.status == "unstable"
     assert "no stable equilibrium" in st.message and "J/m per rad^2" in st.message
+    # the stationary symmetric state is reported (a saddle, not nothing)
+    assert st.theta_left_rad == st.theta_right_rad
+    assert math.degrees(st.theta_left_rad) == pytest.approx(90.876, abs=1e-3)
     # the oracle: direct evaluations curve down along the asymmetry, by the amount the message
     # states (E'' along Delta theta = second difference / (2 d)^2)
     d = math.radians(1.0)

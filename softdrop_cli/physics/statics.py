@@ -629,14 +629,10 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
         levels.append((grid, r, t, samples, r_step, t_step))
         start = (r, t)
     # a minimum, not a saddle: the curvature along the asymmetry at the fine grid's state (on a
-    # uniform layer the search is along R only, t = 0 by symmetry, so this is its one check)
+    # uniform layer the search is along R only, t = 0 by symmetry, so this is its one check);
+    # a saddle keeps its values (a stationary state) under the status "unstable"
     g_f, r_f, t_f = levels[-1][0], levels[-1][1], levels[-1][2]
     curv, floor = _antisymmetric_curvature(problem, problem.basis(r_f, g_f), t_f)
-    if curv < floor:
-        out = _failed(_unstable_message(problem, curv, r_f))
-        out.status = "unstable"
-        out.n_evaluations = problem.n_evaluations
-        return out
     states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
@@ -662,6 +658,10 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     angle_err = tuple(float(v) + domain + minimiser + noise for v in rich)
     status = "ok"
     message = f"converged with {sum(len(lv[3]) for lv in levels)} load bases on 3 grids"
+    if curv < floor:
+        status = "unstable"
+        message = (_unstable_message(problem, curv, r_f) + "; the values are those of the "
+                   "stationary symmetric state")
     return _record(problem, fine_state.theta_left, fine_state.theta_right, angle_err, status,
                    message, dtheta_err, states=(fine_state, c1, c2))
 
