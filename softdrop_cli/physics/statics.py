@@ -409,7 +409,6 @@ class _Unstable(Exception):
         self.half_width = half_width
 
 
-
 # the antisymmetric curvature of E_total below which a state counts as unstable: d2E/dt2 is
 # resolved to ~eps |E| / _T_STEP^2 (rounding of the differences); a margin of 100 above it
 _UNSTABLE_NOISE = 100.0
@@ -724,8 +723,8 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                 status, message = "unstable", (
                     "no stable equilibrium: the energy Hessian at theta = "
                     f"({math.degrees(x[0]):.4g}, {math.degrees(x[1]):.4g}) deg has the "
-                    "negative curvature "
-                    f"{eig[0] * problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2:.3g}"
+                    "negative curvature d2E/dDelta_theta2 = "
+                    f"{0.5 * eig[0] * problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2:.3g}"
                     " J/m per rad^2 along the asymmetry (the solid surface energy's "
                     "antisymmetric curvature outweighs the elastic one; docs/model.md)")
             else:
