@@ -10,15 +10,24 @@ import pytest
 from robust_common import invoke, scene_file
 
 @pytest.mark.parametrize("values", [{"thickness_um": 1e-300}, {"surface_tension_mN_m": 1e308}])
-def test_scene_json_is_printed_when_the_solver_raises(tmp_path, values):
+def test_scene_json_is_printed_when_the_solver_fails(tmp_path, values):
+    """Overflowing parameters: the solver raises (h = 1e-300 um) or ends with status "failed"
+    (gamma = 1e308: its R model gets no finite slope); either way one JSON object, exit 1,
+    the reason in ``message`` and on stderr as one line, no raw warning."""
     result = invoke("scene", str(scene_file(tmp_path, **values)), "--json")
     assert result.exit_code == 1
     record = json.loads(result.stdout)                           # one JSON object
-    assert record["status"] == "failed" and record["exit_code"] == 1
-    # the exception's own text follows (which one depends on where the overflow strikes)
-    assert record["message"].startswith("solver failed: ") and len(record["message"]) > 15
+    assert record["status"] == "failed"
     assert record["theta_left_deg"] is None
-    assert result.stderr == f"softdrop: error: {record['message']}\n"   # no raw warning
+    if "exit_code" in record:                                    # the solver raised
+        assert record["exit_code"] == 1
+        # the exception's own text follows (which one depends on where the overflow strikes)
+        assert record["message"].startswith("solver failed: ") and len(record["message"]) > 15
+        assert result.stderr == f"softdrop: error: {record['message']}\n"   # no raw warning
+    else:                                                        # a solver status
+        assert len(record["message"]) > 15
+        assert result.stderr == (f"softdrop: error: solver status 'failed': "
+                                 f"{record['message']}\n")
     assert "Warning" not in result.stderr
 
 
