@@ -296,7 +296,7 @@ def threshold(scene: Scene, *, threshold_deg: float | None = None,
 
 
 def velocity(scene: Scene, *, numerics: Numerics | None = None) -> VelocityRecord:
-    """The steady droplet speed on the power-law viscoelastic layer (first-order model).
+    """The steady droplet speed on the power-law viscoelastic layer.
 
     Parameters
     ----------
@@ -304,7 +304,8 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None) -> VelocityRecor
         A scene with a ``[gradient]``; ``[viscoelastic]`` (t_v [s], n) and ``[motion]``
         (threshold [deg], dissipation convention) are used.
     numerics : Numerics, optional
-        (``gradient_model`` does not apply: the moving droplet is first order.)
+        ``gradient_model`` chooses the model of the moving droplet and its static state
+        ("auto" by default); a first-order result carries its ``model_error_estimate``.
 
     Returns
     -------
@@ -324,7 +325,7 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None) -> VelocityRecor
                                exponent=scene.viscoelastic.exponent,
                                threshold_deg=scene.motion.threshold_deg,
                                dissipation=scene.motion.dissipation, tolerance=n.tolerance,
-                               fft_options=n.fft_options())
+                               fft_options=n.fft_options(), gradient_model=n.gradient_model)
     return VelocityRecord(res, scene, found)
 
 

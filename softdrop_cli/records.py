@@ -384,7 +384,7 @@ class VelocityRecord(_Fields):
     Attributes
     ----------
     raw : physics.dynamics.VelocityResult
-        SI record (``raw.static`` is the static equilibrium, first order).
+        SI record (``raw.static`` is the static equilibrium, same model as the motion).
     scene : softdrop_cli.config.Scene
     warnings : list of str
 
@@ -417,9 +417,9 @@ class VelocityRecord(_Fields):
 
     @property
     def gradient_model_used(self) -> str:
-        """The moving droplet is the paper's first-order model (its static state too)."""
-        static = getattr(self.raw, "static", None)
-        return static.gradient_model_used if static is not None else "first_order"
+        """"uniform", "first_order" or "full": the model of the moving droplet and of its
+        static state (the same one)."""
+        return str(getattr(self.raw, "gradient_model_used", "uniform"))
 
     @property
     def wall_time_s(self) -> float:
@@ -432,6 +432,7 @@ class VelocityRecord(_Fields):
         out["dissipation_convention"] = self.raw.dissipation_convention
         out["gradient_model_used"] = self.gradient_model_used
         out["error_estimate"] = self.errors()
+        out["model_error_estimate"] = self.model_errors()
         out["wall_time_s"] = self.wall_time_s
         out["config_file"] = self.scene.source_path
         out["linear_theory"] = self.linear_theory["linear_theory"]

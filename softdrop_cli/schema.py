@@ -469,7 +469,7 @@ THRESHOLD = Schema("threshold", (
 #: ``VelocityRecord``.
 VELOCITY = Schema("velocity", (
     Field("velocity_um_s", "um/s", "steady droplet speed", "velocity_m_s", UM, "velocity_m_s",
-          finite_when_ok=True),
+          model_error="velocity_model_error_um_s", finite_when_ok=True),
     Field("energy_release_rate_W_m", "W/m",
           "rate of total-energy release per unit contact-line length", "energy_release_rate_W_m",
           1.0, "energy_release_rate_W_m", finite_when_ok=True),
@@ -485,6 +485,7 @@ VELOCITY = Schema("velocity", (
     Field("dissipation_work_rate_W_m", "W/m", "rate of work of the applied loads per unit "
           "contact-line length (a check: equals the full dissipation)",
           "dissipation_work_rate_W_m", sweep=False),
+    _GRADIENT_MODEL,
     _LINEAR_THEORY,
 ))
 

@@ -92,11 +92,14 @@ def test_commands_need_a_gradient():
 
 
 def test_velocity_json_on_a_stiffness_gradient(tmp_path):
-    """The moving droplet on a stiffness gradient (5 kPa, 70 %: above the threshold) end to end:
-    every field of the issue, release = dissipation, the direction toward the stiffer side."""
+    """The moving droplet on a stiffness gradient (5 kPa, 70 %) end to end, first order asked
+    for (above the threshold there): every field of the issue, release = dissipation, the
+    direction toward the stiffer side; the full model's static asymmetry at 70 % is below the
+    threshold (0.95 deg), so the first-order speed's modelling error is the whole speed."""
     text = (SCENE.replace("shear_modulus_kPa = 1.0", "shear_modulus_kPa = 5.0")
             .replace('property = "surface_energy"', 'property = "shear_modulus"')
-            .replace("tolerance = 1e-5", "tolerance = 1e-3").format(amp=3.5))
+            .replace("tolerance = 1e-5", 'tolerance = 1e-3\ngradient_model = "first_order"')
+            .format(amp=3.5))
     path = tmp_path / "stiff.toml"
     path.write_text(text)
     res = run("velocity", str(path), "--json")
@@ -108,4 +111,8 @@ def test_velocity_json_on_a_stiffness_gradient(tmp_path):
     assert d["status"] == "moving" and d["direction"] == 1 and d["velocity_um_s"] > 0
     assert d["delta_theta_deg"] > 1.8
     assert d["energy_release_rate_W_m"] == pytest.approx(d["dissipation_W_m"], rel=1e-6)
-    assert 0 < d["error_estimate"]["velocity_um_s"] < 1e-2 * d["velocity_um_s"]
+    model = d["model_error_estimate"]["velocity_um_s"]
+    assert d["gradient_model_used"] == "first_order"
+    assert model == pytest.approx(d["velocity_um_s"], rel=1e-12)
+    assert 0 < d["error_estimate"]["velocity_um_s"] - model < 1e-2 * d["velocity_um_s"]
+    assert "the full model gives pinned" in d["message"]

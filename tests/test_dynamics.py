@@ -20,6 +20,15 @@ THETA = (math.radians(96.0), math.radians(97.0))
 GRID = Grid(2**14, 4 * round(2**14 * 0.66 / 80 / 4))
 N = 2.0 / 3.0
 SCENE = StaticScene(H, G, UPS, 1.0, AREA, GAMMA, Gradient("surface_energy", 0.05 * UPS, 50e-6))
+# these tests hold the first-order travelling model (the paper's) against its oracles; the full
+# moving model has its own (tests/test_dynamics_full.py)
+FO = dict(gradient_model="first_order", model_error=False)
+
+
+def discretisation_error(res):
+    """The speed's discretisation error: its error estimate less the first-order modelling
+    bound that it also carries (docs/model.md 9)."""
+    return res.error_estimate["velocity_m_s"] - res.model_error_estimate["velocity_m_s"]
 
 
 def moving(tau, n=N, **kw):
@@ -102,14 +111,14 @@ def test_release_rate_insensitive_to_the_time_step():
 
 def test_velocity_below_threshold_is_pinned():
     weak = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=0.005 * UPS))
-    res = droplet_velocity(weak, relaxation_time_s=0.03, exponent=N, tolerance=1e-6)
+    res = droplet_velocity(weak, relaxation_time_s=0.03, exponent=N, tolerance=1e-6, **FO)
     assert res.status == "pinned" and res.velocity_m_s == 0.0
 
 
 def test_velocity_balances_release_and_dissipation_and_conventions():
-    full = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-6)
+    full = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-6, **FO)
     paper = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-6,
-                             dissipation="paper", static=full.static)
+                             dissipation="paper", static=full.static, **FO)
     assert full.status == paper.status == "moving"
     assert full.energy_release_rate_W_m == pytest.approx(full.dissipation_W_m, rel=1e-8)
     # built-in check: the rate of work of the applied loads equals the full dissipation
@@ -118,10 +127,10 @@ def test_velocity_balances_release_and_dissipation_and_conventions():
     assert full.direction in (1, -1)
     # small v: dissipation ~ v^(1+n), release ~ v: halving the dissipation raises v by 2^(1/n)
     assert paper.velocity_m_s / full.velocity_m_s == pytest.approx(2 ** (1 / N), rel=2e-2)
-    assert 0 < full.error_estimate["velocity_m_s"] < 1e-3 * full.velocity_m_s
+    assert 0 < discretisation_error(full) < 1e-3 * full.velocity_m_s
     # the mirror image moves the other way at the same speed
     mirror = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=-SCENE.gradient.amplitude))
-    back = droplet_velocity(mirror, relaxation_time_s=0.03, exponent=N, tolerance=1e-6)
+    back = droplet_velocity(mirror, relaxation_time_s=0.03, exponent=N, tolerance=1e-6, **FO)
     assert back.direction == -full.direction
     assert back.velocity_m_s == pytest.approx(full.velocity_m_s, rel=1e-6)
 
@@ -131,7 +140,7 @@ def test_power_law_exponent_near_one_over_n():
     slopes, speeds = [], []
     for rel in (0.03, 0.06, 0.12):
         sc = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=rel * UPS))
-        res = droplet_velocity(sc, relaxation_time_s=0.03, exponent=N, tolerance=1e-5)
+        res = droplet_velocity(sc, relaxation_time_s=0.03, exponent=N, tolerance=1e-5, **FO)
         assert res.status == "moving"
         slopes.append(2 * rel * UPS / (math.pi * 50e-6))
         speeds.append(res.velocity_m_s)
@@ -146,11 +155,11 @@ def test_velocity_hard_cases_finite_or_clear_status(g_pa, t_v, n):
     a finite speed with an error estimate, or a pinned / no_root status with a message."""
     sc = dataclasses.replace(SCENE, shear_modulus_Pa=g_pa,
                              gradient=dataclasses.replace(SCENE.gradient, amplitude=0.2 * UPS))
-    res = droplet_velocity(sc, relaxation_time_s=t_v, exponent=n, tolerance=1e-4)
+    res = droplet_velocity(sc, relaxation_time_s=t_v, exponent=n, tolerance=1e-4, **FO)
     assert res.status in ("moving", "pinned", "no_root"), res.message
     if res.status == "moving":
         assert math.isfinite(res.velocity_m_s) and res.velocity_m_s > 0
-        assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
+        assert 0 < discretisation_error(res) < 0.1 * res.velocity_m_s
     else:
         assert res.message
 
@@ -167,7 +176,7 @@ def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
 
     scene = StaticScene(50e-6, 1e3, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
                         Gradient("surface_energy", 0.002, 50e-6))
-    res = droplet_velocity(scene, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-6)
+    res = droplet_velocity(scene, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-6, **FO)
     assert res.status == "moving"
     force, err = res.driving_force_N_m, res.error_estimate["driving_force_N_m"]
     assert 0 < err < 0.05 * abs(force)
@@ -178,5 +187,5 @@ def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
     assert slow == pytest.approx(force, rel=1e-8)
     # pinned droplets report it too
     weak = dataclasses.replace(scene, gradient=Gradient("surface_energy", 2e-4, 50e-6))
-    pinned = droplet_velocity(weak, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-5)
+    pinned = droplet_velocity(weak, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-5, **FO)
     assert pinned.status == "pinned" and 0 < pinned.driving_force_N_m < force

@@ -26,6 +26,15 @@ ND = Nondim(UPS / (G * H), 1.0, GAMMA / (G * H), AREA / H**2)
 THETA = (math.radians(95.0), math.radians(97.0))
 GRID = Grid(2**13, 152)                 # the tolerance-1e-4 grid of this scene
 N = 2.0 / 3.0
+# these tests hold the first-order travelling model against its oracles (the full moving model:
+# tests/test_dynamics_full.py)
+FO = dict(gradient_model="first_order", model_error=False)
+
+
+def discretisation_error(res):
+    """The speed's discretisation error: its error estimate less the first-order modelling
+    bound that it also carries (docs/model.md 9)."""
+    return res.error_estimate["velocity_m_s"] - res.model_error_estimate["velocity_m_s"]
 L_PROFILE = 1.0                         # L = h = 50 um, the paper's
 
 
@@ -141,20 +150,20 @@ def test_stiffness_velocity_balance_conventions_and_mirror():
     and the mirror image (same static state, mirrored) the other way at the same speed."""
     # the moving droplet is the first-order model: its static state too
     st = solve_equilibrium(SCENE, tolerance=1e-3, gradient_model="first_order", model_error=False)
-    full = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-3, static=st)
+    full = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-3, static=st, **FO)
     paper = droplet_velocity(SCENE, relaxation_time_s=0.03, exponent=N, tolerance=1e-3,
-                             dissipation="paper", static=st)
+                             dissipation="paper", static=st, **FO)
     assert full.status == paper.status == "moving", full.message
     assert full.energy_release_rate_W_m == pytest.approx(full.dissipation_W_m, rel=1e-6)
     assert full.dissipation_work_rate_W_m == pytest.approx(full.dissipation_W_m, rel=0.1 * 0.7**2)
     assert paper.velocity_m_s / full.velocity_m_s == pytest.approx(2 ** (1 / N), rel=2e-2)
-    assert 0 < full.error_estimate["velocity_m_s"] < 1e-2 * full.velocity_m_s
+    assert 0 < discretisation_error(full) < 1e-2 * full.velocity_m_s
     mirror_scene = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient,
                                                                            amplitude=-0.7 * G))
     mirror_state = dataclasses.replace(st, theta_left_rad=st.theta_right_rad,
                                        theta_right_rad=st.theta_left_rad)
     back = droplet_velocity(mirror_scene, relaxation_time_s=0.03, exponent=N, tolerance=1e-3,
-                            static=mirror_state)
+                            static=mirror_state, **FO)
     assert back.direction == -full.direction
     assert back.velocity_m_s == pytest.approx(full.velocity_m_s, rel=1e-6)
 
@@ -169,7 +178,7 @@ def test_stiffness_exponent_tends_to_one_over_n():
     for rel in (0.02, 0.04, 0.08):
         sc = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient, amplitude=rel * G))
         res = droplet_velocity(sc, relaxation_time_s=0.03, exponent=N, tolerance=1e-3,
-                               threshold_deg=0.0)
+                               threshold_deg=0.0, **FO)
         assert res.status == "moving" and res.direction == 1, res.message
         slopes.append(2 * rel * G / (math.pi * 50e-6))
         speeds.append(res.velocity_m_s)
@@ -188,11 +197,11 @@ def test_stiffness_velocity_hard_cases(g_pa, t_v, n):
     speed with an error estimate, or a pinned / no_root status with a message."""
     sc = dataclasses.replace(SCENE, shear_modulus_Pa=g_pa,
                              gradient=dataclasses.replace(SCENE.gradient, amplitude=0.8 * g_pa))
-    res = droplet_velocity(sc, relaxation_time_s=t_v, exponent=n, tolerance=1e-3)
+    res = droplet_velocity(sc, relaxation_time_s=t_v, exponent=n, tolerance=1e-3, **FO)
     assert res.status in ("moving", "pinned", "no_root"), res.message
     if res.status == "moving":
         assert math.isfinite(res.velocity_m_s) and res.velocity_m_s > 0
-        assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
+        assert 0 < discretisation_error(res) < 0.1 * res.velocity_m_s
     else:
         assert res.message
 

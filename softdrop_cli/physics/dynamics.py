@@ -36,7 +36,8 @@ from scipy.optimize import brentq
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
 from .state import Rheology
-from .statics import StaticState, _Problem, driving_force, solve_equilibrium
+from .statics import (MODEL_BOUND, StaticState, _Problem, driving_force, relative_variation,
+                      resolve_gradient_model, solve_equilibrium)
 
 DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
 SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
@@ -65,6 +66,9 @@ class VelocityResult:
     wall_time_s: float = 0.0
     driving_force_N_m: float = math.nan       # -dE_total/dX at rest (statics.driving_force)
     driving_force_error_N_m: float = math.nan
+    gradient_model_used: str = "uniform"      # "uniform" | "first_order" | "full"
+    model_error_estimate: dict = field(default_factory=dict)   # first order: what the
+    # expansion in a neglects (included in error_estimate); zeros for the full model
 
 
 def mirrored(scene: StaticScene) -> StaticScene:
@@ -101,13 +105,110 @@ class TravellingDroplet:
         return -(e1 - e0) / dx
 
 
+# keys of a velocity record that carry a modelling error (the first-order model)
+_MODEL_KEYS = ("velocity_m_s", "energy_release_rate_W_m", "dissipation_W_m")
+
+
+def _model_bound(used: str, rel: float, exponent: float, value: float) -> float:
+    """The a-priori modelling error of a first-order moving result: the release rate and the
+    dissipation are O((a/mean)^2) relative off (as the statics, docs/model.md 6.4), and the
+    speed, v ~ (F/D)^(1/n) at small v, carries 1/n of it."""
+    if used != "first_order":
+        return 0.0
+    return MODEL_BOUND * rel * rel / exponent * abs(value)
+
+
 def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: float,
                      threshold_deg: float = 1.8, dissipation: str = "full",
                      tolerance: float = 1e-8, fft_options: dict | None = None,
-                     static: StaticState | None = None) -> VelocityResult:
-    """Steady speed of the droplet (docs/model.md 9) or its pinned / no_root status."""
+                     static: StaticState | None = None, gradient_model: str = "auto",
+                     model_error: bool = True) -> VelocityResult:
+    """Steady speed of the droplet (docs/model.md 9) or its pinned / no_root status.
+
+    Parameters
+    ----------
+    scene : StaticScene
+        The scene (SI units); uniform, or graded in surface energy or shear modulus.
+    relaxation_time_s, exponent : float
+        t_v and n of the power-law layer, g = G (1 + (i omega t_v)^n) [complex_gmod].
+    threshold_deg : float
+        |Delta theta| below which the droplet stays pinned.
+    dissipation : {"full", "paper"}
+        ∬ tau:eps_dot, or the paper's [Psolid2] (half of it).
+    tolerance : float
+        Requested relative accuracy (grid choice, Brent's tolerance).
+    static : StaticState, optional
+        The static equilibrium to start from; its ``gradient_model_used`` then fixes the model
+        of the moving droplet (the two must be the same model).
+    gradient_model : {"auto", "first_order", "full"}
+        As ``statics.solve_equilibrium``: "auto" (``statics.resolve_gradient_model``) takes the
+        expansion only where its truncation is two orders below the tolerance.  The static
+        state is solved with the same model.
+    model_error : bool
+        For an explicitly requested first-order result: also solve the full model and report
+        |first - full| plus the full result's own error as ``model_error_estimate`` (added to
+        ``error_estimate``); otherwise (and under ``auto``) the bound MODEL_BOUND (a/mean)^2 |value|
+        (divided by n for the speed).
+
+    Returns
+    -------
+    VelocityResult
+        SI units; ``gradient_model_used`` says which model was solved.
+    """
+    t0 = time.perf_counter()
+    if static is not None and static.status == "ok":
+        used = static.gradient_model_used
+        if gradient_model not in ("auto", used):
+            return VelocityResult("failed", f"gradient_model = {gradient_model!r} but the given "
+                                  f"static state is {used!r}", math.nan, 0, math.nan, math.nan,
+                                  math.nan, dissipation, {}, static=static)
+    else:
+        try:
+            used = resolve_gradient_model(scene, gradient_model, tolerance)
+        except ValueError as exc:
+            return VelocityResult("failed", str(exc), math.nan, 0, math.nan, math.nan, math.nan,
+                                  dissipation, {})
+    kwargs = dict(relaxation_time_s=relaxation_time_s, exponent=exponent,
+                  threshold_deg=threshold_deg, dissipation=dissipation, tolerance=tolerance,
+                  fft_options=fft_options)
+    res = _velocity_model(scene, used=used, static=static, **kwargs)
+    res.gradient_model_used = used
+    rel = relative_variation(scene)
+    reference = None
+    if (used == "first_order" and gradient_model == "first_order" and model_error
+            and res.status in ("moving", "pinned")):
+        reference = _velocity_model(scene, used="full", static=None, **kwargs)
+        res.wall_time_s = time.perf_counter() - t0
+        res.n_evaluations += reference.n_evaluations
+    model = {}
+    for key in _MODEL_KEYS:
+        mine = getattr(res, key)
+        if used != "first_order":
+            model[key] = 0.0
+        elif reference is not None and reference.status == res.status:
+            model[key] = abs(mine - getattr(reference, key)) + reference.error_estimate.get(key, 0.0)
+        elif reference is not None:
+            # the full model disagrees on the status (moving / pinned): the first-order
+            # speed is off by at least the whole of it
+            other = getattr(reference, key)
+            model[key] = abs(mine - other) if math.isfinite(other) else math.nan
+        else:
+            model[key] = _model_bound(used, rel, exponent, mine)
+    if reference is not None and reference.status != res.status:
+        res.message += f"; the full model gives {reference.status}: {reference.message}"
+    res.model_error_estimate = model
+    res.error_estimate = {k: v + model.get(k, 0.0) for k, v in res.error_estimate.items()}
+    return res
+
+
+def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, exponent: float,
+                    threshold_deg: float, dissipation: str, tolerance: float,
+                    fft_options: dict | None, static: StaticState | None) -> VelocityResult:
+    """``droplet_velocity`` with the model ``used`` ("uniform", "first_order" or "full") for
+    both the static state and the moving droplet; no modelling error."""
     t0 = time.perf_counter()
     nan = math.nan
+    model = "full" if used == "full" else "first_order"
 
     at_rest = [nan, nan]            # the static driving force and its error
 
@@ -124,10 +225,9 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         return out("failed", f"relaxation_time_s = {relaxation_time_s!r}: must be > 0")
     if not (math.isfinite(exponent) and 0.0 < exponent < 1.0):
         return out("failed", f"exponent = {exponent!r}: must lie in (0, 1)")
-    # the moving droplet is solved to first order in the gradient (the paper's model); its
-    # static equilibrium likewise, so that the two are the same model
+    # the static equilibrium and the moving droplet are the same model
     st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options,
-                                     gradient_model="first_order", model_error=False)
+                                     gradient_model=model, model_error=False)
     if st.status != "ok":
         return out("failed", f"static equilibrium failed: {st.message}", st=st)
     at_rest[:] = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options)
@@ -136,7 +236,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "
                    f"{threshold_deg:g} deg: the droplet stays pinned", 0.0, 0, 0.0, 0.0, dth,
                    {"velocity_m_s": 0.0, "delta_theta_rad": st.error_estimate["delta_theta_rad"]}, st)
-    problem = _Problem(scene, tolerance, fft_options)
+    problem = _Problem(scene, tolerance, fft_options, model)
     angles = (st.theta_left_rad, st.theta_right_rad)
     h = scene.thickness_m
     taus = [v * relaxation_time_s / h for v in SPEED_RANGE_M_S]
@@ -145,7 +245,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     f_low, d_low = probe.balance(taus[0])
     direction = 1 if f_low > 0 else -1
     if direction < 0:        # solve the mirror image, which moves along +x
-        problem = _Problem(mirrored(scene), tolerance, fft_options)
+        problem = _Problem(mirrored(scene), tolerance, fft_options, model)
         angles = angles[::-1]
         probe = TravellingDroplet(problem, *angles, exponent, factor)
         f_low, d_low = probe.balance(taus[0])

@@ -282,3 +282,120 @@ def travelling_energy_and_drag(s, t_hat, n_hat, u_hat, w_hat, modulus, loads: Co
     work = -np.imag(t_hat * np.conj(u_hat) + n_hat * np.conj(w_hat)) * s / np.pi
     drag_work = ds * np.sum(work[1:]) + 2.0 * drag_tail
     return float(e_el), float(drag_paper), float(drag_work)
+
+
+# --- travelling droplet, full (all-orders) fields ------------------------------------------------
+
+def _dynamic_half_space_lines(s, loads: ContactLoads, tensions, k2, tau, exponent):
+    """``_dynamic_half_space`` when each contact line sees its own surface tension (the full
+    model of a graded surface energy): near line l the field is that of the half-space with
+    the tensions tensions[l] (normal) and k2 tensions[l] (tangential) under the line's loads
+    (line forces, and the pressure step at that corner).  Returns (non-oscillating part, full
+    density, g(s)/G)."""
+    from .layer import complex_modulus
+
+    s = np.asarray(s, dtype=float)
+    g = complex_modulus(s, tau, exponent)
+    r = loads.half_width
+    # the pressure box split into its corners: F[P H] ~ (P(-R) e^{isR} - P(+R) e^{-isR})/(is)
+    corner = (-loads.pressure - loads.box_slope * r, -loads.pressure + loads.box_slope * r)
+    smooth = 0.0
+    t_sum, n_sum = 0.0, 0.0
+    for sgn, f, nrm, p_c, sig in ((-1.0, loads.f_left, loads.n_left, corner[0], tensions[0]),
+                                  (1.0, -loads.f_right, loads.n_right, -corner[1], tensions[1])):
+        zt = 2.0 * g + k2 * sig * s
+        zn = 2.0 * g + sig * s
+        smooth = smooth + (f * f / np.abs(zt) ** 2
+                           + (nrm * nrm + p_c * p_c / (s * s)) / np.abs(zn) ** 2) / (np.pi * s)
+        ph = np.exp(-1j * s * sgn * r)
+        t_sum = t_sum + ph * f / zt
+        n_sum = n_sum + ph * (nrm + p_c / (1j * s)) / zn
+    full = (np.abs(t_sum) ** 2 + np.abs(n_sum) ** 2) / (np.pi * s)
+    return smooth, full, g
+
+
+def dynamic_tails_local(loads: ContactLoads, s_last: float, ds: float, tensions, k2, tau,
+                        exponent):
+    """``dynamic_tails`` with the local tension at each contact line (full model of a graded
+    surface energy): tails beyond the last mode of the storage energy ∫ Re(g/G) D ds and of the
+    paper's drag ∫ s (s tau)^n sin(n pi/2) D ds, D the |eps|^2 density of the local
+    half-spaces (``_dynamic_half_space_lines``).  Non-oscillating parts by adaptive quadrature
+    in log s to 1e8 times the start and in closed form beyond, the oscillating parts by their
+    leading asymptotics, plus the trapezoid end term (ds^2/24) f'."""
+    from scipy.integrate import quad
+
+    s0 = s_last + 0.5 * ds
+    weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
+    s_far = 1e8 * s0
+    kap = [k2 * t for t in tensions]
+    amp = ((loads.f_left**2 / kap[0]**2 + loads.f_right**2 / kap[1]**2)
+           + (loads.n_left**2 / tensions[0]**2 + loads.n_right**2 / tensions[1]**2)) / np.pi * tau**exponent
+    far = (amp * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
+           amp * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
+    out = []
+    eps = 1e-3 * s0
+
+    def dens(s):
+        return _dynamic_half_space_lines(np.atleast_1d(s), loads, tensions, k2, tau, exponent)
+
+    for wfun, far_part in zip(weights, far):
+        def smooth_w(s):
+            sm, _, g = dens(s)
+            return float((wfun(np.atleast_1d(s), g) * sm)[0])
+
+        def osc_w(s):
+            sm, full, g = dens(s)
+            return wfun(np.atleast_1d(s), g) * (full - sm)
+
+        smooth_part = quad(lambda t: smooth_w(np.exp(t)) * np.exp(t), np.log(s0), np.log(s_far),
+                           epsabs=0.0, epsrel=1e-12, limit=400)[0] + far_part
+        om = 2.0 * loads.half_width
+        osc_part = osc_w(s0 + 0.5 * np.pi / om)[0] / om
+        f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
+        out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))
+    return tuple(out)
+
+
+def travelling_energy_local(s, u_hat, w_hat, modulus, t_hat, n_hat, traction_u, traction_w,
+                            loads: ContactLoads, tensions, k2, tau, exponent, n_modes: int):
+    """The travelling droplet on the uniform viscoelastic layer from its whole surface field
+    (the full model of a graded surface energy), nondimensional.
+
+    The layer's modulus is uniform, so its interior field is that of the bare layer with the
+    surface displacement v^ = (u^, w^), and per wavenumber the |eps|^2 density of the volume
+    form is the Clapeyron one, D(s) = Re[conj(v^) K(s) v^] / (2 pi), K = C^-1 the bare layer's
+    surface stiffness at unit modulus (s = 0: simple shear, |u^(0)|^2/(2 pi)).  Returns
+    (energy, drag_paper, drag_work):
+
+    * [Eel_moving] ∫ Re(g/G) D ds (the storage energy);
+    * [Psolid2] / (v G h) = ∫ -s Im(g/G) D ds (the full dissipation ∬ tau:eps_dot is twice it);
+    * the rate of work per unit v of all the tractions on the layer that are not a uniform
+      surface tension: the applied loads (``t_hat``, ``n_hat``) and ``traction_u``,
+      ``traction_w`` (the graded part a P[v] of the tension terms, which does work on a frozen
+      gradient: (v/2) ∫ Upsilon' (k^2 u_x^2 + w_x^2) dx), -(1/pi) ∫ s Im(T^ conj u^ + ...) ds.
+      It equals the full dissipation per wavenumber, to the solver's residual.
+
+    The first ``n_modes`` modes are summed by the trapezoid rule; beyond them the field is the
+    local half-spaces of ``dynamic_tails_local`` (the work's tail is twice the drag's: a uniform
+    tension does no net work).
+    """
+    from .layer import surface_compliance
+
+    sk = s[:n_modes]
+    ds = s[1]
+    u, w = u_hat[:n_modes], w_hat[:n_modes]
+    c_tt, c_tn, c_nn = surface_compliance(sk[1:])
+    det = c_tt * c_nn + c_tn * c_tn
+    tu = (c_nn * u[1:] - c_tn * w[1:]) / det
+    tw = (c_tn * u[1:] + c_tt * w[1:]) / det
+    dens = np.real(np.conj(u[1:]) * tu + np.conj(w[1:]) * tw) / (2.0 * np.pi)
+    gm = modulus[1:n_modes]
+    d0 = abs(u[0]) ** 2 / (2.0 * np.pi)
+    storage_tail, drag_tail = dynamic_tails_local(loads, sk[-1], ds, tensions, k2, tau, exponent)
+    e_el = ds * (0.5 * d0 + np.sum(np.real(gm) * dens)) + storage_tail
+    drag_paper = ds * np.sum(-sk[1:] * np.imag(gm) * dens) + drag_tail
+    tt = t_hat[:n_modes] + traction_u[:n_modes]
+    tn = n_hat[:n_modes] + traction_w[:n_modes]
+    work = -np.imag(tt * np.conj(u) + tn * np.conj(w)) * sk / np.pi
+    drag_work = ds * np.sum(work[1:]) + 2.0 * drag_tail
+    return float(e_el), float(drag_paper), float(drag_work)

@@ -139,13 +139,18 @@ def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g
 class FullTensionField:
     """Solution of (1): kink functions ``parts`` (local tensions) plus the remainder spectra
     ``rem_u``, ``rem_w`` at the grid's wavenumbers; ``iterations`` GMRES iterations,
-    ``residual`` the final relative residual of (2)."""
+    ``residual`` the final relative residual of (2).  ``p_u``, ``p_w``: P[v] of the solved
+    field per unit amplitude (the graded part of the surface-tension tractions,
+    F[g~ (k^2 u_xx, w_xx)], delta parts included) at the modes 0..K-1 (Nyquist 0): the
+    travelling layer's work-rate check uses it."""
 
     parts: SingularParts
     rem_u: np.ndarray
     rem_w: np.ndarray
     iterations: int
     residual: float
+    p_u: np.ndarray | None = None
+    p_w: np.ndarray | None = None
 
 
 class _Packing:
@@ -175,13 +180,21 @@ class _Packing:
 def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g, g_lr,
                        amplitude: float, p_n: float, p_t: float, fft, *,
                        tol: float = 1e-12, cache: dict | None = None,
-                       warm: dict | None = None, max_iter: int = 400) -> FullTensionField:
+                       warm: dict | None = None, max_iter: int = 400,
+                       modulus=1.0) -> FullTensionField:
     """Solve (1)-(2) for Upsilon(x) = sigma + a g~(x) on the grid (nondimensional).
 
     ``g``: g~ on the grid x; ``g_lr``: g~(-R), g~(+R); ``fft``: the grid's ``RealFFT``;
     ``tol``: GMRES relative residual; ``warm``: a dict holding the previous state's remainder
-    (same grid size), used as the initial guess and updated.  Raises RuntimeError when GMRES
-    does not converge (|a| max|g~| >= sigma makes the tension negative somewhere).
+    (same grid size), used as the initial guess and updated.  ``modulus``: the layer's modulus
+    per wavenumber in units of the mean G (1 for the static layer; for the droplet travelling
+    at v over the power-law layer the complex g(s)/G = 1 + (-i s tau)^n of
+    ``layer.complex_modulus``, [uwhat_moving]): (1) then reads (g K + s^2 D) v^ = L^ + a P[v],
+    the bare stiffness scaled per mode, the tensions and the kinks unchanged (the slope jump at
+    a line is fixed by its local tension alone; the xi log xi term keeps its static
+    coefficient, so on the travelling layer the remainder is O(s^(n-3)) instead of O(s^-4),
+    as in the first-order travelling model).  Raises RuntimeError when GMRES does not converge
+    (|a| max|g~| >= sigma makes the tension negative somewhere).
     """
     a = amplitude
     kappa = k2 * sigma
@@ -193,7 +206,7 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     t_hat, n_hat = loads.transforms(s)
     prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
     pt, pn = prod.spectra(s, loads.half_width)
-    response = layer.SurfaceResponse(s, sigma, kappa)
+    response = layer.SurfaceResponse(s, sigma, kappa, modulus)
     ub, wb = response(t_hat + a * pt, n_hat + a * pn)
     k_u, k_w = parts.spectra(s)
     pack = _Packing(nk)
@@ -218,7 +231,12 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     if warm is not None:
         warm["size"], warm["rem"] = pack.size, sol
     ru, rw = pack.unpack(sol, nk)
-    return FullTensionField(parts, ru, rw, res.iterations, res.residual)
+    # P[v] of the solution (per unit a): the kinks' product and the remainder's
+    prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk
+    ps = fft.forward(prod_x) * (-1.0) ** np.arange(nk) * dx
+    p_u, p_w = pt + ps[0], pn + ps[1]
+    p_u[-1] = p_w[-1] = 0.0
+    return FullTensionField(parts, ru, rw, res.iterations, res.residual, p_u, p_w)
 
 
 __all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",

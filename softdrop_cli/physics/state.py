@@ -158,7 +158,10 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     the applied loads, -(1/pi) ∫ s Im(T^ conj u^ + N^ conj w^) ds, divided by v G h.
     ``shift`` X moves the droplet relative to the gradient profile: g~(x + X).
     A graded surface energy with ``model = "full"`` is solved at all orders (``full_tension``;
-    GMRES to the relative residual ``solver_tol``, warm-started from and saving into ``warm``);
+    GMRES to the relative residual ``solver_tol``, warm-started from and saving into ``warm``),
+    with ``rheology`` on the travelling layer: [Eel_moving], [Psolid2] and the work rate of the
+    loads (the applied ones and the graded part of the tension terms) from the whole surface
+    field (``energy.travelling_energy_local``);
     ``kink_tension`` is the smallest tension the kink widths are set from (default sigma).
     On a stiffness
     gradient ``drag_work`` costs a quarter more and is computed only with ``work_check`` (nan
@@ -168,7 +171,9 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     ``energy_elastic`` is then the paper's volume form with G kept whole (docs/model.md 7) and
     ``energy_elastic_boundary`` the Clapeyron form, which differs at O(a^2).  With ``rheology``
     as well the correction is ``stiffness_moving``'s: [Eel_moving] and [Psolid2] with G~ kept
-    (the energy then depends on ``shift``, which is what drives the droplet).
+    (the energy then depends on ``shift``, which is what drives the droplet); with
+    ``model = "full"`` at all orders in a (the rest of the series by GMRES to ``solver_tol``,
+    warm-started through ``warm``).
     """
     arc = droplet_arc(theta_left, theta_right, nd.area, nd.gamma)
     n, m = grid.n, grid.m
@@ -197,17 +202,17 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     if isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and rheology is not None:
         a = graded.amplitude
         profile = graded.profile
-        moving = moving_stiffness_first_order(x, dx, s, loads, nd, lambda xx: profile(xx + shift),
-                                              rheology, fft_factory=fft_factory, check=work_check)
+        # first order, or (model "full") all orders: the rest of the series by GMRES
+        moving = moving_stiffness_first_order(
+            x, dx, s, loads, nd, lambda xx: profile(xx + shift), rheology,
+            fft_factory=fft_factory, check=work_check,
+            full_amplitude=a if graded.model == "full" else None, tol=solver_tol, warm=warm)
         u_hat = u_hat + a * moving.u_hat
         w_hat = w_hat + a * moving.w_hat
         parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, p_n, p_t,
                                          extra_log_w=tuple(a * b for b in moving.log_w),
                                          extra_log_u=tuple(a * b for b in moving.log_u))
     elif isinstance(graded, GradedModulus) and graded.amplitude != 0.0 and graded.model == "full":
-        if rheology is not None:
-            raise ValueError("the travelling droplet on a graded modulus is solved to first "
-                             "order only (gradient_model = 'first_order')")
         a = graded.amplitude
         profile = graded.profile
         shifted = (lambda xx: profile(xx + shift))
@@ -244,14 +249,13 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
                                          extra_log_w=tuple(a * b for b in stiff.log_w),
                                          extra_log_u=tuple(a * b for b in stiff.log_u))
     elif isinstance(graded, GradedTension) and graded.amplitude != 0.0 and graded.model == "full":
-        if rheology is not None:
-            raise ValueError("the travelling droplet on a graded surface energy is solved to "
-                             "first order only (gradient_model = 'first_order')")
+        # all orders in a; with ``rheology`` on the travelling layer (the bare stiffness scaled
+        # by g(s)/G per mode, Upsilon(x) unchanged in the surface conditions)
         a = graded.amplitude
         g = seam_tapered_profile(lambda xx: graded.profile(xx + shift), x, 0.5 * big_x, r)
         g_lr = graded.profile(np.array([-r, r]) + shift)
         full = solve_full_tension(x, dx, s, loads, nd.sigma, nd.k2, g, g_lr, a, p_n, p_t, fft,
-                                  tol=solver_tol, cache=cache, warm=warm)
+                                  tol=solver_tol, cache=cache, warm=warm, modulus=modulus)
         parts = full.parts
         k_u, k_w = parts.spectra(s)
         u_hat, w_hat = k_u + full.rem_u, k_w + full.rem_w
@@ -281,6 +285,13 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     if isinstance(full, ModulusCorrection):
         e_el = elastic_energy_modulus(ds, s, t_hat, n_hat, u_hat, w_hat, nd.sigma, nd.kappa,
                                       parts, moduli, nk - 1)
+        e_vol = e_boundary = e_el
+    elif full is not None and rheology is not None:
+        tensions = (nd.sigma + graded.amplitude * g_lr[0], nd.sigma + graded.amplitude * g_lr[1])
+        e_el, drag_paper, drag_work = energy.travelling_energy_local(
+            s, u_hat, w_hat, modulus, t_hat, n_hat, graded.amplitude * full.p_u,
+            graded.amplitude * full.p_w, loads, tensions, nd.k2, rheology.tau, rheology.exponent,
+            nk - 1)
         e_vol = e_boundary = e_el
     elif full is not None:
         e_el = elastic_energy_local(ds, s, u_hat, w_hat, parts, nk - 1)

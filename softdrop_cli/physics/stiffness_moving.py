@@ -133,7 +133,7 @@ _TAIL_DECADES = 8.0                     # the tails' quadrature runs to 1e8 s0 (
 _TAIL_NODES = np.polynomial.legendre.leggauss(16)
 
 
-def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
+def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent, moduli=None):
     """Tails of the O(a) terms beyond s0, line by line, from the local modulus.
 
     Near line l the exact field is the half-space one of the line's loads with the modulus
@@ -150,6 +150,9 @@ def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
     for ``direct`` (the others decay one power faster; their far field is dropped).
     Non-oscillating parts only (the line-line interference averages out) and no trapezoid end
     term: both are below the Richardson estimate of the solver.
+    With ``moduli`` = (mu_l, mu_r) (the full model) each line also gets ``all``, the integral of
+    D_c M (mu |phi(mu)|^2 - 1) (everything beyond the uniform layer, all orders), and ``full``,
+    that less the direct term (mu - 1) D_c M, i.e. all but what the dense grid carries.
     """
     panels = 12
     x, w = _TAIL_NODES
@@ -163,9 +166,11 @@ def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
     s_far = s0 * 10.0 ** _TAIL_DECADES
     jac = wt * s
     out = []
-    for f, nrm in ((loads.f_left, loads.n_left), (loads.f_right, loads.n_right)):
+    for li, (f, nrm) in enumerate(((loads.f_left, loads.n_left), (loads.f_right, loads.n_right))):
         amp_t, amp_n = f * f, nrm * nrm + 0.5 * loads.pressure**2 / (s * s)
         dens = {"direct": 0.0, "cross": 0.0, "a2": 0.0, "a3": 0.0}
+        if moduli is not None:
+            dens.update({"all": 0.0, "full": 0.0})
         for amp, ten in ((amp_t, kappa), (amp_n, sigma)):
             den = 2.0 * g + ten * s
             d0 = amp / (np.abs(den) ** 2 * np.pi * s)
@@ -175,24 +180,156 @@ def _line_tails(loads: ContactLoads, s0, sigma, kappa, tau, exponent):
             dens["cross"] = dens["cross"] + d0 * re2
             dens["a2"] = dens["a2"] + d0 * (re2 + sq)
             dens["a3"] = dens["a3"] + d0 * sq
+            if moduli is not None:
+                mu = moduli[li]
+                phi = den / (2.0 * mu * g + ten * s)
+                rest = mu * np.abs(phi) ** 2 - 1.0
+                dens["all"] = dens["all"] + d0 * rest
+                dens["full"] = dens["full"] + d0 * (rest - (mu - 1.0))
         far = (f * f / kappa**2 + nrm * nrm / sigma**2) / np.pi * tau**exponent
         far = (far * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
                far * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
         line = {key: tuple(float(np.sum(jac * wm * d)) for wm in weights) for key, d in dens.items()}
         line["direct"] = tuple(v + fp for v, fp in zip(line["direct"], far))
+        if moduli is not None:        # (mu - 1) times the direct term's power-law far field
+            line["all"] = tuple(v + (moduli[li] - 1.0) * fp for v, fp in zip(line["all"], far))
         out.append(line)
     return out
+
+
+# the rest of the series beyond first order is solved on the grid with 1/MOVING_COARSENING of the
+# points (same domain, so the same wavenumbers up to its Nyquist), as in ``full_modulus``.  On the
+# travelling layer the rest is less smooth than at rest (the local half-space's modulus mu g(s)
+# grows with s): at 60 / 90 % on 5 kPa, tau = 1e-3, 2^12 points, the drag moved by 2.7e-5 / 6e-5
+# with 2 against the uncoarsened solve, by 1.3e-4 / 2.9e-4 with 4, for 0.9x / 0.65x the time
+MOVING_COARSENING = 2
+
+
+@dataclass
+class _Remainder:
+    """The all-orders rest d2 = eps - eps0 - a eps1 on the first ``kc`` modes: strains at the
+    z nodes (kc, nz) and the surface displacement it carries; GMRES ``iterations``."""
+
+    kc: int
+    ezz: np.ndarray
+    exz: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    iterations: int
+    residual: float
+
+
+def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_factory, fft_n,
+                    tol, warm, max_iter) -> _Remainder:
+    """Solve the full moving modulus problem beyond first order (docs/method.md 14.2).
+
+    With tau = 2 (1 + a g~) L[eps] - p I, L the travelling-wave operator (symbol g(s)/G), the
+    strain beyond the uniform layer's, d = eps - eps0, solves d = E_g[2 a g~ L[eps0 + d]] with
+    E_g the travelling uniform layer's strain response to an eigenstress (per wavenumber: the
+    static response to tau*^/g with the tensions sigma/g, kappa/g, ``eigenstress_response``).
+    E_g[2 a g~ L[eps0]] = a eps1 is the first-order field, so d2 = d - a eps1 solves
+
+        d2 - E_g[2 a g~ L[d2]] = E_g[2 a g~ L[a eps1]].
+
+    The rest of the series is smooth: it is solved on the first kc = (modes)/MODULUS_COARSENING
+    modes (the grid with 1/MODULUS_COARSENING of the points, same domain), with the products
+    g~ L[.] formed in physical space on a grid twice as dense as that one (no aliasing) and the
+    right-hand side's product on the solution grid (its modes above kc are not kept).  GMRES on
+    the real-packed node transforms (the map is real-linear), warm-started from ``warm``.
+    """
+    from ..numerics.krylov import gmres
+    from .full_modulus import _Packing
+    from .stiffness import SweepOperator
+
+    n = x.size
+    nk = s.size
+    kk = nk - 1
+    kc = max(2, kk // MOVING_COARSENING)
+    nz = nodes.nz
+    ds = s[1]
+    # right-hand side: 2 a^2 g~ L[eps1] on the solution grid, its first kc modes, then E_g
+    spec = np.zeros((2 * nz, nk), dtype=complex)
+    spec[:nz, :kk] = (mod[:kk, None] * e1zz[:kk]).T
+    spec[nz:, :kk] = (mod[:kk, None] * e1xz[:kk]).T
+    prod = _to_x(spec, fft_n.inverse, dx) * g
+    tau1 = fft_n.forward(prod)[:, :kc] * ((-1.0) ** np.arange(kc) * (2.0 * a * a * dx))
+    gm = mod[:kc]
+    key = ("sweeps", kc, nz, nodes.delta, ds)
+    if warm is not None and warm.get("sweep_key") == key:
+        sweeps = warm["sweeps"]
+    else:
+        sweeps = SweepOperator(s[1:kc], nodes)
+        if warm is not None:
+            warm.update(sweep_key=key, sweeps=sweeps)
+
+    def response(t_zz, t_xz, interior=True):
+        return eigenstress_response(s[:kc], t_xz / gm[:, None], t_zz / gm[:, None], nodes,
+                                    sigma / gm, kappa / gm, interior, sweeps)
+
+    # the operator's products: d2 (kc modes) -> L -> x on the grid twice as dense as the
+    # coarse one -> times g~ there -> back, 2 a times its first kc modes
+    n_c = n // MOVING_COARSENING
+    n_p = 2 * n_c
+    dx_p = dx * n / n_p
+    x_p = dx_p * (np.arange(n_p) - n_p // 2)
+    fft_p = fft_factory(n_p)
+    # g~ on the product grid: the solution grid's samples are a subset (n / n_p is a power of 2)
+    g_p = g[:: n // n_p] if (n % n_p == 0) else np.interp(x_p, x, g)
+    nk_p = n_p // 2 + 1
+    sign_p = (-1.0) ** np.arange(kc)
+
+    def forcing(dzz, dxz):
+        spec = np.zeros((2 * nz, nk_p), dtype=complex)
+        spec[:nz, :kc] = (gm[:, None] * dzz).T
+        spec[nz:, :kc] = (gm[:, None] * dxz).T
+        phys = _to_x(spec, fft_p.inverse, dx_p) * g_p
+        t = fft_p.forward(phys)[:, :kc] * (sign_p * (2.0 * a * dx_p))
+        return t[:nz].T, t[nz:].T
+
+    pack = _Packing(kc, nz)
+    r0 = response(tau1[:nz].T, tau1[nz:].T)
+    rhs = pack.pack(r0.e_zz, r0.e_xz)
+
+    def apply(v):
+        dzz, dxz = pack.unpack(v)
+        res = response(*forcing(dzz, dxz))
+        return v - pack.pack(res.e_zz, res.e_xz)
+
+    x0 = warm.get("d2") if warm is not None and warm.get("d2_size") == pack.size else None
+    sol = gmres(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
+    if not sol.converged:
+        raise RuntimeError(f"GMRES for the moving graded modulus did not converge "
+                           f"({sol.iterations} iterations, residual {sol.residual:.2e})")
+    if warm is not None:
+        warm.update(d2=sol.x, d2_size=pack.size)
+    dzz, dxz = pack.unpack(sol.x)
+    # the surface displacement of d2: the response to 2 a g~ L[a eps1 + d2]
+    fzz, fxz = forcing(dzz, dxz)
+    surf = response(tau1[:nz].T + fzz, tau1[nz:].T + fxz, interior=False)
+    return _Remainder(kc, dzz, dxz, surf.u_hat, surf.w_hat, sol.iterations, sol.residual)
 
 
 def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rheology, *,
                                  fft_factory, nz: int | None = None,
                                  delta_scale: float = DEFAULT_DELTA_SCALE,
-                                 pad: int = 2, check: bool = False) -> MovingStiffnessCorrection:
+                                 pad: int = 2, check: bool = False,
+                                 full_amplitude: float | None = None, tol: float = 1e-10,
+                                 warm: dict | None = None,
+                                 max_iter: int = 400) -> MovingStiffnessCorrection:
     """O(a) correction for G = 1 + a g~(x) under the load travelling at tau = v t_v / h.
 
     Arguments as ``stiffness.stiffness_first_order`` (``profile`` must be a callable g~(x),
     already shifted by X), plus ``rheology`` (``state.Rheology``: tau, exponent).  ``check``
     also computes P(a) (``frozen_power_terms``) for the work-rate check; about a quarter more.
+
+    ``full_amplitude`` = a: the full moving model instead (all orders in a, docs/model.md 9.1):
+    the strain eps = eps0 + a eps1 + d2 with d2 the rest of the series, solved by GMRES (to the
+    relative residual ``tol``; ``warm`` a dict carrying the previous solution and the sweep
+    operator between calls on the same grid) on the grid with 1/MODULUS_COARSENING of the
+    modes (``_full_remainder``).  The returned correction is then "per unit a" in the sense
+    that eps0 + a eps1_eff is the whole field, eps1_eff = eps1 + d2/a, and its cubic forms are
+    exact at that a; the tails beyond the last mode are those of the local half-spaces with
+    the modulus (1 + a g~(x_l)) g(s), to all orders.
     """
     x = np.asarray(x, dtype=float)
     s = np.asarray(s, dtype=float)
@@ -264,13 +401,24 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
         e1zz[sl], e1xz[sl] = res.e_zz, res.e_xz
     # the Nyquist entry stays 0 (unsolved): the work-rate tail below starts at s[kk - 1]
 
+    fft_n = fft_factory(n)
+    if full_amplitude is not None:
+        a = float(full_amplitude)
+        if 1.0 - abs(a) * np.max(np.abs(g)) <= 0.0:
+            raise RuntimeError("the shear modulus must stay positive: |a| max|g~| < mean")
+        rem = _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_factory,
+                              fft_n, tol, warm, max_iter)
+        kc = rem.kc
+        u1[:kc] += rem.u / a
+        w1[:kc] += rem.w / a
+        e1zz[:kc] += rem.ezz / a
+        e1xz[:kc] += rem.exz / a
+
     # the a^1..a^3 coefficients of each form 2 ∬ (1 + a g~) P[eps] Q[eps]
     symbols = {key: sym[:, None] for key, sym in _symbols(s[:kk], mod[:kk], check).items()}
     e1 = (e1zz[:kk], e1xz[:kk])
     p0 = {key: (sym * e0[0], sym * e0[1]) for key, sym in symbols.items()}
     p1 = {key: (sym * e1[0], sym * e1[1]) for key, sym in symbols.items()}
-
-    fft_n = fft_factory(n)
 
     def physical1(key):
         """M[eps1] in x from its solved modes (``p1``); the Nyquist entry stays 0."""
@@ -279,18 +427,28 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
         return _to_x(spec, fft_n.inverse, dx)
 
     s_cut = s[kk - 1] + 0.5 * ds                   # after the last solved mode
+    mus = None if full_amplitude is None else tuple(1.0 + full_amplitude * gl for gl in g_lines)
     fine = _line_tails(loads0, s_f[-2] + 0.5 * ds, sigma, kappa, tau, expo)
-    coarse = _line_tails(loads0, s_cut, sigma, kappa, tau, expo)
+    coarse = _line_tails(loads0, s_cut, sigma, kappa, tau, expo, mus)
     tail = {}                                     # (a^1, a^2, a^3) tails per form
     for key, j in (("energy", 0), ("dissipation", 1)):
         tail[key] = (sum(gl * (f["direct"][j] + c["cross"][j])
                          for gl, f, c in zip(g_lines, fine, coarse)),
                      sum(gl**2 * c["a2"][j] for gl, c in zip(g_lines, coarse)),
                      sum(gl**3 * c["a3"][j] for gl, c in zip(g_lines, coarse)))
+    if full_amplitude is not None:
+        # all orders: sum_l of g~_l (direct, from the dense grid's cut) + the rest of
+        # mu |phi(mu)|^2 - 1 beyond the solution grid's cut, per unit a (module docstring)
+        for key, j in (("energy", 0), ("dissipation", 1)):
+            tail[key] = (sum(gl * f["direct"][j] + c["full"][j] / a
+                             for gl, f, c in zip(g_lines, fine, coarse)), 0.0, 0.0)
+        work_tail = 2.0 * sum(c["all"][1] for c in coarse) / a
+    else:
+        # the loads' work rate is linear in the field: its O(a) tail is the a^1 one of the
+        # full dissipation (the truncated field's work, 2 (direct + cross))
+        work_tail = 2.0 * sum(gl * (c["direct"][1] + c["cross"][1])
+                              for gl, c in zip(g_lines, coarse))
     tail["frozen_power"] = tail["dissipation"]      # the same leading tails (module docstring)
-    # the loads' work rate is linear in the field: its O(a) tail is the a^1 one of the full
-    # dissipation (the truncated field's work, 2 (direct + cross))
-    work_tail = 2.0 * sum(gl * (c["direct"][1] + c["cross"][1]) for gl, c in zip(g_lines, coarse))
     coef1 = {}
     phys1 = {}
     for key, (p, q) in _FORMS.items():

@@ -1,0 +1,266 @@
+"""The moving droplet at all orders in the gradient (docs/model.md 9.1, docs/method.md 14.1).
+
+Oracles, each independent of the code path under test:
+
+* the first-order travelling model (``perturbation`` loads on the travelling layer, a separate
+  code path): the full model minus it falls like a^2 in the energies and the drag, and like a^3
+  in the release rate (itself O(a)), with the observed order asserted;
+* the full static model through load bases (``basis``, ``statics._energy_shifted``): as v -> 0
+  the travelling energy and release rate tend to the static ones;
+* mirror symmetry: the mirrored gradient moves the droplet the other way at the same speed;
+* the rate of work of the tractions equals the full dissipation (to the Krylov residual);
+* the velocity: auto picks the full model, a first-order request carries its measured
+  modelling error, and a hard case at 95 % of the mean gives a speed with an error or a status.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from softdrop_cli.numerics.fft import real_fft
+from softdrop_cli.physics.dynamics import TravellingDroplet, droplet_velocity
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.profiles import profile_values
+from softdrop_cli.physics.state import GradedModulus, GradedTension, Grid, Nondim, Rheology, evaluate
+from softdrop_cli.physics.statics import _energy_shifted, _Problem
+
+H, G, UPS, GAMMA, AREA = 50e-6, 1000.0, 0.04, 0.064, 600 * math.pi * 1e-12
+ND = Nondim(UPS / (G * H), 1.0, GAMMA / (G * H), AREA / H**2)
+THETA = (math.radians(94.0), math.radians(98.0))
+GRID = Grid(2**12, 4 * round(2**12 * 0.66 / 80 / 4))
+N = 2.0 / 3.0
+SHIFT = 1e-3
+
+
+def arctan(x):
+    return profile_values("arctan", x, 1.0)[0]
+
+
+def tension_state(rel, model, tau, shift=0.0, theta=THETA, grid=GRID, sign=1.0):
+    graded = GradedTension(sign * rel * ND.sigma, arctan, model)
+    return evaluate(ND, *theta, grid, real_fft, rheology=Rheology(tau, N), graded=graded,
+                    shift=shift, warm={}, solver_tol=1e-13)
+
+
+def force(rel, model, tau):
+    plus, minus = (tension_state(rel, model, tau, sgn * SHIFT) for sgn in (1, -1))
+    return -(plus.energy_total - minus.energy_total) / (2 * SHIFT)
+
+
+def test_full_moving_tension_minus_first_order_is_second_order():
+    """Full minus first order, travelling at tau = 1e-3: energy and drag differences ~ a^2,
+    release-rate difference ~ a^3 (measured slopes 2.00, 2.00 and 3.0-3.1 over 2-8 %)."""
+    rels = np.array([0.02, 0.04, 0.08])
+    d_e, d_d, d_f = [], [], []
+    for rel in rels:
+        full, first = (tension_state(rel, m, 1e-3) for m in ("full", "first_order"))
+        d_e.append(abs(full.energy_total - first.energy_total))
+        d_d.append(abs(full.drag_paper - first.drag_paper))
+        d_f.append(abs(force(rel, "full", 1e-3) - force(rel, "first_order", 1e-3)))
+    for diffs, order in ((d_e, 2.0), (d_d, 2.0), (d_f, 3.0)):
+        slope = np.polyfit(np.log(rels), np.log(diffs), 1)[0]
+        assert abs(slope - order) < 0.15, (order, slope, diffs)
+
+
+def test_full_moving_tension_tends_to_full_static():
+    """v -> 0 at 40 %: the travelling storage energy tends to the static full model's elastic
+    energy (``elastic_energy_local``: the same body sum, but the kink functions' tail instead
+    of the local half-spaces'; the two differ at O(dx^4): 2.5e-6, 1.6e-7, 7.9e-9, 6.8e-10 on
+    2^11..2^14 points at tau = 1e-14), and the release rate to the static driving force through
+    the load bases (another code path)."""
+    rel = 0.4
+    gr = GradedTension(rel * ND.sigma, arctan, "full")
+    static = evaluate(ND, *THETA, GRID, real_fft, graded=gr, solver_tol=1e-13)
+    slow = evaluate(ND, *THETA, GRID, real_fft, graded=gr, solver_tol=1e-13,
+                    rheology=Rheology(1e-14, N))
+    assert slow.energy_elastic == pytest.approx(static.energy_elastic, rel=3e-7)
+    scene = StaticScene(H, G, UPS, 1.0, AREA, GAMMA, Gradient("surface_energy", rel * UPS, 50e-6))
+    problem = _Problem(scene, 1e-4, None, "full")
+    grid = problem.grid
+    drop = TravellingDroplet(problem, *THETA, N, 2.0)
+    slow = problem.fields(*THETA, rheology=Rheology(1e-14, N))
+    f_moving = drop.balance(1e-14)[0]
+    e_p, e_m = (_energy_shifted(problem, grid, *THETA, sgn * SHIFT) for sgn in (1, -1))
+    f_static = -(e_p - e_m) / (2 * SHIFT)
+    # measured 3.7e-7 on this tolerance-1e-4 grid: the same O(dx^4) tail difference
+    assert f_moving == pytest.approx(f_static, rel=1e-6)
+    # and the travelling excess grows like v^n
+    excess = [problem.fields(*THETA, rheology=Rheology(t, N)).energy_elastic - slow.energy_elastic
+              for t in (1e-10, 1e-8)]
+    assert math.log(excess[1] / excess[0]) / math.log(100.0) == pytest.approx(N, abs=0.01)
+
+
+@pytest.mark.parametrize("tau", [1e-8, 1e-3, 1.0])
+def test_full_moving_tension_work_rate_equals_dissipation(tau):
+    """The rate of work of the applied loads and of the graded part of the tension terms
+    (which works on a frozen gradient) equals the full dissipation 2 [Psolid2] at 60 %: per
+    wavenumber to the Krylov residual (measured 1e-12)."""
+    st = tension_state(0.6, "full", tau)
+    assert st.drag_work == pytest.approx(2.0 * st.drag_paper, rel=1e-10)
+
+
+def se_scene(rel):
+    return StaticScene(H, G, UPS, 1.0, AREA, GAMMA, Gradient("surface_energy", rel * UPS, 50e-6))
+
+
+def test_velocity_auto_is_full_and_mirrored():
+    """At 20 % surface energy ``auto`` solves the full model (static state and motion); the
+    loads' work rate equals the dissipation; the mirrored gradient moves the droplet the other
+    way as fast (the mirrored scene's own static equilibrium; the travelling state itself is not
+    mirror symmetric, v changes sign with it)."""
+    auto = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-3)
+    assert auto.status == "moving" and auto.gradient_model_used == "full"
+    assert auto.static.gradient_model_used == "full"
+    assert auto.model_error_estimate["velocity_m_s"] == 0.0
+    assert 0 < auto.error_estimate["velocity_m_s"] < 1e-2 * auto.velocity_m_s
+    assert auto.dissipation_work_rate_W_m == pytest.approx(auto.dissipation_W_m, rel=1e-9)
+    back = droplet_velocity(se_scene(-0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-3)
+    assert back.gradient_model_used == "full" and back.direction == -auto.direction
+    assert back.velocity_m_s == pytest.approx(auto.velocity_m_s, rel=1e-6)
+
+
+@pytest.mark.slow           # 20 s
+def test_velocity_first_order_carries_its_measured_model_error():
+    """A first-order request at 20 % surface energy reports |first - full| + the full error as
+    its modelling error, which covers the true distance (measured: first order 1.8 % slow)."""
+    full = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-4,
+                            gradient_model="full")
+    first = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-4,
+                             gradient_model="first_order")
+    assert first.gradient_model_used == "first_order"
+    gap = abs(first.velocity_m_s - full.velocity_m_s)
+    assert 0.005 * full.velocity_m_s < gap < 0.05 * full.velocity_m_s
+    model = first.model_error_estimate["velocity_m_s"]
+    assert gap <= model <= gap + 2 * full.error_estimate["velocity_m_s"] + 1e-12
+    assert first.error_estimate["velocity_m_s"] >= model
+    # the a-priori bound (no full solve) is above the measured distance too
+    bound = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N,
+                             tolerance=1e-4, gradient_model="first_order", model_error=False,
+                             static=first.static)
+    assert bound.model_error_estimate["velocity_m_s"] > gap
+
+
+def test_velocity_hard_case_95_percent_surface_energy():
+    """95 % of the mean surface energy (the low side's tension is 5 % of the mean): a speed
+    with an error estimate from the full model (measured 1.6968 um/s +- 6e-4 relative at
+    tolerance 1e-3; static Delta theta 83.798 deg, the FE reference 83.796 +- 0.001)."""
+    res = droplet_velocity(se_scene(0.95), relaxation_time_s=0.03, exponent=N, tolerance=1e-3)
+    assert res.status == "moving" and res.gradient_model_used == "full", res.message
+    assert 0 < res.error_estimate["velocity_m_s"] < 1e-2 * res.velocity_m_s
+    assert math.degrees(res.static.delta_theta_rad) == pytest.approx(83.7961, abs=0.01)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("t_v,n", [(1e-6, N), (1e3, N), (0.03, 0.1), (0.03, 0.9)])
+def test_velocity_hard_cases_95_percent_surface_energy(t_v, n):
+    """95 % surface energy with t_v and n at the ends of their ranges: a finite speed with an
+    error estimate, or a pinned / no_root status with a message."""
+    res = droplet_velocity(se_scene(0.95), relaxation_time_s=t_v, exponent=n, tolerance=1e-3)
+    assert res.status in ("moving", "pinned", "no_root"), res.message
+    assert res.gradient_model_used == "full"
+    if res.status == "moving":
+        assert math.isfinite(res.velocity_m_s) and res.velocity_m_s > 0
+        assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
+    else:
+        assert res.message
+
+
+# --------------------------------------------------------------------------------------------
+# graded modulus
+# --------------------------------------------------------------------------------------------
+
+G_STIFF = 5000.0
+ND_STIFF = Nondim(UPS / (G_STIFF * H), 1.0, GAMMA / (G_STIFF * H), AREA / H**2)
+THETA_STIFF = (math.radians(95.0), math.radians(97.0))
+GRID_STIFF = Grid(2**11, 38)
+
+
+def modulus_state(rel, model, tau, grid=GRID_STIFF, work=False):
+    graded = GradedModulus(rel, arctan, model)
+    rheology = None if tau is None else Rheology(tau, N)
+    return evaluate(ND_STIFF, *THETA_STIFF, grid, real_fft, rheology=rheology, graded=graded,
+                    warm={}, solver_tol=1e-11, work_check=work)
+
+
+def test_full_moving_modulus_minus_first_order_is_second_order():
+    """Full minus first order on a stiffness gradient, travelling at tau = 1e-3: the energy and
+    drag differences fall like a^2 (measured slopes 2.00 and 2.00 over 2-8 %)."""
+    rels = np.array([0.02, 0.04, 0.08])
+    d_e, d_d = [], []
+    for rel in rels:
+        full, first = (modulus_state(rel, m, 1e-3) for m in ("full", "first_order"))
+        d_e.append(abs(full.energy_total - first.energy_total))
+        d_d.append(abs(full.drag_paper - first.drag_paper))
+    for diffs in (d_e, d_d):
+        slope = np.polyfit(np.log(rels), np.log(diffs), 1)[0]
+        assert abs(slope - 2.0) < 0.1, (slope, diffs)
+
+
+def test_full_moving_modulus_tends_to_full_static():
+    """v -> 0 at 60 % stiffness: the travelling total energy (volume forms with G(x) on the
+    node strains, ``stiffness_moving``) tends to the static full model's (Clapeyron form,
+    ``full_modulus``: another code path).  They differ at the discretisation level, measured
+    1.2e-5, 2.0e-6, 2.6e-7 relative on 2^10..2^12 points (order 2.8)."""
+    static = modulus_state(0.6, "full", None)
+    slow = modulus_state(0.6, "full", 1e-14)
+    assert slow.energy_total == pytest.approx(static.energy_total, rel=1e-5)
+    coarse = Grid(2**10, 20)
+    d_fine = abs(slow.energy_total / static.energy_total - 1)
+    d_coarse = abs(modulus_state(0.6, "full", 1e-14, coarse).energy_total
+                   / modulus_state(0.6, "full", None, coarse).energy_total - 1)
+    assert d_coarse / d_fine > 4.0            # measured 6.1: converging, not a model offset
+
+
+def test_full_moving_modulus_work_rate():
+    """The loads' work rate against the full dissipation plus the frozen state's
+    non-dissipative rate (docs/model.md 9, choice 3) at 60 %: the first-order model misses it
+    at O(a^2) (1.0e-2 measured on this grid); the full model only by its discretisation
+    (1.7e-4 measured on 2^11 points, 1.9e-3 on 2^10)."""
+    full = modulus_state(0.6, "full", 1e-3, work=True)
+    first = modulus_state(0.6, "first_order", 1e-3, work=True)
+    miss_full = abs(full.drag_work / (2 * full.drag_paper) - 1)
+    miss_first = abs(first.drag_work / (2 * first.drag_paper) - 1)
+    assert miss_full < 5e-4 and miss_full < 0.1 * miss_first
+
+
+def stiff_scene(rel):
+    return StaticScene(H, G_STIFF, UPS, 1.0, AREA, GAMMA,
+                       Gradient("shear_modulus", rel * G_STIFF, 50e-6))
+
+
+@pytest.mark.slow           # ~5 min
+def test_stiffness_velocity_full_model_and_mirror():
+    """60 % of 5 kPa, tolerance 1e-3: ``auto`` is the full model (static and motion), the
+    mirrored gradient moves the droplet the other way at the same speed, and the first-order
+    speed differs from it by more than the full model's error (the expansion's modelling
+    error, reported by a first-order request)."""
+    auto = droplet_velocity(stiff_scene(0.6), relaxation_time_s=0.03, exponent=N,
+                            tolerance=1e-3, threshold_deg=0.0)
+    assert auto.status == "moving" and auto.gradient_model_used == "full", auto.message
+    assert 0 < auto.error_estimate["velocity_m_s"] < 1e-2 * auto.velocity_m_s
+    back = droplet_velocity(stiff_scene(-0.6), relaxation_time_s=0.03, exponent=N,
+                            tolerance=1e-3, threshold_deg=0.0)
+    assert back.direction == -auto.direction
+    assert back.velocity_m_s == pytest.approx(auto.velocity_m_s, rel=1e-6)
+    first = droplet_velocity(stiff_scene(0.6), relaxation_time_s=0.03, exponent=N,
+                             tolerance=1e-3, threshold_deg=0.0, gradient_model="first_order",
+                             model_error=False)
+    assert abs(first.velocity_m_s - auto.velocity_m_s) > 3 * auto.error_estimate["velocity_m_s"]
+
+
+@pytest.mark.slow           # ~4 min
+def test_stiffness_velocity_hard_case_95_percent():
+    """95 % of 5 kPa (the soft side at 5 % of the mean): the full model's static asymmetry is
+    below the threshold (FE: 0.158 deg), so the droplet is pinned with a clear status; with
+    the threshold at 0 it gives a speed with an error estimate, or a clear status."""
+    pinned = droplet_velocity(stiff_scene(0.95), relaxation_time_s=0.03, exponent=N,
+                              tolerance=1e-3)
+    assert pinned.status == "pinned" and pinned.gradient_model_used == "full"
+    assert pinned.message and pinned.velocity_m_s == 0.0
+    res = droplet_velocity(stiff_scene(0.95), relaxation_time_s=0.03, exponent=N,
+                           tolerance=1e-3, threshold_deg=0.0, static=pinned.static)
+    assert res.status in ("moving", "no_root"), res.message
+    if res.status == "moving":
+        assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
