@@ -59,9 +59,9 @@ def test_full_moving_tension_minus_first_order_is_second_order():
         d_e.append(abs(full.energy_total - first.energy_total))
         d_d.append(abs(full.drag_paper - first.drag_paper))
         d_f.append(abs(force(rel, "full", 1e-3) - force(rel, "first_order", 1e-3)))
-    for diffs, order in ((d_e, 2.0), (d_d, 2.0), (d_f, 3.0)):
+    for diffs, order, band in ((d_e, 2.0, 0.1), (d_d, 2.0, 0.1), (d_f, 3.0, 0.25)):
         slope = np.polyfit(np.log(rels), np.log(diffs), 1)[0]
-        assert abs(slope - order) < 0.15, (order, slope, diffs)
+        assert abs(slope - order) < band, (order, slope, diffs)
 
 
 def test_full_moving_tension_tends_to_full_static():
@@ -119,6 +119,20 @@ def test_velocity_auto_is_full_and_mirrored():
     back = droplet_velocity(se_scene(-0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-3)
     assert back.gradient_model_used == "full" and back.direction == -auto.direction
     assert back.velocity_m_s == pytest.approx(auto.velocity_m_s, rel=1e-6)
+    # the paper's convention (half the dissipation): 2^(1/n) faster at small v, as first order
+    paper = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-3,
+                             dissipation="paper", static=auto.static)
+    assert paper.gradient_model_used == "full"
+    assert paper.velocity_m_s / auto.velocity_m_s == pytest.approx(2 ** (1 / N), rel=2e-2)
+
+
+def test_full_moving_tension_dissipation_power_law():
+    """At small v the full model's dissipation per unit v grows like v^n (so the dissipation
+    like v^(1+n)), at 60 %: fitted exponent within 2e-3 of n over tau = 1e-14..1e-10."""
+    taus = np.array([1e-14, 1e-12, 1e-10])
+    drags = [tension_state(0.6, "full", t).drag_paper for t in taus]
+    slope = np.polyfit(np.log(taus), np.log(drags), 1)[0]
+    assert slope == pytest.approx(N, abs=2e-3)
 
 
 @pytest.mark.slow           # 20 s
@@ -186,16 +200,30 @@ def modulus_state(rel, model, tau, grid=GRID_STIFF, work=False):
 
 def test_full_moving_modulus_minus_first_order_is_second_order():
     """Full minus first order on a stiffness gradient, travelling at tau = 1e-3: the energy and
-    drag differences fall like a^2 (measured slopes 2.00 and 2.00 over 2-8 %)."""
+    drag differences fall like a^2 (measured slopes 2.00 and 2.00 over 2-8 %); the release-rate
+    difference like a^3 for a symmetric droplet (measured 3.17, the a^4 term shows at 8 %; with
+    unequal angles an
+    O(a^2 Delta theta) term competes: d E_2/dX vanishes only by symmetry)."""
     rels = np.array([0.02, 0.04, 0.08])
-    d_e, d_d = [], []
+    d_e, d_d, d_f = [], [], []
+    sym = (math.radians(96.0), math.radians(96.0))
     for rel in rels:
-        full, first = (modulus_state(rel, m, 1e-3) for m in ("full", "first_order"))
+        states = {}
+        for m in ("full", "first_order"):
+            warm = {}
+            states[m] = [evaluate(ND_STIFF, *sym, GRID_STIFF, real_fft,
+                                  rheology=Rheology(1e-3, N), graded=GradedModulus(rel, arctan, m),
+                                  shift=sgn * SHIFT, warm=warm, solver_tol=1e-12)
+                         for sgn in (1, -1)]
+        (full, full_m), (first, first_m) = states["full"], states["first_order"]
         d_e.append(abs(full.energy_total - first.energy_total))
         d_d.append(abs(full.drag_paper - first.drag_paper))
-    for diffs in (d_e, d_d):
+        force = [-(p.energy_total - q.energy_total) / (2 * SHIFT)
+                 for p, q in ((full, full_m), (first, first_m))]
+        d_f.append(abs(force[0] - force[1]))
+    for diffs, order, band in ((d_e, 2.0, 0.1), (d_d, 2.0, 0.1), (d_f, 3.0, 0.25)):
         slope = np.polyfit(np.log(rels), np.log(diffs), 1)[0]
-        assert abs(slope - 2.0) < 0.1, (slope, diffs)
+        assert abs(slope - order) < band, (order, slope, diffs)
 
 
 def test_full_moving_modulus_tends_to_full_static():
