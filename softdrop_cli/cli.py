@@ -344,6 +344,11 @@ def velocity(
                   f"  dissipation               {out['dissipation_W_m']:.7g} W/m"]
     if out["delta_theta_deg"] is not None:
         lines.append(f"  delta theta               {out['delta_theta_deg']:.7g} deg")
+    model_line = f"  gradient model            {out['gradient_model_used']}"
+    model_v = (out.get("model_error_estimate") or {}).get("velocity_um_s")
+    if out["gradient_model_used"] == "first_order" and model_v is not None:
+        model_line += f" (modelling error of the speed {model_v:.1e} um/s, included above)"
+    lines.append(model_line)
     _emit(rec, as_json, lines)
     if res.status == "failed":
         raise typer.Exit(EXIT_FAILURE)

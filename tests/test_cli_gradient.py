@@ -72,8 +72,13 @@ def test_velocity_json_moving_and_pinned(scene_file):
     assert d["status"] == "moving" and d["direction"] in (1, -1)
     assert d["velocity_um_s"] > 0 and d["dissipation_convention"] == "full"
     assert d["energy_release_rate_W_m"] == pytest.approx(d["dissipation_W_m"], rel=1e-6)
+    # auto at 5 % of the mean: the full moving model, no modelling error
+    assert d["gradient_model_used"] == "full"
+    assert d["model_error_estimate"]["velocity_um_s"] == 0.0
     p = json.loads(run("velocity", scene_file(0.2), "--json").stdout)
     assert p["status"] == "pinned" and p["velocity_um_s"] == 0.0
+    text = run("velocity", scene_file(0.2)).stdout
+    assert "pinned" in text and "gradient model            full" in text
 
 
 @pytest.mark.parametrize("args,needle", [
