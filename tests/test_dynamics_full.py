@@ -135,7 +135,7 @@ def test_full_moving_tension_dissipation_power_law():
     assert slope == pytest.approx(N, abs=2e-3)
 
 
-@pytest.mark.slow           # 20 s
+@pytest.mark.slow           # 11 s
 def test_velocity_first_order_carries_its_measured_model_error():
     """A first-order request at 20 % surface energy reports |first - full| + the full error as
     its modelling error, which covers the true distance (measured: first order 1.8 % slow)."""
@@ -278,7 +278,7 @@ def test_stiffness_velocity_full_model_and_mirror():
     assert abs(first.velocity_m_s - auto.velocity_m_s) > 3 * auto.error_estimate["velocity_m_s"]
 
 
-@pytest.mark.slow           # ~4 min
+@pytest.mark.slow           # ~5 min
 def test_stiffness_velocity_hard_case_95_percent():
     """95 % of 5 kPa (the soft side at 5 % of the mean): the full model's static asymmetry is
     below the threshold (FE: 0.158 deg), so the droplet is pinned with a clear status; with
