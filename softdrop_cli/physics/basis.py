@@ -35,6 +35,7 @@ from .geometry import _theta_minus_sin, droplet_arc
 from .loads import ContactLoads
 from .stiffness import stiffness_first_order
 from .surface import LineKink, SingularParts
+from .work import box_integral, load_functionals
 
 UNIT_LOADS = ("f_left", "f_right", "n_left", "n_right", "pressure")
 
@@ -121,10 +122,16 @@ class LoadBasis:
     tension: object
     iterations: int = 0
     evaluations: int = field(default=0)
+    work: np.ndarray | None = None        # (5, 5): W = c^T M c, M_ij = l_i(v_j) (``work``)
 
     @property
     def line_nodes(self):
         return (self.n // 2 - self.m, self.n // 2 + self.m)
+
+    def work_of_loads(self, c) -> float:
+        """W = c^T M c, the work of the loads c on the displacement they make (``work``)."""
+        c = np.asarray(c, dtype=float)
+        return float(c @ self.work @ c)
 
     def energies(self, c, keep: bool = False):
         """(E_el, E_solid, edge amplitude[, (u, w, u_x, w_x)]) of the load vector c."""
@@ -300,10 +307,14 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     specs = np.concatenate(specs)
     specs[:, -1] = 0.0
     rem = fft.inverse(specs).reshape(5, 4, n)
+    line_nodes = (n // 2 - m, n // 2 + m)
+    work = np.empty((5, 5))
     for j, (_, _, _, _, _, parts) in enumerate(items):
         fields[j] = rem[j] + np.stack(parts.fields(x, cache))
+        box = box_integral(parts, spectra[j, 1] - parts.spectra(s)[1], s, big_x)
+        work[:, j] = load_functionals(fields[j, 0], fields[j, 1], line_nodes, box)
     return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
-                     tension, iterations)
+                     tension, iterations, work=work)
 
 
 __all__ = ["UNIT_LOADS", "unit_loads", "load_coefficients", "combine_parts", "angles_at",

@@ -4,7 +4,9 @@ The droplet keeps the static equilibrium angles (and R, Pi) found at X = 0 and t
 v; the layer responds with g = G (1 + (i omega t_v)^n), omega = -s v ([complex_gmod],
 [uwhat_moving]).  The velocity balances
 
-    release rate  v F(v),  F = -dE_total/dX     (X the droplet centre relative to the gradient)
+    release rate  v F(v),  F = -dE/dX           (X the droplet centre relative to the gradient;
+                                                 E = E_total [Edef], or the free energy
+                                                 E_total - W: ``scene.energy_functional``)
     dissipation   v D(v),  D = c * drag_paper(v)  ([Psolid2] / v; c = 2 for "full" = ∬ tau:eps_dot,
                                                    c = 1 for "paper")
 
@@ -91,7 +93,8 @@ class TravellingDroplet:
         rh = Rheology(tau, self.exponent)
         plus = self.problem.fields(*self.angles, grid, rheology=rh, shift=self.step, work_check=work)
         minus = self.problem.fields(*self.angles, grid, rheology=rh, shift=-self.step, work_check=work)
-        force = -(plus.energy_total - minus.energy_total) / (2.0 * self.step)
+        fn = self.problem.functional
+        force = -(plus.functional(fn) - minus.functional(fn)) / (2.0 * self.step)
         drag = 0.5 * (plus.drag_paper + minus.drag_paper) * self.factor
         if work:
             return force, drag, 0.5 * (plus.drag_work + minus.drag_work)
@@ -100,8 +103,9 @@ class TravellingDroplet:
     def force_one_sided(self, tau: float, dx: float) -> float:
         """The paper's [Erelease]: -(E(X = v dt) - E(0))/(v dt), same v on both sides."""
         rh = Rheology(tau, self.exponent)
-        e0 = self.problem.fields(*self.angles, rheology=rh).energy_total
-        e1 = self.problem.fields(*self.angles, rheology=rh, shift=dx).energy_total
+        fn = self.problem.functional
+        e0 = self.problem.fields(*self.angles, rheology=rh).functional(fn)
+        e1 = self.problem.fields(*self.angles, rheology=rh, shift=dx).functional(fn)
         return -(e1 - e0) / dx
 
 

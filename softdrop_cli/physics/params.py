@@ -8,6 +8,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+#: the functionals the contact angles can minimise (``StaticScene.energy_functional``)
+ENERGY_FUNCTIONALS = ("paper", "free_energy", "deformed_arc")
+
 
 @dataclass(frozen=True)
 class Gradient:
@@ -40,6 +43,11 @@ class StaticScene:
         surface_tension_N_m: liquid surface tension gamma [N/m].
         gradient: the graded property, or None for a uniform substrate.  The mean values are
             shear_modulus_Pa and surface_energy_N_m.
+        energy_functional: the functional the contact angles minimise: "paper" (E_total of
+            [Edef], the liquid arc on a flat base; default), "free_energy" (F = E_total - W,
+            W the work of the droplet's loads on the surface displacement) or "deformed_arc"
+            (E_el + E_solid + gamma L_def, the liquid arc on the deformed surface, exact in
+            the geometry); docs/model.md 7.1.
     """
 
     thickness_m: float
@@ -49,3 +57,4 @@ class StaticScene:
     area_m2: float
     surface_tension_N_m: float
     gradient: Gradient | None = None
+    energy_functional: str = "paper"

@@ -26,6 +26,7 @@ from .perturbation import graded_tension_loads
 from .stiffness import stiffness_first_order
 from .stiffness_moving import moving_stiffness_first_order
 from .surface import SingularParts
+from .work import box_integral, deformed_liquid_arc, work_of_loads
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,19 @@ class StateFields:
     drag_work: float = 0.0               # rate of work of the applied loads / (v G h)
     energy_elastic_boundary: float = float("nan")   # Clapeyron form (differs at O(a^2) when
                                                     # the modulus is graded: truncation indicator)
+    work_of_loads: float = float("nan")  # W, the droplet's loads times the displacement (``work``)
+    energy_liquid_deformed: float = float("nan")   # gamma L_def, the arc on the deformed surface
+
+    def functional(self, name: str = "paper") -> float:
+        """The minimised functional (docs/model.md 7.1): "paper" E_total [Edef],
+        "free_energy" F = E_total - W, "deformed_arc" E_el + E_solid + gamma L_def."""
+        if name == "paper":
+            return self.energy_total
+        if name == "free_energy":
+            return self.energy_total - self.work_of_loads
+        if name == "deformed_arc":
+            return self.energy_elastic + self.energy_solid + self.energy_liquid_deformed
+        raise ValueError(f"energy functional {name!r}: allowed paper, free_energy, deformed_arc")
 
     @property
     def energy_total(self) -> float:
@@ -182,6 +196,7 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     # differs from the arc's R by at most an ulp
     r = m * dx
     loads = ContactLoads.from_angles(theta_left, theta_right, nd.gamma, arc.pressure, r)
+    droplet_loads = loads            # the droplet's own loads (W); a graded tension adds to loads
     big_x = n * dx
     ds = 2.0 * np.pi / big_x
     nk = n // 2 + 1
@@ -331,13 +346,20 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     u, w, u_x, w_x = u_r + u_k, w_r + w_k, ux_r + ux_k, wx_r + wx_k
 
     line_nodes = (n // 2 - m, n // 2 + m)
+    w_work = work_of_loads(droplet_loads, (u[line_nodes[0]], u[line_nodes[1]]),
+                           (w[line_nodes[0]], w[line_nodes[1]]),
+                           box_integral(parts, rem_w, s, big_x))
     e_s = energy.solid_surface_energy(dx, u_x, w_x, weights, line_nodes, parts.half_jumps(),
                                       parts.log_coefficients())
     e_liq = nd.gamma * arc.arc_length
+    try:
+        e_liq_def = nd.gamma * deformed_liquid_arc(x, u, w, line_nodes, nd.area, u_x, parts)[0]
+    except ValueError:               # no arc on this deformed surface (far outside linear theory)
+        e_liq_def = float("nan")
     edge = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
     if not fields:
         x = u = w = u_x = w_x = None
     return StateFields(theta_left, theta_right, loads, arc.arc_length, grid, dx, x, u, w, u_x, w_x,
                        e_el, e_vol, e_s, e_liq, edge, s if fields else None,
                        u_hat if fields else None, w_hat if fields else None, drag_paper, drag_work,
-                       e_boundary)
+                       e_boundary, w_work, e_liq_def)

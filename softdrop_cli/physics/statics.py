@@ -1,5 +1,9 @@
 """Equilibrium of a droplet on a soft layer: minimise E_total(theta_l, theta_r) [Edef].
 
+(Or, with ``StaticScene.energy_functional``, the free energy E_total - W or the energy with the
+liquid arc on the deformed surface, docs/model.md 7.1: every function here minimises and
+differentiates the scene's functional.)
+
 Public entry points (SI in, SI out):
 
 * ``evaluate_state(scene, theta_left_rad, theta_right_rad)``: energies and surface profile of a
@@ -48,7 +52,9 @@ from .geometry import droplet_arc
 from .loads import ContactLoads
 from .params import StaticScene
 from .profiles import PROFILES, profile_values
-from .basis import BasisSettings, LoadBasis, angles_at, build_basis, load_coefficients
+from .basis import (BasisSettings, LoadBasis, angles_at, build_basis, combine_parts,
+                    load_coefficients)
+from .work import check_functional, deformed_liquid_arc
 from .state import (GradedModulus, GradedTension, Grid, Nondim, StateFields, contact_tensions,
                     evaluate)
 
@@ -80,6 +86,9 @@ class StaticState:
     domain_width_m: float = float("nan")
     wall_time_s: float = 0.0
     gradient_model_used: str = "uniform"   # "uniform" | "first_order" | "full"
+    energy_functional: str = "paper"       # minimised: "paper" | "free_energy" | "deformed_arc"
+    work_of_loads_J_m: float = float("nan")   # W, the droplet's loads times the displacement
+    energy_liquid_deformed_J_m: float = float("nan")   # gamma L_def: the arc on the deformed surface
     model_error_estimate: dict = field(default_factory=dict)   # same keys as error_estimate
     _profile: tuple | None = field(default=None, repr=False)
     _hessian: np.ndarray | None = field(default=None, repr=False)   # nondimensional, for warm starts
@@ -87,6 +96,11 @@ class StaticState:
     @property
     def delta_theta_rad(self) -> float:
         return self.theta_right_rad - self.theta_left_rad
+
+    @property
+    def free_energy_J_m(self) -> float:
+        """F = E_total - W [J/m] (docs/model.md 7.1), whichever functional was minimised."""
+        return self.energy_total_J_m - self.work_of_loads_J_m
 
     def surface_profile(self):
         """(x_m, u_m, w_m): reference positions and surface displacements on the uniform grid."""
@@ -106,6 +120,7 @@ def nondimensional(scene: StaticScene) -> Nondim:
     for name, v in values.items():
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} = {v!r}: must be finite and > 0")
+    check_functional(getattr(scene, "energy_functional", "paper"))
     h, g = scene.thickness_m, scene.shear_modulus_Pa
     return Nondim(sigma=scene.surface_energy_N_m / (g * h), k2=scene.surface_stiffness_k2,
                   gamma=scene.surface_tension_N_m / (g * h), area=scene.area_m2 / h**2)
@@ -192,6 +207,7 @@ class _Problem:
                  gradient_model: str = "first_order"):
         self.scene = scene
         self.nd = nondimensional(scene)
+        self.functional = getattr(scene, "energy_functional", "paper")
         self.graded = graded_tension(scene, gradient_model)
         self.tolerance = tolerance
         opts = dict(fft_options or {})
@@ -287,7 +303,9 @@ class _Problem:
                         warm=self.warm.setdefault(grid.n, {}))
 
     def energy(self, x, grid: Grid | None = None) -> float:
-        return self.fields(x[0], x[1], grid).energy_total
+        """The minimised functional (``functional``: E_total [Edef], F = E_total - W or
+        E_el + E_solid + gamma L_def; docs/model.md 7.1)."""
+        return self.fields(x[0], x[1], grid).functional(self.functional)
 
     def gradient(self, x, grid: Grid | None = None, step=GRADIENT_STEP) -> np.ndarray:
         g = np.empty(2)
@@ -340,6 +358,8 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
         "energy_solid_surface_J_m": err("energy_solid"),
         "energy_liquid_J_m": 4 * np.finfo(float).eps * fine.energy_liquid * e_scale,
         "energy_total_J_m": err("energy_total"),
+        "work_of_loads_J_m": err("work_of_loads"),
+        "energy_liquid_deformed_J_m": err("energy_liquid_deformed"),
     }
     errors["delta_theta_rad"] = (angle_errors[0] + angle_errors[1] if dtheta_error is None
                                  else dtheta_error)
@@ -366,7 +386,10 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
         ridge_height_left_m=float(fine.w[jl] * h), ridge_height_right_m=float(fine.w[jr] * h),
         error_estimate=errors, status=status, message=message,
         n_evaluations=problem.n_evaluations, grid_points=problem.grid.n,
-        domain_width_m=problem.grid.n * fine.dx * h, _profile=profile)
+        domain_width_m=problem.grid.n * fine.dx * h, _profile=profile,
+        energy_functional=problem.functional,
+        work_of_loads_J_m=float(fine.work_of_loads * e_scale),
+        energy_liquid_deformed_J_m=float(fine.energy_liquid_deformed * e_scale))
 
 
 # --------------------------------------------------------------------------------------------
@@ -390,15 +413,39 @@ def _liquid(nd: Nondim, half_width: float):
 
 
 def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = False):
-    """E_total on the curve of ``b`` at asymmetry t: (E, theta_l, theta_r, parts...)."""
+    """The minimised functional on the curve of ``b`` at asymmetry t: (E, theta_l, theta_r,
+    parts...); E = E_total [Edef], F = E_total - W (W = c^T M c) for "free_energy", or
+    E_el + E_solid + gamma L_def (the arc on the combined fields) for "deformed_arc"."""
     nd = problem.nd
     tl, tr = angles_at(b.half_width, t, nd.area)
     arc = droplet_arc(tl, tr, nd.area, nd.gamma)
     c = load_coefficients(tl, tr, nd.gamma, arc.pressure)
     problem.n_evaluations += 1
-    out = b.energies(c, keep=keep)
+    out = b.energies(c, keep=keep or problem.functional == "deformed_arc")
     e_total = out[0] + out[1] + nd.gamma * arc.arc_length
-    return e_total, tl, tr, arc, out
+    if problem.functional == "free_energy":
+        e_total -= b.work_of_loads(c)
+    elif problem.functional == "deformed_arc":
+        e_total += nd.gamma * (_basis_arc(b, c, out[3], nd) - arc.arc_length)
+    return e_total, tl, tr, arc, (out if keep else out[:3])
+
+
+def _basis_arc(b: LoadBasis, c, fields, nd: Nondim, strict: bool = True) -> float:
+    """L_def of the load vector c on basis ``b`` (``fields`` its combined u, w, u_x, w_x);
+    nan instead of ValueError unless ``strict``."""
+    u, w, u_x, _ = fields
+    try:
+        return deformed_liquid_arc(b.x, u, w, b.line_nodes, nd.area, u_x,
+                                   combine_parts(b.parts, c))[0]
+    except ValueError:
+        if strict:
+            raise
+        return float("nan")
+
+
+def _functional_name(problem: _Problem) -> str:
+    return {"free_energy": "the free energy F = E_total - W",
+            "deformed_arc": "E_el + E_solid + gamma L_def"}.get(problem.functional, "E_total")
 
 
 class _Unstable(Exception):
@@ -424,11 +471,14 @@ def _antisymmetric_curvature(problem: _Problem, b: LoadBasis, t: float):
 
 def _unstable_message(problem: _Problem, curvature: float, r: float) -> str:
     scale = problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2   # E: units G h^2
-    return (f"no stable equilibrium: at the symmetric state (R = {r:.6g} h) E_total [Edef] "
-            f"curves down along the asymmetry, d2E/dDelta_theta2 = {curvature * scale:.3g} "
-            "J/m per rad^2 < 0 (the paper's functional holds Delta theta only by the elastic "
-            "and solid-surface energies, and here the solid surface energy's negative "
-            "antisymmetric curvature outweighs the elastic one; docs/model.md)")
+    why = ("the paper's functional holds Delta theta only by the elastic and solid-surface "
+           "energies, and here the solid surface energy's negative antisymmetric curvature "
+           "outweighs the elastic one; docs/model.md 8" if problem.functional == "paper" else
+           "the free energy has no minimum along the asymmetry on any layer; docs/model.md 7.1"
+           if problem.functional == "free_energy" else "docs/model.md 7.1")
+    return (f"no stable equilibrium: at the symmetric state (R = {r:.6g} h) "
+            f"{_functional_name(problem)} curves down along the asymmetry, "
+            f"d2E/dDelta_theta2 = {curvature * scale:.3g} J/m per rad^2 < 0 ({why})")
 
 
 def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bool):
@@ -444,7 +494,7 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
         try:
             e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-2, -1, 0, 1, 2)]
         except ValueError:          # t beyond every droplet of this R: E fell all the way
-            raise _Unstable(f"E_total [Edef] has no minimum in the asymmetry at R = "
+            raise _Unstable(f"{_functional_name(problem)} has no minimum in the asymmetry at R = "
                             f"{b.half_width:.6g} h: it keeps falling up to |Delta theta| = "
                             f"{math.degrees(abs(t)):.4g} deg", b.half_width) from None
         g = (8.0 * (e[3] - e[1]) - (e[4] - e[0])) / (12.0 * h)
@@ -582,7 +632,9 @@ def _basis_fields(problem: _Problem, b: LoadBasis, t: float) -> StateFields:
     return StateFields(tl, tr, loads, arc.arc_length, Grid(b.n, b.m), b.dx, b.x, u, w, u_x, w_x,
                        e_el, e_el, e_s, nd.gamma * arc.arc_length, edge, b.s,
                        np.tensordot(c, b.spectra[:, 0], 1), np.tensordot(c, b.spectra[:, 1], 1),
-                       energy_elastic_boundary=e_el)
+                       energy_elastic_boundary=e_el, work_of_loads=b.work_of_loads(c),
+                       energy_liquid_deformed=nd.gamma * _basis_arc(b, c, (u, w, u_x, w_x), nd,
+                                                                    strict=False))
 
 
 def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float) -> StaticState:
@@ -788,7 +840,7 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
 _MODEL_KEYS = ("theta_left_rad", "theta_right_rad", "delta_theta_rad", "contact_half_width_m",
                "pressure_Pa", "energy_elastic_J_m", "energy_elastic_volume_J_m",
                "energy_solid_surface_J_m", "energy_liquid_J_m", "energy_total_J_m",
-               "ridge_height_left_m", "ridge_height_right_m")
+               "ridge_height_left_m", "ridge_height_right_m", "work_of_loads_J_m")
 
 
 def _value(state: StaticState, key: str) -> float:
@@ -894,10 +946,10 @@ DRIVING_SHIFT = 1e-3          # central-difference step in X, units of h (as the
 
 def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: float,
                     shift: float) -> float:
-    """E_total (nondimensional) of the state with the droplet moved by X = ``shift`` relative to
-    the gradient (the profile is g~(x + X)), on ``grid``."""
+    """The minimised functional (nondimensional) of the state with the droplet moved by
+    X = ``shift`` relative to the gradient (the profile is g~(x + X)), on ``grid``."""
     if not problem.uses_bases:
-        return problem.fields(theta_l, theta_r, grid, shift=shift).energy_total
+        return problem.fields(theta_l, theta_r, grid, shift=shift).functional(problem.functional)
     nd = problem.nd
     base = problem.graded.profile
     graded = dataclasses.replace(problem.graded, profile=lambda x: base(np.asarray(x) + shift))
@@ -906,14 +958,20 @@ def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: floa
                              problem.modulus_nodes())
     b = build_basis(nd, graded, arc.half_width, settings, problem.fft_factory, warm=problem.warm)
     problem.basis_solves += 1
-    e_el, e_s, _ = b.energies(load_coefficients(theta_l, theta_r, nd.gamma, arc.pressure))
-    return e_el + e_s + nd.gamma * arc.arc_length
+    c = load_coefficients(theta_l, theta_r, nd.gamma, arc.pressure)
+    e_el, e_s, _, fields = b.energies(c, keep=True)
+    if problem.functional == "deformed_arc":
+        return e_el + e_s + nd.gamma * _basis_arc(b, c, fields, nd)
+    work = b.work_of_loads(c) if problem.functional == "free_energy" else 0.0
+    return e_el + e_s + nd.gamma * arc.arc_length - work
 
 
 @single_blas_thread
 def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 1e-8,
                   fft_options: dict | None = None) -> tuple[float, float]:
-    """The force along +x on the resting droplet, F = -dE_total/dX [N/m], at the static
+    """The force along +x on the resting droplet, -dE/dX [N/m] with E the scene's functional
+    (E_total [Edef], the free energy E_total - W or the deformed-arc energy:
+    ``scene.energy_functional``), at the static
     equilibrium ``state`` (its angles held, the droplet moved by X relative to the gradient),
     with the same model as the state (``state.gradient_model_used``), and its error estimate.
 
