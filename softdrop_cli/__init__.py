@@ -17,7 +17,8 @@ Use it as::
     ds = sd.open_sweep("out/fig_dalpha_surface_energy.h5")    # xarray.Dataset
 
 Scenes: :class:`Scene` (keywords in user units, or :func:`load_scene` of a TOML file),
-:class:`Gradient`, :class:`Numerics`. Solvers: :func:`equilibrium`, :func:`evaluate`,
+:class:`Gradient`, :class:`Numerics`, :class:`Model` (``[model] energy``: the paper's
+functional or the free energy). Solvers: :func:`equilibrium`, :func:`evaluate`,
 :func:`asymmetry`, :func:`threshold`, :func:`velocity`; their records
 (:mod:`softdrop_cli.records`) have ``.to_dict()``, exactly the ``softdrop ... --json`` output.
 Sweeps: :func:`load_grid`, :func:`run_sweep`, :func:`open_sweep`. Every output field is
@@ -38,7 +39,8 @@ from softdrop_cli.api import (  # noqa: E402
     threshold,
     velocity,
 )
-from softdrop_cli.config import ConfigError, Gradient, Numerics, Scene, parse_scene  # noqa: E402
+from softdrop_cli.config import (ConfigError, Gradient, Model, Numerics, Scene,  # noqa: E402
+                                 parse_scene)
 from softdrop_cli.records import (  # noqa: E402
     AsymmetryPoint,
     AsymmetryRecord,
@@ -50,7 +52,7 @@ from softdrop_cli.records import (  # noqa: E402
 __all__ = [
     "__version__",
     # scenes
-    "Scene", "Gradient", "Numerics", "ConfigError", "load_scene", "parse_scene", "paper_scene",
+    "Scene", "Gradient", "Numerics", "Model", "ConfigError", "load_scene", "parse_scene", "paper_scene",
     # solvers
     "equilibrium", "evaluate", "asymmetry", "threshold", "velocity",
     # records

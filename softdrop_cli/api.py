@@ -73,10 +73,12 @@ def _collecting() -> Iterator[list[str]]:
         raise error
 
 
-def _with_numerics(scene: Scene, numerics: Numerics | None) -> Scene:
+def _with_numerics(scene: Scene, numerics: Numerics | None, energy: str | None = None) -> Scene:
     if not isinstance(scene, Scene):
         raise TypeError(f"expected a softdrop_cli.Scene, got {type(scene).__name__} (build one "
                         "with sd.Scene(...) or sd.load_scene(path))")
+    if energy is not None and energy != scene.model.energy:
+        scene = scene.replace(energy=energy)          # validated: ConfigError naming model.energy
     if numerics is None:
         return scene
     if not isinstance(numerics, Numerics):
@@ -154,7 +156,7 @@ def paper_scene(**changes: Any) -> Scene:
 
 
 def equilibrium(scene: Scene, *, numerics: Numerics | None = None,
-                start: StateRecord | None = None) -> StateRecord:
+                start: StateRecord | None = None, energy: str | None = None) -> StateRecord:
     """The contact angles that minimise the total energy, and the state there.
 
     Parameters
@@ -166,6 +168,10 @@ def equilibrium(scene: Scene, *, numerics: Numerics | None = None,
     start : StateRecord, optional
         A nearby state to start from (warm start: its angles and, for the first-order model,
         its Hessian), e.g. the previous point of a scan.
+    energy : {"paper", "free_energy", "deformed_arc"}, optional
+        The functional minimised instead of ``scene.model.energy``: the paper's E_total [Edef],
+        the free energy F = E_total - W or E_el + E_solid + gamma L_def with the liquid arc on
+        the deformed surface (docs/model.md 7.1).
 
     Returns
     -------
@@ -174,7 +180,7 @@ def equilibrium(scene: Scene, *, numerics: Numerics | None = None,
         [um], each with an absolute error estimate; ``status`` "ok", "failed" or
         "not_converged".
     """
-    scene = _with_numerics(scene, numerics)
+    scene = _with_numerics(scene, numerics, energy)
     static = scene.static_scene()
     kwargs = scene.numerics.solver_options()
     if start is not None:
@@ -187,7 +193,7 @@ def equilibrium(scene: Scene, *, numerics: Numerics | None = None,
 
 
 def evaluate(scene: Scene, theta_left_deg: float, theta_right_deg: float, *,
-             numerics: Numerics | None = None) -> StateRecord:
+             numerics: Numerics | None = None, energy: str | None = None) -> StateRecord:
     """The energies and surface profile of a prescribed state, no minimising.
 
     Parameters
@@ -196,13 +202,15 @@ def evaluate(scene: Scene, theta_left_deg: float, theta_right_deg: float, *,
     theta_left_deg, theta_right_deg : float
         Contact angles [deg], in (0, 180).
     numerics : Numerics, optional
+    energy : {"paper", "free_energy", "deformed_arc"}, optional
+        As :func:`equilibrium` (the record reports both E_total and W whichever is chosen).
 
     Returns
     -------
     StateRecord
         ``mode`` "evaluate".
     """
-    scene = _with_numerics(scene, numerics)
+    scene = _with_numerics(scene, numerics, energy)
     angles = (math.radians(config.validate_angle_deg(theta_left_deg, "theta_left_deg")),
               math.radians(config.validate_angle_deg(theta_right_deg, "theta_right_deg")))
     static = scene.static_scene()
@@ -229,7 +237,7 @@ def asymmetry_point(scene: Scene, *, numerics: Numerics | None = None) -> Asymme
 
 
 def asymmetry(scene: Scene, relative_variations: Iterable[float], *,
-              numerics: Numerics | None = None) -> AsymmetryRecord:
+              numerics: Numerics | None = None, energy: str | None = None) -> AsymmetryRecord:
     """The contact-angle asymmetry Delta theta = theta_r - theta_l against a / mean.
 
     Parameters
@@ -249,7 +257,7 @@ def asymmetry(scene: Scene, relative_variations: Iterable[float], *,
     """
     from softdrop_cli.physics.asymmetry import asymmetry_curve
 
-    scene = _with_numerics(scene, numerics)
+    scene = _with_numerics(scene, numerics, energy)
     require_gradient(scene, "an asymmetry curve")
     rels = [float(r) for r in relative_variations]
     bad = [r for r in rels if not (math.isfinite(r) and abs(r) < 1.0)]
@@ -264,7 +272,7 @@ def asymmetry(scene: Scene, relative_variations: Iterable[float], *,
 
 
 def threshold(scene: Scene, *, threshold_deg: float | None = None,
-              numerics: Numerics | None = None) -> ThresholdRecord:
+              numerics: Numerics | None = None, energy: str | None = None) -> ThresholdRecord:
     """The smallest gradient amplitude whose |Delta theta| reaches the motion threshold.
 
     Parameters
@@ -285,7 +293,7 @@ def threshold(scene: Scene, *, threshold_deg: float | None = None,
     """
     from softdrop_cli.physics.asymmetry import threshold_gradient
 
-    scene = _with_numerics(scene, numerics)
+    scene = _with_numerics(scene, numerics, energy)
     if threshold_deg is not None:
         scene = scene.replace(threshold_deg=threshold_deg)
     require_gradient(scene)
@@ -295,7 +303,8 @@ def threshold(scene: Scene, *, threshold_deg: float | None = None,
     return ThresholdRecord(res, scene, found)
 
 
-def velocity(scene: Scene, *, numerics: Numerics | None = None) -> VelocityRecord:
+def velocity(scene: Scene, *, numerics: Numerics | None = None,
+             energy: str | None = None) -> VelocityRecord:
     """The steady droplet speed on the power-law viscoelastic layer.
 
     Parameters
@@ -316,7 +325,7 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None) -> VelocityRecor
     """
     from softdrop_cli.physics.dynamics import droplet_velocity
 
-    scene = _with_numerics(scene, numerics)
+    scene = _with_numerics(scene, numerics, energy)
     require_gradient(scene)
     n = scene.numerics
     with _collecting() as found:

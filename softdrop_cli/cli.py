@@ -150,13 +150,32 @@ def validate(file: str = typer.Argument(..., metavar="FILE", help="Scene file (T
         typer.echo("  " + line)
 
 
+_ENERGY_HELP = ("The functional minimised, overriding the scene's [model] energy: paper "
+                "(E_total [Edef]), free_energy (E_total - W, the work of the droplet's loads "
+                "counted) or deformed_arc (the liquid arc on the deformed surface); "
+                "docs/model.md 7.1.")
+
+
+def _with_energy(sc: Scene, energy: Optional[str]) -> Scene:
+    """The scene with ``--energy`` applied (checked like the file's ``model.energy``)."""
+    if energy is None:
+        return sc
+    try:
+        return sc.replace(energy=energy)
+    except ConfigError as exc:
+        _fail(f"--energy: {exc}", EXIT_BAD_INPUT)
+
+
 def _report_table(record: Any) -> str:
     """The human-readable table of one state (the fields with an error estimate)."""
     from softdrop_cli.linear_theory import LINEAR_THEORY_OUTSIDE, LINEAR_THEORY_STRAINED
 
     file = record.scene.source_path
     values, errors = record.values(), record.errors()
-    what = ("equilibrium (minimum of E_total)" if record.mode == "equilibrium"
+    functional = {"free_energy": "the free energy E_total - W",
+                  "deformed_arc": "E_el + E_solid + gamma L_def"}.get(record.energy_functional,
+                                                                       "E_total")
+    what = (f"equilibrium (minimum of {functional})" if record.mode == "equilibrium"
             else "state at the given contact angles")
     lines = [f"{file}: {what}"]
     rows = [f for f in STATE if f.json and f.has_error]
@@ -192,6 +211,8 @@ def scene(
     out: Optional[str] = typer.Option(None, "--out", metavar="FILE.h5",
                                       help="Also write results and surface profile to HDF5."),
     force: bool = typer.Option(False, "--force", help="Overwrite the --out file if it exists."),
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+                                         help=_ENERGY_HELP),
 ) -> None:
     """Static droplet: equilibrium contact angles, or energies at given angles."""
     mode = "equilibrium" if theta_left is None and theta_right is None else "evaluate"
@@ -199,7 +220,7 @@ def scene(
     # --- parse and check everything before any work
     if (theta_left is None) != (theta_right is None):
         _fail("--theta-left and --theta-right must be given together", EXIT_BAD_INPUT)
-    sc = _load(file)
+    sc = _with_energy(_load(file), energy)
     try:
         if theta_left is not None and theta_right is not None:
             validate_angle_deg(theta_left, "--theta-left")
@@ -245,8 +266,8 @@ def scene(
 # --------------------------------------------------------------------------------------------
 
 
-def _graded(file: str) -> Scene:
-    sc = _load(file)
+def _graded(file: str, energy: Optional[str] = None) -> Scene:
+    sc = _with_energy(_load(file), energy)
     try:
         api.require_gradient(sc)
     except ConfigError as exc:
@@ -280,10 +301,12 @@ def _parse_range(text: str) -> list[float]:
 def threshold(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+                                         help=_ENERGY_HELP),
 ) -> None:
     """Threshold gradient: the smallest amplitude whose asymmetry reaches motion.threshold_deg."""
     _json_begin(as_json, config_file=file)
-    sc = _graded(file)
+    sc = _graded(file, energy)
     rec = _call_solver(api.threshold, sc)
     out = rec.to_dict()
     lines = [f"{file}: threshold gradient ({out['property']}, |Delta theta| = {out['threshold_deg']} deg)",
@@ -306,10 +329,12 @@ def asymmetry(
     relative_variation: str = typer.Option(..., "--relative-variation", metavar="START:STOP:NUM",
                                            help="|a|/mean values (signed), e.g. 0:0.6:13."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+                                         help=_ENERGY_HELP),
 ) -> None:
     """Contact-angle asymmetry Delta theta against the relative variation |a|/mean."""
     _json_begin(as_json, config_file=file)
-    sc = _graded(file)
+    sc = _graded(file, energy)
     rels = _parse_range(relative_variation)
     rec = _call_solver(api.asymmetry, sc, rels)
     rows = [p.to_dict() for p in rec.points]
@@ -327,10 +352,12 @@ def asymmetry(
 def velocity(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+                                         help=_ENERGY_HELP),
 ) -> None:
     """Steady droplet speed on the viscoelastic layer, or its pinned / no_root status."""
     _json_begin(as_json, config_file=file)
-    sc = _graded(file)
+    sc = _graded(file, energy)
     rec = _call_solver(api.velocity, sc)
     out = rec.to_dict()
     res = rec.raw

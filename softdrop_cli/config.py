@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from softdrop_cli.physics.params import Gradient as PhysicsGradient
-from softdrop_cli.physics.params import StaticScene
+from softdrop_cli.physics.params import ENERGY_FUNCTIONALS, StaticScene
 from softdrop_cli.schema import GRADED_PROPERTIES
 
 __all__ = [
@@ -224,6 +224,7 @@ SECTIONS: tuple[Section, ...] = (
     Section("viscoelastic", False, "power-law rheology for the dynamics"),
     Section("motion", False, "motion threshold and dissipation convention"),
     Section("numerics", False, "accuracy target and FFT backend"),
+    Section("model", False, "the energy functional the contact angles minimise"),
 )
 
 _POS = Range(lo=0.0)
@@ -280,6 +281,12 @@ PARAMETERS: tuple[Param, ...] = (
           "graded substrate: auto (first order only where its truncation is far below the "
           "tolerance), first_order (the paper's expansion in a), full (all orders in a)",
           "our choice"),
+    # [model]
+    Param("model", "energy", str, NONE, Choice(ENERGY_FUNCTIONALS), "paper", "energy",
+          "functional minimised: paper = E_total [Edef] (liquid arc on a flat base), "
+          "free_energy = E_total - W (W the work of the droplet's loads on the layer), "
+          "deformed_arc = E_el + E_solid + gamma L_def (the arc on the deformed surface); "
+          "docs/model.md 7.1", "paper: [Edef]; the other two our additions"),
 )
 
 # graded property -> the [substrate] key holding its mean (and therefore the amplitude's unit),
@@ -344,6 +351,15 @@ class Viscoelastic:
 
     relaxation_time_s: float
     exponent: float
+
+
+@dataclass(frozen=True)
+class Model:
+    """The ``[model]`` section: ``energy``, the functional minimised ("paper": E_total [Edef];
+    "free_energy": F = E_total - W; "deformed_arc": E_el + E_solid + gamma L_def with the
+    liquid arc on the deformed surface; docs/model.md 7.1)."""
+
+    energy: str = "paper"
 
 
 @dataclass(frozen=True)
@@ -479,6 +495,7 @@ _RECORDS = {
     "viscoelastic": Viscoelastic,
     "motion": Motion,
     "numerics": Numerics,
+    "model": Model,
 }
 
 
@@ -502,6 +519,9 @@ class Scene:
         The graded property (:class:`Gradient`, or a ``[gradient]`` dict); none: uniform layer.
     numerics : Numerics or dict, optional
         Solver settings.
+    model : Model or dict, optional
+        The ``[model]`` section: ``energy`` = "paper" (default), "free_energy" or
+        "deformed_arc" (also the bare keyword ``energy="free_energy"``).
     source_path : str
         The name messages and results give the scene (``config_file`` in JSON); default
         "<Scene>".
@@ -525,19 +545,21 @@ class Scene:
     viscoelastic: Viscoelastic
     motion: Motion
     numerics: Numerics
+    model: Model
     source_path: str
     source_text: str
 
     def __init__(self, substrate: Any = None, droplet: Any = None, gradient: Any = None,
                  viscoelastic: Any = None, motion: Any = None, numerics: Any = None,
-                 source_path: str = "<Scene>", source_text: str | None = None,
-                 **keys: Any) -> None:
+                 model: Any = None, source_path: str = "<Scene>",
+                 source_text: str | None = None, **keys: Any) -> None:
         given = {"substrate": substrate, "droplet": droplet, "gradient": gradient,
-                 "viscoelastic": viscoelastic, "motion": motion, "numerics": numerics}
+                 "viscoelastic": viscoelastic, "motion": motion, "numerics": numerics,
+                 "model": model}
         if isinstance(substrate, Substrate):  # the validated records (scene_from_data, replace)
             wrong = [n for n, v in given.items() if not isinstance(v, _RECORDS[n])]
             if wrong or keys:
-                raise TypeError("Scene(): give either the six validated records or user-unit "
+                raise TypeError("Scene(): give either the validated records or user-unit "
                                 f"sections and keys (not both; {', '.join(wrong or keys)})")
             for name, value in given.items():
                 object.__setattr__(self, name, value)
@@ -605,6 +627,7 @@ class Scene:
             area_m2=d.area_m2,
             surface_tension_N_m=d.surface_tension_N_m,
             gradient=gradient,
+            energy_functional=self.model.energy,
         )
 
     def resolved_dict(self) -> dict[str, dict[str, Any]]:
@@ -838,8 +861,8 @@ def _keyword_data(sections: Mapping[str, Any], keys: Mapping[str, Any]) -> dict[
     for name, value in sections.items():
         if value is None:
             continue
-        if isinstance(value, Numerics):
-            value = {p.key: getattr(value, p.field) for p in _BY_SECTION["numerics"].values()}
+        if isinstance(value, (Numerics, Model)):
+            value = {p.key: getattr(value, p.field) for p in _BY_SECTION[name].values()}
         elif isinstance(value, Gradient):
             value = value
         elif isinstance(value, Mapping):

@@ -59,6 +59,11 @@ class _Fields:
         """The graded property ("surface_energy", "shear_modulus" or "none")."""
         return self.scene.gradient.property
 
+    @property
+    def energy_functional(self) -> str:
+        """The functional minimised ("paper" or "free_energy", ``[model] energy``)."""
+        return str(getattr(self.raw, "energy_functional", None) or self.scene.model.energy)
+
     def values(self) -> dict[str, Any]:
         """Field name -> value in user units (None where undefined)."""
         return self.schema.values(self)
@@ -148,6 +153,7 @@ class StateRecord(_Fields):
         record.update(self.values())
         record["error_estimate"] = self.errors()
         record["gradient_model_used"] = self.gradient_model_used
+        record["energy_functional"] = self.energy_functional
         record["model_error_estimate"] = self.model_errors()
         record["linear_theory"] = self.linear_theory["linear_theory"]
         record.update(status=self.status, message=self.message, wall_time_s=self.wall_time_s,
@@ -232,7 +238,8 @@ class AsymmetryPoint(_Fields):
                 row[f.json_error_key] = f.user_error(self)
             if f.json_model_error_key:
                 row[f.json_model_error_key] = f.user_error(self, "model_error_estimate")
-        row.update(gradient_model_used=self.gradient_model_used, status=self.status,
+        row.update(gradient_model_used=self.gradient_model_used,
+                   energy_functional=self.energy_functional, status=self.status,
                    message=self.message, linear_theory=self.linear_theory["linear_theory"])
         return row
 
@@ -357,6 +364,7 @@ class ThresholdRecord(_Fields):
         out["gradient_definition"] = GRADIENT_DEFINITION
         out["error_estimate"] = self.errors()
         out["gradient_model_used"] = self.gradient_model_used
+        out["energy_functional"] = self.energy_functional
         out["model_error_estimate"] = self.model_errors()
         out["samples"] = self.samples()
         out["wall_time_s"] = self.wall_time_s
@@ -431,6 +439,7 @@ class VelocityRecord(_Fields):
         out.update(self.values())
         out["dissipation_convention"] = self.raw.dissipation_convention
         out["gradient_model_used"] = self.gradient_model_used
+        out["energy_functional"] = self.energy_functional
         out["error_estimate"] = self.errors()
         out["model_error_estimate"] = self.model_errors()
         out["wall_time_s"] = self.wall_time_s

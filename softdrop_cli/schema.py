@@ -18,8 +18,9 @@ carries the value): it then appears in the JSON, the scene HDF5 file and the swe
     Field("contact_width_um", "um", "contact-line width 2R", si=lambda r: 2 * r.raw.contact_half_width_m,
           factor=1e6)
 
-A future option that changes the model (say ``[model] energy``) adds a key to
-``config.PARAMETERS``; a new result it produces adds one row here.
+An option that changes the model (``[model] energy``) is a key of ``config.PARAMETERS``; the
+results it produces are rows here (``energy_functional``, ``work_of_loads_J_m``,
+``free_energy_J_m``, ``energy_liquid_deformed_J_m``).
 
 Nothing here imports numpy or the solver; the module is read by the CLI at start-up.
 """
@@ -33,7 +34,7 @@ from typing import Any, Callable, Mapping
 __all__ = [
     "GradedProperty", "GRADED_PROPERTIES", "graded", "Field", "Schema",
     "STATE", "ASYMMETRY_POINT", "THRESHOLD", "VELOCITY", "PROFILE", "SCHEMAS",
-    "GRADIENT_MODEL_CODES", "DEG", "finite_or_none",
+    "GRADIENT_MODEL_CODES", "ENERGY_FUNCTIONAL_CODES", "DEG", "finite_or_none",
 ]
 
 DEG = 180.0 / math.pi          # rad -> deg
@@ -99,6 +100,8 @@ def graded(prop: str) -> GradedProperty | None:
 
 # numerics.gradient_model as used, stored in sweep files as a code (float datasets)
 GRADIENT_MODEL_CODES = {"uniform": 0.0, "first_order": 1.0, "full": 2.0}
+# model.energy, the functional minimised, likewise (the JSON and the HDF5 attributes say it in words)
+ENERGY_FUNCTIONAL_CODES = {"paper": 0.0, "free_energy": 1.0, "deformed_arc": 2.0}
 
 
 def finite_or_none(x: Any) -> float | None:
@@ -377,6 +380,29 @@ def _linear_theory_ratio(record: Any) -> float | None:
 _GRADIENT_MODEL = Field(
     "gradient_model_used", "1", "gradient model used: 0 uniform (no gradient work), 1 first order "
     "(the paper's expansion), 2 full (all orders)", si=_model_code, json=False, hdf5=False)
+def _raw(name: str) -> Callable[[Any], float]:
+    """The physics record's ``name``, NaN where a record (an older or a stand-in one) lacks it."""
+    return lambda record: getattr(record.raw, name, math.nan)
+
+
+def _free_energy(record: Any) -> float:
+    return (getattr(record.raw, "energy_total_J_m", math.nan)
+            - getattr(record.raw, "work_of_loads_J_m", math.nan))
+
+
+def _functional_code(record: Any) -> float:
+    return ENERGY_FUNCTIONAL_CODES.get(record.energy_functional, math.nan)
+
+
+def _free_energy_error(record: Any, errors: Mapping[str, float]) -> float | None:
+    parts = [finite_or_none(errors.get(k)) for k in ("energy_total_J_m", "work_of_loads_J_m")]
+    return None if None in parts else sum(abs(p) for p in parts)
+
+
+_ENERGY_FUNCTIONAL = Field(
+    "energy_functional", "1", "energy functional minimised (model.energy): 0 paper (E_total "
+    "[Edef]), 1 free_energy (F = E_total - W), 2 deformed_arc (E_el + E_solid + gamma L_def)",
+    si=_functional_code, json=False, hdf5=False)
 _LINEAR_THEORY = Field(
     "linear_theory_ratio", "1", "largest ridge height over the layer thickness or the contact "
     "half-width, max(H/h, H/R) (see linear_theory)", si=_linear_theory_ratio)
@@ -413,6 +439,14 @@ STATE = Schema("scene", (
           "energy_liquid_J_m", 1.0, "energy_liquid_J_m", label="energy_liquid"),
     Field("energy_total_J_m", "J/m", "total energy per unit length", "energy_total_J_m", 1.0,
           "energy_total_J_m", label="energy_total", finite_when_ok=True),
+    Field("work_of_loads_J_m", "J/m", "work W of the droplet's loads on the surface "
+          "displacement per unit length", _raw("work_of_loads_J_m"), 1.0, "work_of_loads_J_m",
+          label="work_of_loads"),
+    Field("free_energy_J_m", "J/m", "free energy F = E_total - W per unit length",
+          _free_energy, 1.0, _free_energy_error, label="free_energy"),
+    Field("energy_liquid_deformed_J_m", "J/m", "liquid surface energy gamma L_def of the arc on "
+          "the deformed surface per unit length", _raw("energy_liquid_deformed_J_m"), 1.0,
+          "energy_liquid_deformed_J_m", label="energy_liquid_deformed"),
     Field("ridge_height_left_um", "um", "wetting-ridge height at the left contact line",
           "ridge_height_left_m", UM, "ridge_height_left_m", label="ridge_height_left",
           finite_when_ok=True),
@@ -422,6 +456,7 @@ STATE = Schema("scene", (
     Field("n_evaluations", "1", "energy evaluations by the static solver", "n_evaluations",
           integer=True, hdf5=False, finite_when_ok=True),
     _GRADIENT_MODEL,
+    _ENERGY_FUNCTIONAL,
     _LINEAR_THEORY,
 ))
 
@@ -441,6 +476,7 @@ ASYMMETRY_POINT = Schema("asymmetry", (
     Field("theta_right_deg", "deg", "right equilibrium contact angle", "theta_right_rad", DEG,
           "theta_right_rad", finite_when_ok=True),
     _GRADIENT_MODEL,
+    _ENERGY_FUNCTIONAL,
     _LINEAR_THEORY,
 ), json_errors="flat")
 
@@ -463,6 +499,7 @@ THRESHOLD = Schema("threshold", (
     Field("n_solves", "1", "equilibria solved by the threshold search", "n_solves",
           integer=True),
     _GRADIENT_MODEL,
+    _ENERGY_FUNCTIONAL,
 ))
 
 #: The steady speed (``softdrop velocity``, the sweep kind "velocity"); record:
@@ -478,14 +515,15 @@ VELOCITY = Schema("velocity", (
     Field("delta_theta_deg", "deg", "static contact-angle asymmetry", "delta_theta_rad", DEG,
           "delta_theta_rad", finite_when_ok=True),
     Field("driving_force_N_m", "N/m",
-          "force along +x on the resting droplet, -dE_total/dX (pinned droplets too)",
-          "driving_force_N_m", 1.0, "driving_force_N_m"),
+          "force along +x on the resting droplet, -dE/dX of the functional minimised "
+          "(pinned droplets too)", "driving_force_N_m", 1.0, "driving_force_N_m"),
     Field("direction", "1", "direction of motion along x (+1 / -1, 0 if pinned)", "direction",
           integer=True),
     Field("dissipation_work_rate_W_m", "W/m", "rate of work of the applied loads per unit "
           "contact-line length (a check: equals the full dissipation)",
           "dissipation_work_rate_W_m", sweep=False),
     _GRADIENT_MODEL,
+    _ENERGY_FUNCTIONAL,
     _LINEAR_THEORY,
 ))
 

@@ -79,6 +79,7 @@ def write_scene_file(path: str | os.PathLike, record: Any, *, force: bool = Fals
             attrs["n_evaluations"] = int(state.n_evaluations)
             attrs["wall_time_s"] = float(record.wall_time_s)
             attrs["gradient_model_used"] = record.gradient_model_used
+            attrs["energy_functional"] = record.energy_functional
             for key in SCENE_VERSION_KEYS:
                 attrs[key] = stamp[key]
             attrs["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
