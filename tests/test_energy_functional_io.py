@@ -57,13 +57,20 @@ def test_api_keyword_and_records_say_which_functional(paper_scene):
 def test_cli_option_overrides_the_file_and_hdf5_records_it(tmp_path):
     path = scene_file(tmp_path)
     out = tmp_path / "s.h5"
+    # F's symmetric state is a saddle: status "unstable", exit 1, its values in the JSON, no file
     result = invoke("scene", str(path), "--json", "--energy", "free_energy", "--out", str(out))
+    assert result.exit_code == 1, result.output
+    record = json.loads(result.stdout)
+    assert record["energy_functional"] == "free_energy" and record["status"] == "unstable"
+    assert record["work_of_loads_J_m"] > 0 and "work_of_loads_J_m" in record["error_estimate"]
+    assert not out.exists()
+    # the deformed arc has a minimum: exit 0 and the file records the functional
+    result = invoke("scene", str(path), "--json", "--energy", "deformed_arc", "--out", str(out))
     assert result.exit_code == 0, result.output
     record = json.loads(result.stdout)
-    assert record["energy_functional"] == "free_energy"
-    assert record["work_of_loads_J_m"] > 0 and "work_of_loads_J_m" in record["error_estimate"]
+    assert record["energy_functional"] == "deformed_arc"
     with h5py.File(out) as h5:
-        assert h5.attrs["energy_functional"] == "free_energy"
+        assert h5.attrs["energy_functional"] == "deformed_arc"
         assert h5["scene/work_of_loads_J_m"][()] == pytest.approx(record["work_of_loads_J_m"])
     bad = invoke("scene", str(path), "--energy", "bogus")
     assert bad.exit_code == 2 and "model.energy" in bad.stderr
