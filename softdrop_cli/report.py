@@ -252,6 +252,20 @@ def velocity_fits(inv: fd.Inventory, prop: str, dissipation: str = "full"):
     return per, pooled, files
 
 
+def _all_pinned(inv: fd.Inventory, prop: str) -> str | None:
+    """When every computed velocity point of ``prop`` is pinned (|Delta theta| below the
+    threshold), the sentence that says so; else None. A speed claim's premise then fails."""
+    series, _ = fd.velocity_series(inv, prop, "full")
+    status = [s.status for s in series if s.status.size]
+    if not status or not all(np.all(st == "pinned") for st in status):
+        return None
+    n = sum(st.size for st in status)
+    means = ", ".join(f"{s.mean:g}" for s in series)
+    return (f"every computed point is pinned ({n} points at {fd.PROPERTY_LABEL[prop]} means "
+            f"{means} {fd.PROPERTY_UNIT[prop]}): the asymmetry stays below the motion threshold, "
+            "so there is no speed to fit")
+
+
 def _claim_exponent(inv: fd.Inventory, prop: str) -> Claim:
     from softdrop_cli.figures import pm
 
@@ -262,6 +276,10 @@ def _claim_exponent(inv: fd.Inventory, prop: str) -> Claim:
               f"the median of the per-mean exponents (v ∝ max slope^b fitted to the moving points "
               f"of each mean, full dissipation) within ±{B_TOLERANCE} of {b0}")
     per, pooled, files = velocity_fits(inv, prop)
+    pinned = _all_pinned(inv, prop) if not per else None
+    if pinned:                         # the premise fails: nothing moves
+        c.ours, c.verdict = pinned, FAILS
+        return c
     if not per:
         c.ours = NA
         c.notes.append(_why(files, f"{fd.PROPERTY_LABEL[prop]} velocity"))
@@ -348,6 +366,10 @@ def _claim_stiffness_speed(inv: fd.Inventory) -> Claim:
               "every curve has moving points, decrease with Ḡ")
     per, _, files = velocity_fits(inv, "shear_modulus")
     series, _ = fd.velocity_series(inv, "shear_modulus", "full")
+    pinned = _all_pinned(inv, "shear_modulus") if not per else None
+    if pinned:                         # the premise fails: nothing moves
+        c.ours, c.verdict = pinned, FAILS
+        return c
     if len(per) < 2:
         c.ours = NA
         c.notes.append(_why(files, "stiffness velocity") if not per else "fewer than two means fitted")

@@ -378,3 +378,22 @@ def test_a_point_in_two_files_prefers_the_ok_result(tmp_path):
     assert list(one.status) == ["ok", "ok", "ok"]               # rv 0, 0.3, 0.6: once each
     thr, _ = figdata.threshold_series(inv, "shear_modulus")
     assert list(thr.status) == ["ok", "ok", "no_threshold_in_range"]
+
+
+def test_report_speed_claims_fail_when_every_point_is_pinned(real_files, tmp_path):
+    """The full moving model pins every stiffness point of the velocity grids (|Delta theta|
+    below 1.8 deg at 60-95 % of 2-10 kPa): the claims about stiffness speeds then do not hold
+    (their premise, a moving droplet, fails); they are not "not available"."""
+    def pinned(p):
+        return ({"velocity_um_s": 0.0, "delta_theta_deg": 1.0, "energy_release_rate_W_m": 0.0,
+                 "dissipation_W_m": 0.0}, "pinned", "the droplet stays pinned")
+
+    inv = inventory([real_files[k] for k in ("asym", "thr", "vel", "vel_paper")]
+                    + [write_fake(tmp_path / "st_vel.h5", grid_text(
+                        "velocity", G="[0.5, 1.0]", gs="40.0", gradient=ST_VEL), pinned)])
+    by_key = {c.key: c for c in report.claims(inv)}
+    for key in ("b_shear_modulus", "stiffness_speed"):
+        assert by_key[key].verdict == report.FAILS, by_key[key].ours
+        assert "every computed point is pinned" in by_key[key].ours
+    # a surface-energy claim with moving points is judged as before
+    assert by_key["b_surface_energy"].verdict != report.NA
