@@ -321,7 +321,7 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None,
     VelocityRecord
         ``velocity_um_s`` [um/s], ``energy_release_rate_W_m`` and ``dissipation_W_m`` [W/m],
         ``delta_theta_deg`` [deg], ``driving_force_N_m`` [N/m], ``direction``; ``status``
-        "moving", "pinned", "no_root" or "failed".
+        "moving", "pinned", "no_root", "unstable" (no stable resting state) or "failed".
     """
     from softdrop_cli.physics.dynamics import droplet_velocity
 

@@ -377,7 +377,7 @@ def velocity(
         model_line += f" (modelling error of the speed {model_v:.1e} um/s, included above)"
     lines.append(model_line)
     _emit(rec, as_json, lines)
-    if res.status == "failed":
+    if res.status in ("failed", "unstable"):      # no speed: as scene, a status that is not ok
         raise typer.Exit(EXIT_FAILURE)
 
 

@@ -409,7 +409,7 @@ class VelocityRecord(_Fields):
 
     @property
     def status(self) -> str:
-        """"moving", "pinned", "no_root" or "failed"."""
+        """"moving", "pinned", "no_root", "unstable" (no stable resting state) or "failed"."""
         return str(self.raw.status)
 
     @cached_property

@@ -97,3 +97,14 @@ def test_a_near_rigid_layer_ends_with_a_clear_status():
     st = solve_equilibrium(sc, tolerance=1e-3)
     if st.status != "ok":
         assert st.status == "failed" and "the minimiser lost the minimum" in st.message
+
+
+def test_no_speed_without_a_resting_state():
+    """The moving droplet starts from the static equilibrium: where the functional has none,
+    the velocity record says "unstable" (a result in sweeps, not a failure), not "failed"."""
+    from softdrop_cli.physics.dynamics import droplet_velocity
+
+    sc = scene(10.0, gradient=Gradient("shear_modulus", 0.3 * 5e3, 50e-6))
+    res = droplet_velocity(sc, relaxation_time_s=0.03, exponent=2.0 / 3.0, tolerance=1e-3)
+    assert res.status == "unstable", res.message
+    assert "no static equilibrium to move from" in res.message and math.isnan(res.velocity_m_s)

@@ -51,7 +51,7 @@ BRACKET = 0.2                            # half-width in log tau of the bracket 
 class VelocityResult:
     """Steady droplet speed (SciPy-style record; SI units)."""
 
-    status: str                       # "moving" | "pinned" | "no_root" | "failed"
+    status: str                       # "moving" | "pinned" | "no_root" | "unstable" | "failed"
     message: str
     velocity_m_s: float
     direction: int                    # +1 / -1 along x (0 if pinned or undefined)
@@ -232,6 +232,8 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     # the static equilibrium and the moving droplet are the same model
     st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options,
                                      gradient_model=model, model_error=False)
+    if st.status == "unstable":       # the functional has no resting state to start from
+        return out("unstable", f"no static equilibrium to move from: {st.message}", st=st)
     if st.status != "ok":
         return out("failed", f"static equilibrium failed: {st.message}", st=st)
     at_rest[:] = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options)
