@@ -224,33 +224,46 @@ def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, t
     ~ S^{n-1}, it must not be dropped); the oscillating parts by their leading asymptotics; plus
     the trapezoid end term (ds^2/24) f'.
     """
-    from scipy.integrate import quad
-
     s0 = s_last + 0.5 * ds
-    weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
-    # far field, s >= s_far: |2g + tension s| -> tension s, D -> (sum c^2 / tension^2) / (pi s^3);
-    # storage integrand -> A cos(n pi/2) tau^n s^(n-3), drag integrand -> A sin(n pi/2) tau^n s^(n-2)
-    s_far = 1e8 * s0
+    # far field, s >= 1e8 s0: |2g + tension s| -> tension s, D -> (sum c^2 / tension^2) / (pi s^3)
     amp = ((loads.f_left**2 + loads.f_right**2) / kappa**2
            + (loads.n_left**2 + loads.n_right**2) / sigma**2) / np.pi * tau**exponent
+
+    def dens(s):
+        return _dynamic_half_space(s, loads, sigma, kappa, tau, exponent)
+
+    return _integrated_tails(dens, amp, s0, ds, exponent, loads.half_width)
+
+
+def _integrated_tails(dens, amp, s0: float, ds: float, exponent: float, half_width: float):
+    """(storage, drag) tails from ``s0`` of a half-space density ``dens(s) -> (non-oscillating
+    part, full density, g/G)``: storage weight Re(g/G), drag weight -s Im(g/G).  The
+    non-oscillating parts by adaptive quadrature in log s to 1e8 s0 and in closed form beyond
+    (``amp``: the far-field D s^3 tau^n; the storage integrand -> amp cos(n pi/2) s^(n-3), the
+    drag's -> amp sin(n pi/2) s^(n-2)), the oscillating parts (frequency 2R) by their leading
+    asymptotics, plus the trapezoid end term (ds^2/24) f'."""
+    from scipy.integrate import quad
+
+    weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
+    s_far = 1e8 * s0
     far = (amp * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
            amp * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
     out = []
     eps = 1e-3 * s0
     for wfun, far_part in zip(weights, far):
         def smooth_w(s):
-            sm, _, g = _dynamic_half_space(s, loads, sigma, kappa, tau, exponent)
-            return float(wfun(s, g) * sm)
+            sm, _, g = dens(np.atleast_1d(s))
+            return float((wfun(np.atleast_1d(s), g) * sm)[0])
 
         def osc_w(s):
-            sm, full, g = _dynamic_half_space(np.atleast_1d(s), loads, sigma, kappa, tau, exponent)
+            sm, full, g = dens(np.atleast_1d(s))
             return wfun(np.atleast_1d(s), g) * (full - sm)
 
         # in t = log s the slowly decaying power laws are smooth and well-behaved for quad
         smooth_part = quad(lambda t: smooth_w(np.exp(t)) * np.exp(t), np.log(s0), np.log(s_far),
                            epsabs=0.0, epsrel=1e-12, limit=400)[0] + far_part
         # ∫ A cos(om s + phi) ~ -A sin(om s0 + phi)/om = (value a quarter period later)/om
-        om = 2.0 * loads.half_width
+        om = 2.0 * half_width
         osc_part = osc_w(s0 + 0.5 * np.pi / om)[0] / om
         f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
         out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))
@@ -322,38 +335,15 @@ def dynamic_tails_local(loads: ContactLoads, s_last: float, ds: float, tensions,
     half-spaces (``_dynamic_half_space_lines``).  Non-oscillating parts by adaptive quadrature
     in log s to 1e8 times the start and in closed form beyond, the oscillating parts by their
     leading asymptotics, plus the trapezoid end term (ds^2/24) f'."""
-    from scipy.integrate import quad
-
     s0 = s_last + 0.5 * ds
-    weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
-    s_far = 1e8 * s0
     kap = [k2 * t for t in tensions]
     amp = ((loads.f_left**2 / kap[0]**2 + loads.f_right**2 / kap[1]**2)
            + (loads.n_left**2 / tensions[0]**2 + loads.n_right**2 / tensions[1]**2)) / np.pi * tau**exponent
-    far = (amp * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
-           amp * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
-    out = []
-    eps = 1e-3 * s0
 
     def dens(s):
         return _dynamic_half_space_lines(np.atleast_1d(s), loads, tensions, k2, tau, exponent)
 
-    for wfun, far_part in zip(weights, far):
-        def smooth_w(s):
-            sm, _, g = dens(s)
-            return float((wfun(np.atleast_1d(s), g) * sm)[0])
-
-        def osc_w(s):
-            sm, full, g = dens(s)
-            return wfun(np.atleast_1d(s), g) * (full - sm)
-
-        smooth_part = quad(lambda t: smooth_w(np.exp(t)) * np.exp(t), np.log(s0), np.log(s_far),
-                           epsabs=0.0, epsrel=1e-12, limit=400)[0] + far_part
-        om = 2.0 * loads.half_width
-        osc_part = osc_w(s0 + 0.5 * np.pi / om)[0] / om
-        f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
-        out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))
-    return tuple(out)
+    return _integrated_tails(dens, amp, s0, ds, exponent, loads.half_width)
 
 
 def travelling_energy_local(s, u_hat, w_hat, modulus, t_hat, n_hat, traction_u, traction_w,
