@@ -26,14 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from . import energy, layer
-from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
-                           elastic_energy_modulus_many, full_modulus_corrections)
-from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
-                           solve_full_tension)
-from .geometry import _theta_minus_sin, droplet_arc
+from . import energy
+from .geometry import _theta_minus_sin
 from .loads import ContactLoads
-from .stiffness import stiffness_first_order
 from .surface import LineKink, SingularParts
 from .work import box_integral, load_functionals
 
@@ -203,97 +198,25 @@ def stacked_parts(parts: list[SingularParts]) -> SingularParts:
 
 def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_factory,
                 warm: dict | None = None) -> LoadBasis:
-    """The five unit-load responses at R = ``half_width`` (nondimensional ``nd``, ``graded`` a
-    ``state.GradedTension`` / ``GradedModulus`` with model "full", or None)."""
-    from .state import GradedModulus, GradedTension, kink_widths
+    """The five unit-load responses at R = ``half_width`` (nondimensional ``nd``; ``graded`` a
+    substrate variant linear in the loads, ``substrate.GradedTension`` / ``GradedModulus``
+    with model "full", or None for the uniform layer)."""
     from dataclasses import replace
+
+    from .state import kink_widths
+    from .substrate import GridSetup, substrate_of
 
     n, m = settings.n, settings.m
     dx = half_width / m
     r = m * dx
-    nk = n // 2 + 1
-    big_x = n * dx
-    ds = 2.0 * np.pi / big_x
-    s = ds * np.arange(nk)
-    x = dx * (np.arange(n) - n // 2)
-    fft = fft_factory(n)
     nd_k = nd if settings.kink_tension is None else replace(nd, sigma=settings.kink_tension)
-    p_n, p_t = kink_widths(nd_k, 0.5 * big_x, r)
-    loads = unit_loads(r)
+    p_n, p_t = kink_widths(nd_k, 0.5 * n * dx, r)
+    g = GridSetup(n, m, dx, p_n, p_t, fft_factory)
+    s, x, fft, cache, big_x, nk = g.s, g.x, g.fft, g.cache, g.big_x, g.nk
     warm = {} if warm is None else warm
-    cache: dict = {}
-    a = 0.0 if graded is None else graded.amplitude
-    tension = nd.sigma
-    iterations = 0
-    items = []
-    many = None
-    if graded is None or a == 0.0:
-        response = layer.SurfaceResponse(s, nd.sigma, nd.kappa)
-        for ld in loads:
-            t_hat, n_hat = ld.transforms(s)
-            u_hat, w_hat = response(t_hat, n_hat)
-            parts = SingularParts.from_loads(ld, nd.sigma, nd.kappa, p_n, p_t)
-            items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
-
-        def energy_of(p):
-            return energy.elastic_energy_boundary(ds, s, p[1], p[2], p[3], p[4], nd.sigma,
-                                                  nd.kappa, p[0], nk)
-    elif isinstance(graded, GradedTension):
-        g = seam_tapered_profile(graded.profile, x, 0.5 * big_x, r)
-        g_lr = graded.profile(np.array([-r, r]))
-        tension = nd.sigma + a * g
-        for j, ld in enumerate(loads):
-            sol = solve_full_tension(x, dx, s, ld, nd.sigma, nd.k2, g, g_lr, a, p_n, p_t, fft,
-                                     tol=settings.solver_tol, cache=cache,
-                                     warm=warm.setdefault(("tension", n, j), {}))
-            iterations += sol.iterations
-            k_u, k_w = sol.parts.spectra(s)
-            items.append((ld, None, None, k_u + sol.rem_u, k_w + sol.rem_w, sol.parts))
-
-        def energy_of(p):
-            return elastic_energy_local(ds, s, p[3], p[4], p[5], nk - 1)
-
-        def many(combos):
-            return elastic_energy_local_many(ds, s, [c[3] for c in combos], [c[4] for c in combos],
-                                             [c[5] for c in combos], nk - 1)
-    elif isinstance(graded, GradedModulus):
-        profile = graded.profile
-        moduli = tuple(float(1.0 + a * v) for v in profile(np.array([-r, r])))
-        response = layer.SurfaceResponse(s, nd.sigma, nd.kappa)
-        n_c = n // MODULUS_COARSENING
-        dx_c = MODULUS_COARSENING * dx
-        x_c = dx_c * (np.arange(n_c) - n_c // 2)
-        nz, delta = settings.modulus_nodes or (None, None)
-        corrs = full_modulus_corrections(x_c, dx_c, s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
-                                         profile, a, fft_factory, tol=settings.solver_tol,
-                                         warm=warm.setdefault("modulus", {}), nz=nz, delta=delta)
-        iterations = corrs[0].iterations
-        for j, (ld, corr) in enumerate(zip(loads, corrs)):
-            t_hat, n_hat = ld.transforms(s)
-            u_hat, w_hat = response(t_hat, n_hat)
-            stiff = stiffness_first_order(x, dx, s, ld, nd, profile, fft.forward, fft.inverse,
-                                          interior=False, fft_factory=fft_factory,
-                                          energies=False)
-            u_hat = u_hat + a * stiff.u_hat
-            w_hat = w_hat + a * stiff.w_hat
-            kc = corr.delta_u.size
-            u_hat[:kc] += corr.delta_u
-            w_hat[:kc] += corr.delta_w
-            parts = SingularParts.from_local_tensions(ld, (nd.sigma, nd.sigma), nd.k2, p_n, p_t,
-                                                      moduli)
-            items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
-
-        def energy_of(p):
-            return elastic_energy_modulus(ds, s, p[1], p[2], p[3], p[4], nd.sigma, nd.kappa,
-                                          p[5], moduli, nk - 1)
-
-        def many(combos):
-            return elastic_energy_modulus_many(ds, s, [c[1] for c in combos], [c[2] for c in combos],
-                                               [c[3] for c in combos], [c[4] for c in combos],
-                                               nd.sigma, nd.kappa, [c[5] for c in combos],
-                                               moduli, nk - 1)
-    else:
-        raise ValueError(f"no load basis for {graded!r}")
+    unit = substrate_of(graded).unit_responses(g, nd, unit_loads(r), settings=settings, warm=warm)
+    items, energy_of, many = unit.items, unit.energy_of, unit.many
+    tension, iterations = unit.tension, unit.iterations
     quad = _polarised(energy_of, items, many)
     phase = (-1.0) ** np.arange(nk) / dx
     fields = np.empty((5, 4, n))

@@ -55,8 +55,8 @@ from .profiles import PROFILES, profile_values
 from .basis import (BasisSettings, LoadBasis, angles_at, build_basis, combine_parts,
                     load_coefficients)
 from .work import check_functional, deformed_liquid_arc
-from .state import (GradedModulus, GradedTension, Grid, Nondim, StateFields, contact_tensions,
-                    evaluate)
+from .state import Grid, Nondim, StateFields, evaluate
+from .substrate import GradedModulus, GradedTension, substrate_of
 
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
@@ -216,29 +216,19 @@ class _Problem:
         self.warm: dict = {}              # previous state's full-model solution, per grid
         r90 = droplet_arc(math.pi / 2, math.pi / 2, self.nd.area, self.nd.gamma).half_width
         length = scene.gradient.length_m / scene.thickness_m if self.graded else math.inf
-        # a full-model graded surface energy: the contact lines see their local tensions (the
-        # inner scale and the kink widths follow the smaller one), the fields decay on the
-        # scale of the larger tension far away
-        self.kink_tension = None
-        sig_fine = sig_decay = self.nd.sigma
-        if isinstance(self.graded, GradedTension) and self.graded.model == "full":
-            self.kink_tension = min(contact_tensions(self.nd, self.graded, r90))
-            sig_fine, sig_decay = self.kink_tension, self.nd.sigma + abs(self.graded.amplitude)
+        # what the variant asks of the grid (``substrate``): the inner scale and the kink
+        # widths follow the smallest tension at the contact lines, the fields decay on the scale
+        # of the largest one far away
+        self.substrate = substrate_of(self.graded)
+        sig_fine, sig_decay, self.kink_tension = self.substrate.tension_range(self.nd, r90)
         # uniform layers and the full models go through load bases (``basis``); the paper's
         # first-order expansion state by state
-        self.uses_bases = self.graded is None or self.graded.model == "full"
+        self.uses_bases = self.substrate.uses_load_bases
         self.bases: dict = {}
         self.basis_solves = 0
         self.krylov_iterations = 0
-        # Krylov tolerance: the bases' energies enter the R model through differences over
-        # 1e-3 R, so the solver's error in them must stay far below what that model resolves;
-        # the surface-energy solves are cheap (1e-12), the modulus ones dearer per digit
-        modulus = isinstance(self.graded, GradedModulus)
-        self.solver_tol = max(1e-12, min(1e-8, 1e-5 * tolerance)) if modulus else 1e-12
-        # the solid energy of a graded surface energy holds int Upsilon' u dx, linear in the
-        # far field: the fields must decay to tolerance^2 there (measured: at 60 % the domain
-        # of the tolerance-1e-6 grid moved Delta theta by 1.4e-4 deg)
-        far_power = 2.0 if isinstance(self.graded, GradedTension) else 1.0
+        self.solver_tol = self.substrate.solver_tolerance(tolerance)
+        far_power = self.substrate.far_field_power
         factor = 1.0
         for _ in range(4):
             self.resolution = choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tolerance,
@@ -333,7 +323,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
 
     ``states``: the (fine, coarse, coarser) ``StateFields`` when the caller has them (from load
     bases); otherwise they are evaluated here."""
-    scene, nd = problem.scene, problem.nd
+    scene = problem.scene
     h = scene.thickness_m
     e_scale = scene.shear_modulus_Pa * h * h      # J/m per nondimensional energy
     if states is None:
@@ -568,7 +558,7 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
     may still be off).  Returns
     (R*, t*, samples, status, message, R* error, t* Newton step)."""
     nd = problem.nd
-    symmetric = problem.graded is None or problem.graded.amplitude == 0.0
+    symmetric = problem.substrate.amplitude == 0.0
     samples = []
 
     def predict_t(rr):
@@ -645,7 +635,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     discretisation error of the angles by Richardson extrapolation (observed order), the same
     curve on a domain twice as wide (half the points' spacing) the periodic-image error."""
     nd = problem.nd
-    symmetric = problem.graded is None or problem.graded.amplitude == 0.0
+    symmetric = problem.substrate.amplitude == 0.0
     tl0, tr0 = initial
     start = (droplet_arc(tl0, tr0, nd.area, nd.gamma).half_width, 0.0 if symmetric else tr0 - tl0)
     fine = problem.grid

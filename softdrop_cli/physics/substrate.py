@@ -1,0 +1,467 @@
+"""The substrate variants behind one interface: a uniform layer, a graded surface energy, a
+graded shear modulus.
+
+Every variant answers the same two questions on one grid (``GridSetup``), nondimensional as
+``state`` (lengths / h, stresses / G, energies / (G h^2)):
+
+* ``respond(grid, loads, ...)``: the layer's surface response (u^, w^ and their analytic kink
+  parts) to the droplet's loads, with the elastic energy in the variant's own form and, on a
+  travelling layer (``rheology``), the dissipation and the rate of work of the loads
+  (a ``LayerResponse``);
+* ``unit_responses(grid, loads, ...)``: the responses to the five unit loads at one contact
+  half-width and the elastic energy as a function of a response (a ``UnitResponses``, from
+  which ``basis`` builds the quadratic form) -- for the variants that are linear in the loads
+  at fixed contact lines (the uniform layer and the full, all-orders models).
+
+``state.evaluate`` does what is common (geometry, loads, physical-space fields, the solid and
+liquid energies, W); ``basis.build_basis`` the same for a load basis.  A new variant is one new
+class here.  The equations are in docs/model.md (sections 4-10); the discretisation in
+docs/method.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import energy, layer
+from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
+                           elastic_energy_modulus_many, full_modulus_correction,
+                           full_modulus_corrections)
+from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
+                           solve_full_tension)
+from .loads import ContactLoads
+from .perturbation import graded_tension_loads
+from .stiffness import stiffness_first_order
+from .stiffness_moving import moving_stiffness_first_order
+from .surface import SingularParts
+
+
+@dataclass
+class GridSetup:
+    """One periodic grid at one contact half-width R = m dx: the contact lines on the nodes
+    n/2 -+ m, wavenumbers s_k = 2 pi k / (n dx), the kink widths (p_n, p_t), the FFT, and a
+    cache of kink shapes shared by every field on this grid."""
+
+    n: int
+    m: int
+    dx: float
+    p_normal: float
+    p_tangential: float
+    fft_factory: object
+    cache: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.r = self.m * self.dx
+        self.big_x = self.n * self.dx
+        self.ds = 2.0 * np.pi / self.big_x
+        self.nk = self.n // 2 + 1
+        self.s = self.ds * np.arange(self.nk)
+        self.x = self.dx * (np.arange(self.n) - self.n // 2)
+        self.fft = self.fft_factory(self.n)
+        # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)
+        self.phase = (-1.0) ** np.arange(self.nk) / self.dx
+
+
+@dataclass
+class LayerResponse:
+    """The layer's answer to one state's loads on one grid (nondimensional).
+
+    ``loads``: the loads the layer carries (the droplet's, plus the O(a) loads of a first-order
+    graded tension); ``t_hat``, ``n_hat``: their transforms (None where the model has no such
+    split); ``tension``: Upsilon on the grid (or the number sigma), the solid energy's weight;
+    ``energy_elastic`` the variant's elastic energy, ``energy_elastic_volume`` the volume form
+    (nan when not asked for), ``energy_elastic_boundary`` the Clapeyron form (differs at O(a^2)
+    on a first-order modulus: a truncation indicator); ``drag_paper``, ``drag_work``: [Psolid2]
+    and the loads' work rate, both / (v G h), on a travelling layer (0 in statics)."""
+
+    loads: ContactLoads
+    t_hat: np.ndarray | None
+    n_hat: np.ndarray | None
+    u_hat: np.ndarray
+    w_hat: np.ndarray
+    parts: SingularParts
+    tension: object
+    energy_elastic: float
+    energy_elastic_volume: float = float("nan")
+    energy_elastic_boundary: float = float("nan")
+    drag_paper: float = 0.0
+    drag_work: float = 0.0
+
+
+@dataclass
+class UnitResponses:
+    """The five unit-load responses at one R (``items``: tuples (loads, t^, n^, u^, w^, parts)),
+    the elastic energy of a response (``energy_of``; ``many`` evaluates a list at once), the
+    solid energy's weight ``tension`` and the Krylov iterations spent."""
+
+    items: list
+    energy_of: object
+    many: object = None
+    tension: object = None
+    iterations: int = 0
+
+
+class Substrate:
+    """The interface every variant implements (the uniform layer's behaviour is the default).
+
+    A variant has ``amplitude`` (0 for the uniform layer), ``model`` ("first_order" or "full")
+    and ``kind`` (the graded property: "uniform", "surface_energy", "shear_modulus")."""
+
+    # ---- what the static search needs to know of the variant ------------------------------
+    @property
+    def uses_load_bases(self) -> bool:
+        """Linear in the loads at fixed contact lines, so solved through load bases."""
+        return True
+
+    def contact_tensions(self, nd, half_width: float):
+        """(sigma(-R), sigma(+R)): the surface tensions the contact lines see."""
+        return (nd.sigma, nd.sigma)
+
+    def tension_range(self, nd, half_width: float):
+        """(the smallest tension at the contact lines, the largest tension far away): the inner
+        scale of the grid and the decay of the fields (``choose_resolution``), and the tension
+        the kink widths follow (None: the mean)."""
+        return nd.sigma, nd.sigma, None
+
+    far_field_power = 1.0
+
+    def solver_tolerance(self, tolerance: float) -> float:
+        """Relative residual of the Krylov solves of the full models."""
+        return 1e-12
+
+    # ---- the layer's answer ----------------------------------------------------------------
+    def respond(self, g: GridSetup, nd, loads: ContactLoads, *, rheology=None, shift=0.0,
+                volume=False, work_check=True, warm=None, solver_tol=1e-13) -> LayerResponse:
+        modulus = _modulus(g, rheology)
+        t_hat, n_hat = loads.transforms(g.s)
+        u_hat, w_hat = layer.surface_response(g.s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential)
+        return _uniform_energies(g, nd, loads, t_hat, n_hat, u_hat, w_hat, parts, nd.sigma,
+                                 rheology, modulus, volume)
+
+    def unit_responses(self, g: GridSetup, nd, loads, *, settings=None, warm=None) -> UnitResponses:
+        response = layer.SurfaceResponse(g.s, nd.sigma, nd.kappa)
+        items = []
+        for ld in loads:
+            t_hat, n_hat = ld.transforms(g.s)
+            u_hat, w_hat = response(t_hat, n_hat)
+            parts = SingularParts.from_loads(ld, nd.sigma, nd.kappa, g.p_normal, g.p_tangential)
+            items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
+
+        def energy_of(p):
+            return energy.elastic_energy_boundary(g.ds, g.s, p[1], p[2], p[3], p[4], nd.sigma,
+                                                  nd.kappa, p[0], g.nk)
+        return UnitResponses(items, energy_of, None, nd.sigma, 0)
+
+
+class UniformLayer(Substrate):
+    """A uniform layer (docs/model.md 4-6; on a travelling layer 9): closed form per mode."""
+
+    amplitude = 0.0
+    model = "full"          # exact: nothing is expanded
+    kind = "uniform"
+
+    def __repr__(self):
+        return "UniformLayer()"
+
+
+UNIFORM = UniformLayer()
+
+
+@dataclass(frozen=True)
+class GradedTension(Substrate):
+    """Upsilon(x) = sigma + amplitude g~(x) (nondimensional amplitude, in G h); ``profile(x)``
+    returns g~ at positions x (in h), ``slope(x)`` its derivative g~'.  ``model``:
+    "first_order" (the paper's O(a) expansion, ``perturbation``) or "full" (all orders,
+    ``full_tension``)."""
+
+    amplitude: float
+    profile: object
+    model: str = "first_order"
+    slope: object = None
+    kind = "surface_energy"
+
+    @property
+    def uses_load_bases(self) -> bool:
+        return self.model == "full"
+
+    def contact_tensions(self, nd, half_width):
+        if self.amplitude == 0.0:
+            return (nd.sigma, nd.sigma)
+        gv = self.profile(np.array([-half_width, half_width]))
+        return tuple(float(nd.sigma + self.amplitude * v) for v in gv)
+
+    def tension_range(self, nd, half_width):
+        # the full model: the contact lines see their local tensions (the inner scale and the
+        # kink widths follow the smaller one), the fields decay on the scale of the larger one
+        if self.model != "full":
+            return nd.sigma, nd.sigma, None
+        fine = min(self.contact_tensions(nd, half_width))
+        return fine, nd.sigma + abs(self.amplitude), fine
+
+    # the solid energy holds int Upsilon' u dx, linear in the far field: the fields must decay
+    # to tolerance^2 there (measured: at 60 % the domain of the tolerance-1e-6 grid moved
+    # Delta theta by 1.4e-4 deg)
+    far_field_power = 2.0
+
+    def respond(self, g, nd, loads, *, rheology=None, shift=0.0, volume=False, work_check=True,
+                warm=None, solver_tol=1e-13):
+        a = self.amplitude
+        modulus = _modulus(g, rheology)
+        if self.model == "full":
+            # all orders in a; with ``rheology`` on the travelling layer (the bare stiffness
+            # scaled by g(s)/G per mode, Upsilon(x) unchanged in the surface conditions)
+            gx = seam_tapered_profile(lambda xx: self.profile(xx + shift), g.x, 0.5 * g.big_x, g.r)
+            g_lr = self.profile(np.array([-g.r, g.r]) + shift)
+            t_hat, n_hat = loads.transforms(g.s)
+            full = solve_full_tension(g.x, g.dx, g.s, loads, nd.sigma, nd.k2, gx, g_lr, a,
+                                      g.p_normal, g.p_tangential, g.fft, tol=solver_tol,
+                                      cache=g.cache, warm=warm, modulus=modulus)
+            k_u, k_w = full.parts.spectra(g.s)
+            u_hat, w_hat = k_u + full.rem_u, k_w + full.rem_w
+            out = LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, full.parts, nd.sigma + a * gx,
+                                0.0)
+            if rheology is not None:
+                tensions = (nd.sigma + a * g_lr[0], nd.sigma + a * g_lr[1])
+                out.energy_elastic, out.drag_paper, out.drag_work = \
+                    energy.travelling_energy_local(g.s, u_hat, w_hat, modulus, t_hat, n_hat,
+                                                   a * full.p_u, a * full.p_w, loads, tensions,
+                                                   nd.k2, rheology.tau, rheology.exponent,
+                                                   g.nk - 1)
+            else:
+                out.energy_elastic = elastic_energy_local(g.ds, g.s, u_hat, w_hat, full.parts,
+                                                          g.nk - 1)
+            out.energy_elastic_volume = out.energy_elastic_boundary = out.energy_elastic
+            return out
+        # first order ([stressBCstatic] expanded in a): the O(1) response's curvatures load the
+        # layer at O(a) (``perturbation``)
+        t_hat, n_hat = loads.transforms(g.s)
+        u_hat, w_hat = layer.surface_response(g.s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential)
+        k_u, k_w = parts.spectra(g.s)
+        curv = np.stack([-(g.s * g.s) * (u_hat - k_u), -(g.s * g.s) * (w_hat - k_w)]) * g.phase
+        curv[:, -1] = 0.0
+        curv_u, curv_w = g.fft.inverse(curv)
+        gx = self.profile(g.x + shift)
+        g_lr = self.profile(np.array([-g.r, g.r]) + shift)
+        first = graded_tension_loads(g.x, g.dx, g.s, loads, parts, curv_u, curv_w, gx, g_lr[0],
+                                     g_lr[1], nd.sigma, nd.k2, g.fft.forward, g.cache)
+        loads = loads + first.loads.scaled(a)
+        t_hat, n_hat = loads.transforms(g.s)
+        t_hat = t_hat + a * first.t_extra
+        n_hat = n_hat + a * first.n_extra
+        u_hat, w_hat = layer.surface_response(g.s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential,
+                                         extra_log_w=tuple(a * b for b in first.log_w),
+                                         extra_log_u=tuple(a * b for b in first.log_u))
+        return _uniform_energies(g, nd, loads, t_hat, n_hat, u_hat, w_hat, parts,
+                                 nd.sigma + a * gx, rheology, modulus, volume)
+
+    def unit_responses(self, g, nd, loads, *, settings=None, warm=None):
+        if self.model != "full":
+            raise ValueError("load bases need the full model (first order is not linear in "
+                             "the loads at fixed contact lines)")
+        a = self.amplitude
+        gx = seam_tapered_profile(self.profile, g.x, 0.5 * g.big_x, g.r)
+        g_lr = self.profile(np.array([-g.r, g.r]))
+        warm = {} if warm is None else warm
+        tol = 1e-12 if settings is None else settings.solver_tol
+        items, iterations = [], 0
+        for j, ld in enumerate(loads):
+            sol = solve_full_tension(g.x, g.dx, g.s, ld, nd.sigma, nd.k2, gx, g_lr, a,
+                                     g.p_normal, g.p_tangential, g.fft, tol=tol, cache=g.cache,
+                                     warm=warm.setdefault(("tension", g.n, j), {}))
+            iterations += sol.iterations
+            k_u, k_w = sol.parts.spectra(g.s)
+            items.append((ld, None, None, k_u + sol.rem_u, k_w + sol.rem_w, sol.parts))
+
+        def energy_of(p):
+            return elastic_energy_local(g.ds, g.s, p[3], p[4], p[5], g.nk - 1)
+
+        def many(combos):
+            return elastic_energy_local_many(g.ds, g.s, [c[3] for c in combos],
+                                             [c[4] for c in combos], [c[5] for c in combos],
+                                             g.nk - 1)
+        return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations)
+
+
+@dataclass(frozen=True)
+class GradedModulus(Substrate):
+    """G(x) = G (1 + amplitude g~(x)) (nondimensional amplitude, in units of the mean G);
+    ``profile(x)`` returns g~ at positions x (in h), ``slope(x)`` its derivative.  ``model``:
+    "first_order" (``stiffness``) or "full" (all orders)."""
+
+    amplitude: float
+    profile: object
+    model: str = "first_order"
+    slope: object = None
+    kind = "shear_modulus"
+
+    @property
+    def uses_load_bases(self) -> bool:
+        return self.model == "full"
+
+    def solver_tolerance(self, tolerance):
+        # the bases' energies enter the R model through differences over 1e-3 R, so the
+        # solver's error in them must stay far below what that model resolves; the modulus
+        # solves are dearer per digit than the surface-energy ones
+        return max(1e-12, min(1e-8, 1e-5 * tolerance))
+
+    def respond(self, g, nd, loads, *, rheology=None, shift=0.0, volume=False, work_check=True,
+                warm=None, solver_tol=1e-13):
+        a = self.amplitude
+        profile = self.profile
+        shifted = (lambda xx: profile(xx + shift))
+        modulus = _modulus(g, rheology)
+        t_hat, n_hat = loads.transforms(g.s)
+        u_hat, w_hat = layer.surface_response(g.s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
+        if rheology is not None:
+            # first order, or (model "full") all orders: the rest of the series by GMRES
+            moving = moving_stiffness_first_order(
+                g.x, g.dx, g.s, loads, nd, shifted, rheology, fft_factory=g.fft_factory,
+                check=work_check, full_amplitude=a if self.model == "full" else None,
+                tol=solver_tol, warm=warm)
+            u_hat = u_hat + a * moving.u_hat
+            w_hat = w_hat + a * moving.w_hat
+            parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal,
+                                             g.p_tangential,
+                                             extra_log_w=tuple(a * b for b in moving.log_w),
+                                             extra_log_u=tuple(a * b for b in moving.log_u))
+            # the a^0 terms are the uniform layer's
+            e_el, drag_paper, drag_work = energy.travelling_energy_and_drag(
+                g.s, t_hat, n_hat, u_hat, w_hat, modulus, loads, nd.sigma, nd.kappa,
+                rheology.tau, rheology.exponent)
+            e_el = moving.energy(a, e_el)
+            drag_paper = moving.drag(a, drag_paper)
+            # the loads' work rate less the frozen state's non-dissipative rate
+            # (stiffness_moving)
+            drag_work = (drag_work + a * moving.work_tail - 2.0 * moving.frozen_power_excess(a)
+                         if work_check else np.nan)
+            return LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, parts, nd.sigma, e_el, e_el,
+                                 np.nan, drag_paper, drag_work)
+        if self.model == "full":
+            # first order on this grid (surface fields only) ...
+            stiff = stiffness_first_order(g.x, g.dx, g.s, loads, nd, shifted, g.fft.forward,
+                                          g.fft.inverse, interior=False,
+                                          fft_factory=g.fft_factory, energies=False)
+            u_hat = u_hat + a * stiff.u_hat
+            w_hat = w_hat + a * stiff.w_hat
+            # ... plus the rest of the series, smooth, on the grid with 1/MODULUS_COARSENING of
+            # the points (same domain, same wavenumbers)
+            n_c = g.n // MODULUS_COARSENING
+            dx_c = MODULUS_COARSENING * g.dx
+            x_c = dx_c * (np.arange(n_c) - n_c // 2)
+            corr = full_modulus_correction(x_c, dx_c, g.s[: n_c // 2 + 1], loads, nd.sigma,
+                                           nd.k2, shifted, a, g.fft_factory, tol=solver_tol,
+                                           warm=warm)
+            kc = corr.delta_u.size
+            u_hat = u_hat.copy()
+            w_hat = w_hat.copy()
+            u_hat[:kc] += corr.delta_u
+            w_hat[:kc] += corr.delta_w
+            moduli = tuple(float(1.0 + a * v) for v in shifted(np.array([-g.r, g.r])))
+            parts = SingularParts.from_local_tensions(loads, (nd.sigma, nd.sigma), nd.k2,
+                                                      g.p_normal, g.p_tangential, moduli)
+            e_el = elastic_energy_modulus(g.ds, g.s, t_hat, n_hat, u_hat, w_hat, nd.sigma,
+                                          nd.kappa, parts, moduli, g.nk - 1)
+            return LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, parts, nd.sigma, e_el, e_el,
+                                 e_el)
+        stiff = stiffness_first_order(g.x, g.dx, g.s, loads, nd, shifted, g.fft.forward,
+                                      g.fft.inverse, interior=True, fft_factory=g.fft_factory)
+        u_hat = u_hat + a * stiff.u_hat
+        w_hat = w_hat + a * stiff.w_hat
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential,
+                                         extra_log_w=tuple(a * b for b in stiff.log_w),
+                                         extra_log_u=tuple(a * b for b in stiff.log_u))
+        e_el = stiff.energy(a)
+        return LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, parts, nd.sigma, e_el, e_el,
+                             stiff.energy_clapeyron(a))
+
+    def unit_responses(self, g, nd, loads, *, settings=None, warm=None):
+        if self.model != "full":
+            raise ValueError("load bases need the full model (first order is not linear in "
+                             "the loads at fixed contact lines)")
+        a = self.amplitude
+        profile = self.profile
+        moduli = tuple(float(1.0 + a * v) for v in profile(np.array([-g.r, g.r])))
+        response = layer.SurfaceResponse(g.s, nd.sigma, nd.kappa)
+        n_c = g.n // MODULUS_COARSENING
+        dx_c = MODULUS_COARSENING * g.dx
+        x_c = dx_c * (np.arange(n_c) - n_c // 2)
+        nz, delta = (settings.modulus_nodes if settings is not None else None) or (None, None)
+        tol = 1e-12 if settings is None else settings.solver_tol
+        warm = {} if warm is None else warm
+        corrs = full_modulus_corrections(x_c, dx_c, g.s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
+                                         profile, a, g.fft_factory, tol=tol,
+                                         warm=warm.setdefault("modulus", {}), nz=nz, delta=delta)
+        items = []
+        for ld, corr in zip(loads, corrs):
+            t_hat, n_hat = ld.transforms(g.s)
+            u_hat, w_hat = response(t_hat, n_hat)
+            stiff = stiffness_first_order(g.x, g.dx, g.s, ld, nd, profile, g.fft.forward,
+                                          g.fft.inverse, interior=False,
+                                          fft_factory=g.fft_factory, energies=False)
+            u_hat = u_hat + a * stiff.u_hat
+            w_hat = w_hat + a * stiff.w_hat
+            kc = corr.delta_u.size
+            u_hat[:kc] += corr.delta_u
+            w_hat[:kc] += corr.delta_w
+            parts = SingularParts.from_local_tensions(ld, (nd.sigma, nd.sigma), nd.k2,
+                                                      g.p_normal, g.p_tangential, moduli)
+            items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
+
+        def energy_of(p):
+            return elastic_energy_modulus(g.ds, g.s, p[1], p[2], p[3], p[4], nd.sigma, nd.kappa,
+                                          p[5], moduli, g.nk - 1)
+
+        def many(combos):
+            return elastic_energy_modulus_many(g.ds, g.s, [c[1] for c in combos],
+                                               [c[2] for c in combos], [c[3] for c in combos],
+                                               [c[4] for c in combos], nd.sigma, nd.kappa,
+                                               [c[5] for c in combos], moduli, g.nk - 1)
+        return UnitResponses(items, energy_of, many, nd.sigma, corrs[0].iterations)
+
+
+def substrate_of(graded) -> Substrate:
+    """The variant that models ``graded`` (None or a zero amplitude: the uniform layer -- no
+    gradient work when a = 0)."""
+    if graded is None or graded.amplitude == 0.0:
+        return UNIFORM
+    return graded
+
+
+def _modulus(g: GridSetup, rheology):
+    """g(s)/G per mode on a travelling layer ([uwhat_moving]); 1 in statics."""
+    return 1.0 if rheology is None else layer.complex_modulus(g.s, rheology.tau,
+                                                               rheology.exponent)
+
+
+def _uniform_energies(g, nd, loads, t_hat, n_hat, u_hat, w_hat, parts, tension, rheology,
+                      modulus, volume) -> LayerResponse:
+    """The elastic energy of a response on a uniform layer carrying ``loads`` (also the paper's
+    first-order graded tension, whose O(a) loads the uniform layer carries): the Clapeyron form
+    [Eelastic_FT] (``volume``: also the volume form), or on a travelling layer [Eel_moving] with
+    [Psolid2] and the loads' work rate."""
+    out = LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, parts, tension, 0.0)
+    if rheology is None:
+        out.energy_elastic = energy.elastic_energy_boundary(g.ds, g.s, t_hat, n_hat, u_hat, w_hat,
+                                                            nd.sigma, nd.kappa, loads, g.nk)
+        if volume:
+            a_, b_, c_, d_ = layer.interior_coefficients(g.s[1:], t_hat[1:], n_hat[1:], nd.sigma,
+                                                         nd.kappa)
+            dens = layer.volume_energy_density(g.s[1:], a_, b_, c_, d_)
+            out.energy_elastic_volume = energy.elastic_energy_volume(g.ds, g.s, dens, t_hat[0],
+                                                                     loads, nd.sigma, nd.kappa,
+                                                                     g.nk)
+        return out
+    out.energy_elastic, out.drag_paper, out.drag_work = energy.travelling_energy_and_drag(
+        g.s, t_hat, n_hat, u_hat, w_hat, modulus, loads, nd.sigma, nd.kappa, rheology.tau,
+        rheology.exponent)
+    out.energy_elastic_volume = out.energy_elastic
+    return out
+
+
+__all__ = ["GridSetup", "LayerResponse", "UnitResponses", "Substrate", "UniformLayer", "UNIFORM",
+           "GradedTension", "GradedModulus", "substrate_of"]
