@@ -88,3 +88,32 @@ def test_a_new_variant_through_a_load_basis_is_the_rescaled_uniform_layer():
     e_ref = ref.energies(c / C)
     assert e_new[0] == pytest.approx(C * e_ref[0], rel=1e-11)       # E_el
     assert e_new[1] == pytest.approx(C * e_ref[1], rel=1e-11)       # E_solid (tension sigma)
+
+
+def test_a_new_energy_functional_is_one_row(monkeypatch):
+    """A functional added to ``functionals.FUNCTIONALS`` alone is minimised by the static
+    solver: E_total - W/2 (the quadratic solid energy's stored part, by Clapeyron) must lie
+    between the paper's functional and F = E_total - W at the same state, and its uniform
+    stationary symmetric angle between theirs (paper 96.387 deg > F 94.761 deg on 1 kPa); like
+    F it curves down along the asymmetry there, which the solver reports in its own words."""
+    import math
+
+    from softdrop_cli.physics import functionals
+    from softdrop_cli.physics.params import StaticScene
+    from softdrop_cli.physics.statics import solve_equilibrium
+
+    row = functionals.Functional("half_work", "E_total - W/2",
+                                 lambda el, so, li, w, ld: (el + so + li) - 0.5 * w,
+                                 uses_work=True)
+    monkeypatch.setitem(functionals.FUNCTIONALS, "half_work", row)
+    state = evaluate(ND, 1.6, 1.6, Grid(2048, 64), lambda n: real_fft(n))
+    assert state.functional("half_work") == pytest.approx(
+        0.5 * (state.functional("paper") + state.functional("free_energy")), rel=1e-14)
+    base = StaticScene(50e-6, 1000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064)
+    angles = {}
+    for name in ("paper", "half_work"):
+        st = solve_equilibrium(replace(base, energy_functional=name), tolerance=1e-4)
+        assert st.status == ("ok" if name == "paper" else "unstable"), st.message
+        angles[name] = math.degrees(st.theta_left_rad)
+    assert "E_total - W/2 curves down" in st.message
+    assert 94.761 < angles["half_work"] < angles["paper"] - 0.1

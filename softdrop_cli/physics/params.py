@@ -8,8 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .functionals import FUNCTIONALS
+
 #: the functionals the contact angles can minimise (``StaticScene.energy_functional``)
-ENERGY_FUNCTIONALS = ("paper", "free_energy", "deformed_arc")
+ENERGY_FUNCTIONALS = tuple(FUNCTIONALS)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from .geometry import droplet_arc
 from .loads import ContactLoads
 from .substrate import GradedModulus, GradedTension, GridSetup, substrate_of
 from .energy import solid_surface_energy
+from .functionals import energy_functional
 from .work import box_integral, deformed_liquid_arc, work_of_loads
 
 
@@ -90,13 +91,9 @@ class StateFields:
     def functional(self, name: str = "paper") -> float:
         """The minimised functional (docs/model.md 7.1): "paper" E_total [Edef],
         "free_energy" F = E_total - W, "deformed_arc" E_el + E_solid + gamma L_def."""
-        if name == "paper":
-            return self.energy_total
-        if name == "free_energy":
-            return self.energy_total - self.work_of_loads
-        if name == "deformed_arc":
-            return self.energy_elastic + self.energy_solid + self.energy_liquid_deformed
-        raise ValueError(f"energy functional {name!r}: allowed paper, free_energy, deformed_arc")
+        return energy_functional(name).value(self.energy_elastic, self.energy_solid,
+                                             self.energy_liquid, self.work_of_loads,
+                                             self.energy_liquid_deformed)
 
     @property
     def energy_total(self) -> float:

@@ -54,6 +54,7 @@ from .params import StaticScene
 from .profiles import PROFILES, profile_values
 from .basis import (BasisSettings, LoadBasis, angles_at, build_basis, combine_parts,
                     load_coefficients)
+from .functionals import energy_functional
 from .work import check_functional, deformed_liquid_arc
 from .state import Grid, Nondim, StateFields, evaluate
 from .substrate import GradedModulus, GradedTension, substrate_of
@@ -411,12 +412,12 @@ def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = Fals
     arc = droplet_arc(tl, tr, nd.area, nd.gamma)
     c = load_coefficients(tl, tr, nd.gamma, arc.pressure)
     problem.n_evaluations += 1
-    out = b.energies(c, keep=keep or problem.functional == "deformed_arc")
-    e_total = out[0] + out[1] + nd.gamma * arc.arc_length
-    if problem.functional == "free_energy":
-        e_total -= b.work_of_loads(c)
-    elif problem.functional == "deformed_arc":
-        e_total += nd.gamma * (_basis_arc(b, c, out[3], nd) - arc.arc_length)
+    f = energy_functional(problem.functional)
+    out = b.energies(c, keep=keep or f.uses_deformed_arc)
+    e_total = f.value(out[0], out[1], nd.gamma * arc.arc_length,
+                      b.work_of_loads(c) if f.uses_work else float("nan"),
+                      nd.gamma * _basis_arc(b, c, out[3], nd) if f.uses_deformed_arc
+                      else float("nan"))
     return e_total, tl, tr, arc, (out if keep else out[:3])
 
 
@@ -434,8 +435,7 @@ def _basis_arc(b: LoadBasis, c, fields, nd: Nondim, strict: bool = True) -> floa
 
 
 def _functional_name(problem: _Problem) -> str:
-    return {"free_energy": "the free energy F = E_total - W",
-            "deformed_arc": "E_el + E_solid + gamma L_def"}.get(problem.functional, "E_total")
+    return energy_functional(problem.functional).description
 
 
 class _Unstable(Exception):
@@ -950,10 +950,11 @@ def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: floa
     problem.basis_solves += 1
     c = load_coefficients(theta_l, theta_r, nd.gamma, arc.pressure)
     e_el, e_s, _, fields = b.energies(c, keep=True)
-    if problem.functional == "deformed_arc":
-        return e_el + e_s + nd.gamma * _basis_arc(b, c, fields, nd)
-    work = b.work_of_loads(c) if problem.functional == "free_energy" else 0.0
-    return e_el + e_s + nd.gamma * arc.arc_length - work
+    f = energy_functional(problem.functional)
+    return f.value(e_el, e_s, nd.gamma * arc.arc_length,
+                   b.work_of_loads(c) if f.uses_work else float("nan"),
+                   nd.gamma * _basis_arc(b, c, fields, nd) if f.uses_deformed_arc
+                   else float("nan"))
 
 
 @single_blas_thread

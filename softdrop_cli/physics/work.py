@@ -35,15 +35,14 @@ from scipy import special
 
 from .energy import split_trapezoid
 from .loads import ContactLoads
+from .functionals import energy_functional
 from .params import ENERGY_FUNCTIONALS
 from .surface import SingularParts
 
 
 def check_functional(name: str) -> str:
     """``name`` if it is one of ENERGY_FUNCTIONALS, else ValueError naming the allowed ones."""
-    if name not in ENERGY_FUNCTIONALS:
-        raise ValueError(f"energy functional {name!r}: allowed {', '.join(ENERGY_FUNCTIONALS)}")
-    return name
+    return energy_functional(name).name
 
 
 def _kink_integral(jump: float, log: float, p: float, length: float) -> float:
