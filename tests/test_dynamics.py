@@ -167,7 +167,9 @@ def test_velocity_hard_cases_finite_or_clear_status(g_pa, t_v, n):
 def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
     """driving_force_N_m = -dE_total/dX at rest (the force the asymmetry stands for) is the
     limit of the moving droplet's release rate per unit speed as v -> 0 (same model, same
-    angles): to 1e-8 relative at v t_v / h = 1e-12, and it points along the motion."""
+    angles): to 1e-8 relative at v t_v / h = 1e-12 on the tolerance-1e-8 grid (the two code
+    paths differ by their discretisation: 9e-8 on the tolerance-1e-6 grid), and it points
+    along the motion."""
     import math
 
     from softdrop_cli.physics.dynamics import TravellingDroplet, droplet_velocity
@@ -176,12 +178,12 @@ def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
 
     scene = StaticScene(50e-6, 1e3, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
                         Gradient("surface_energy", 0.002, 50e-6))
-    res = droplet_velocity(scene, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-6, **FO)
+    res = droplet_velocity(scene, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-8, **FO)
     assert res.status == "moving"
     force, err = res.driving_force_N_m, res.error_estimate["driving_force_N_m"]
     assert 0 < err < 0.05 * abs(force)
     assert math.copysign(1, force) == res.direction
-    drop = TravellingDroplet(_Problem(scene, 1e-6, None), res.static.theta_left_rad,
+    drop = TravellingDroplet(_Problem(scene, 1e-8, None), res.static.theta_left_rad,
                              res.static.theta_right_rad, 2 / 3, 2.0)
     slow = drop.balance(1e-12)[0] * scene.shear_modulus_Pa * scene.thickness_m
     assert slow == pytest.approx(force, rel=1e-8)

@@ -44,16 +44,20 @@ def spacing_study():
     return dx, runs, ref
 
 
-@pytest.mark.parametrize("name", ["energy_solid", "energy_elastic"])
-def test_order_of_convergence_in_grid_spacing(spacing_study, name):
-    """Third order in dx: kink subtraction + Navot end-point terms (solid surface) and the
-    analytic half-space tail (elastic).  Plain truncation would be first/second order."""
+@pytest.mark.parametrize("name,first,overall,bound", [("energy_solid", 4.0, 3.2, 1e-9),
+                                                        ("energy_elastic", 4.5, 3.5, 1e-12)])
+def test_order_of_convergence_in_grid_spacing(spacing_study, name, first, overall, bound):
+    """Fourth order in dx: kinks to O(s^-4) and the Navot end-point terms to xi^2 log^2 xi
+    (solid surface), the analytic half-space tail (elastic).  Measured: solid 4.5, 4.2 over the
+    first three spacings, then 3.0, 2.4 at a floor of ~2e-10 relative (slope 3.53 overall);
+    elastic 5.2, 5.4, 3.8 down to 6e-14 (slope 3.95).  With the two-term kinks the solid energy
+    was third order (2.5-2.98); plain truncation would be first/second order."""
     dx, runs, ref = spacing_study
     err = np.array([abs(getattr(r, name) - getattr(ref, name)) for r in runs])
-    slope = loglog_slope(dx, err)
-    assert slope > 2.6, (slope, err)
-    # absolute bound at n = 2^15, dx = 2.4e-3 h: the study gives err ~ 0.9 (dx/h)^3 E/|E|... < 1e-7
-    assert err[-1] / abs(getattr(ref, name)) < 2e-7
+    assert loglog_slope(dx[:3], err[:3]) > first, err
+    assert loglog_slope(dx, err) > overall, err
+    # absolute bound at n = 2^15, dx = 2.4e-3 h
+    assert err[-1] / abs(getattr(ref, name)) < bound
 
 
 def test_order_of_convergence_in_domain_width():

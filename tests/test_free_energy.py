@@ -78,12 +78,13 @@ def clapeyron_defect(scene, model, tol, grid_level=0, angles=ANGLES):
 # --- Clapeyron: W = 2 x the stored quadratic energy ------------------------------------------
 
 def test_clapeyron_uniform_layer():
-    """Measured (tolerance 1e-8 grids): 6.6e-9 on the fine grid, 5e-8 on half the points
-    (order ~3, the quadrature of S_q at the kinks); W itself moves by 3e-9 between them."""
+    """Measured (tolerance 1e-8 grids, 12288 points): 8.4e-9 on the fine grid, 2.7e-8 on half
+    the points (the quadrature of S_q at the kinks, fourth order up to logarithms but not yet
+    asymptotic there: 2e-8, 4.2e-9, 6.6e-10 at 64, 128, 256 steps per R on a fixed domain)."""
     fine = clapeyron_defect(PAPER, "first_order", 1e-8)
     coarse = clapeyron_defect(PAPER, "first_order", 1e-8, grid_level=1)
     assert abs(fine) < 3e-8
-    assert abs(coarse) / abs(fine) > 4.0
+    assert abs(coarse) / abs(fine) > 2.5
 
 
 @pytest.mark.slow
@@ -298,10 +299,10 @@ def test_deformed_arc_flat_and_rigid_motion():
 
 def test_deformed_arc_to_first_order_is_minus_the_work():
     """d/d eps [gamma L_def(eps v)] at eps = 0 is -W(v) for the computed field v of a
-    symmetric state: the free energy's -W is the deformed arc's first-order term.  Measured
-    relative differences 1.3e-6, 1.7e-7, 2.1e-8 on the tolerance-1e-6 grids with 1/4, 1/2 and
-    all the points (third order: the corrected quadrature of the wetted area; the plain
-    polygon area gives 2.6e-4, 6.5e-5, 1.6e-5, second order)."""
+    symmetric state: the free energy's -W is the deformed arc's first-order term.  Measured on
+    the tolerance-1e-6 grid (4096 points): relative difference 2e-8 with the corrected quadrature
+    of the wetted area (fourth order up to logarithms), 3.1e-4 with the plain polygon area
+    (second order)."""
     from softdrop_cli.physics.basis import combine_parts
     from softdrop_cli.physics.work import deformed_liquid_arc
 
@@ -319,7 +320,8 @@ def test_deformed_arc_to_first_order_is_minus_the_work():
     slope = (arc(h) - arc(-h)) / (2 * h)
     assert slope == pytest.approx(-st.work_of_loads, rel=1e-7)
     plain = (arc(h, False) - arc(-h, False)) / (2 * h)
-    assert plain == pytest.approx(-st.work_of_loads, rel=3e-5)
+    assert plain == pytest.approx(-st.work_of_loads, rel=1e-3)
+    assert abs(plain + st.work_of_loads) > 100 * abs(slope + st.work_of_loads)
     # the state's own deformed arc is the corrected one
     assert st.energy_liquid_deformed == pytest.approx(arc(1.0), rel=1e-14)
 

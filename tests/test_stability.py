@@ -42,11 +42,16 @@ def test_a_saddle_of_the_functional_is_reported_unstable():
     assert "no stable equilibrium" in st.message and "J/m per rad^2" in st.message
     # the stationary symmetric state is reported (a saddle, not nothing)
     assert st.theta_left_rad == st.theta_right_rad
-    assert math.degrees(st.theta_left_rad) == pytest.approx(90.876, abs=1e-3)
+    # ... to its own error estimate: against the same solve at tolerance 1e-6 (measured
+    # 90.874804 +- 1.5e-4 and 90.874932 +- 1.3e-6 deg; converged 90.8749323 at 1e-8)
+    fine = solve_equilibrium(sc, tolerance=1e-6)
+    assert fine.status == "unstable"
+    assert abs(st.theta_left_rad - fine.theta_left_rad) <= (
+        st.error_estimate["theta_left_rad"] + fine.error_estimate["theta_left_rad"])
     # the oracle: direct evaluations curve down along the asymmetry, by the amount the message
     # states (E'' along Delta theta = second difference / (2 d)^2)
     d = math.radians(1.0)
-    d2 = antisymmetric_second_difference(sc, math.radians(90.876))
+    d2 = antisymmetric_second_difference(sc, fine.theta_left_rad)
     assert d2 < 0
     stated = float(st.message.split("d2E/dDelta_theta2 = ")[1].split()[0])
     assert stated == pytest.approx(d2 / (2 * d) ** 2, rel=0.05)

@@ -45,8 +45,8 @@ def test_rigid_liquid_energy_minimum_is_half_disc():
 
 @pytest.fixture(scope="module")
 def converged():
-    """Converged reference on the paper's scene (tolerance 1e-10: 4e5 points, ~6 s)."""
-    return solve_equilibrium(PAPER, tolerance=1e-10)
+    """Converged reference on the paper's scene (tolerance 1e-11: 98304 points, ~3 s)."""
+    return solve_equilibrium(PAPER, tolerance=1e-11)
 
 
 @pytest.mark.parametrize("tol", [1e-6, 1e-8])

@@ -8,8 +8,11 @@ Nondimensional (lengths / h).  Length scales of a uniform scene:
 * the decay length of the fields beyond the droplet, 1/lambda, lambda the imaginary part of the
   response's nearest complex pole (``decay_rate_estimate``).
 
-The grid spacing follows the observed third-order convergence of the energies (tests assert it):
-relative error ~ C (dx / l)^3 with l the smallest scale, C ~ 0.5 calibrated on the paper's scene;
+The grid spacing follows the observed fourth-order convergence of the energies (kinks to
+O(s^-4) and the Navot end-point terms to xi^2 log^2 xi; tests assert the order): relative error
+~ C (dx / l)^4 with l the smallest scale, C = 0.085 calibrated on the paper's scene so that the
+equilibrium angle's error is ~7 tolerance degrees (the full modulus model converges at third
+order with a smaller constant: the same rule keeps it within that);
 the domain half-width is R + ln(1/tol)/lambda with a safety factor.  ``statics`` checks both
 a posteriori (a second, coarser grid for the discretisation error; the field amplitude at the
 domain edge for the periodic images) and refines when the check fails.
@@ -82,7 +85,9 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
     return err, np.where(asymptotic, p, np.nan)
 
 
-ERROR_CONSTANT = 0.5
+ERROR_CONSTANT = 0.085
+CONVERGENCE_ORDER = 4.0
+MIN_STEPS = 16        # grid steps per R on the finest grid (4 on the coarsest of three)
 MAX_POINTS = 2**22
 
 
@@ -105,11 +110,11 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
     if not (0.0 < tolerance < 1.0):
         raise ValueError("tolerance must lie in (0, 1)")
     scale = min(sigma / 2.0, kappa / 2.0, half_width, 1.0, profile_length)
-    dx_target = scale * (tolerance / ERROR_CONSTANT) ** (1.0 / 3.0) / refine
+    dx_target = scale * (tolerance / ERROR_CONSTANT) ** (1.0 / CONVERGENCE_ORDER) / refine
     decay = decay_rate_estimate(sigma if decay_sigma is None else decay_sigma,
                                 kappa if decay_kappa is None else decay_kappa)
     half_x = domain_factor * (half_width + far_field_power * math.log(1.0 / tolerance) / decay + 2.0)
-    m = max(8, 4 * math.ceil(half_width / dx_target / 4.0))     # /4 keeps two coarsenings exact
+    m = max(MIN_STEPS, 4 * math.ceil(half_width / dx_target / 4.0))   # /4: two coarsenings exact
     dx = half_width / m
     n_needed = max(2 * math.ceil(half_x / dx), 4 * m)
     if n_needed > max_points:

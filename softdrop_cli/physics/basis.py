@@ -54,7 +54,8 @@ def combine_parts(parts: list[SingularParts], c) -> SingularParts:
     def lines(attr, i):
         ks = [getattr(p, attr)[i] for p in parts]
         return LineKink(ks[0].x0, float(sum(cj * k.jump for cj, k in zip(c, ks))),
-                        float(sum(cj * k.log for cj, k in zip(c, ks))))
+                        float(sum(cj * k.log for cj, k in zip(c, ks))),
+                        float(sum(cj * k.c4 for cj, k in zip(c, ks))))
 
     return SingularParts(p0.p_normal, p0.p_tangential,
                          (lines("w_lines", 0), lines("w_lines", 1)),
@@ -188,7 +189,8 @@ def stacked_parts(parts: list[SingularParts]) -> SingularParts:
 
     def lines(attr, i):
         ks = [getattr(p, attr)[i] for p in parts]
-        return LineKink(ks[0].x0, col([k.jump for k in ks]), col([k.log for k in ks]))
+        return LineKink(ks[0].x0, col([k.jump for k in ks]), col([k.log for k in ks]),
+                        col([k.c4 for k in ks]))
 
     return SingularParts(p0.p_normal, p0.p_tangential,
                          (lines("w_lines", 0), lines("w_lines", 1)),

@@ -130,39 +130,70 @@ def arc_length_excess(u_x, w_x):
     return a / (np.sqrt(1.0 + a) + 1.0)
 
 
-# zeta(-1) = -1/12 and zeta'(-1) = 1/12 - ln(Glaisher's A): Navot's end-point terms for xi log xi
+# Navot's end-point terms (the trapezoid rule on [0, inf) for f = xi^k log^j xi): zeta(-1) = -1/12,
+# zeta'(-1) = 1/12 - ln(Glaisher's A); zeta(-2) = 0, zeta'(-2) = -zeta(3)/(4 pi^2),
+# zeta''(-2) = -(zeta(3)/(2 pi^2)) (ln 2 pi - psi(3) - zeta'(3)/zeta(3)) (functional equation)
 _ZETA_M1 = -1.0 / 12.0
 _DZETA_M1 = -0.16542114370045092
+_DZETA_M2 = -0.03044845705839327
+_DDZETA_M2 = -0.06576351618742518
+_FIT_POINTS = 4
 
 
-def _endpoint_correction(f_side, f0, a, h):
-    """(trapezoid - integral) on [x0, inf) for f = f0 + f1 xi + a xi log xi + O(xi^2 log xi).
+def _fit_matrix(h: float) -> np.ndarray:
+    """Inverse of the fit g(jh) = f1 xi + c_L xi^2 log xi + f2 xi^2 + f3 xi^3, j = 1..4."""
+    xi = h * np.arange(1, _FIT_POINTS + 1)
+    basis = np.stack([xi, xi * xi * np.log(xi), xi * xi, xi**3], axis=1)
+    return np.linalg.inv(basis)
 
-    Euler-Maclaurin with Navot's generalisation: -(h^2/12) f1 + a h^2 (zeta(-1) log h - zeta'(-1)).
-    f1 is fitted from the three grid values next to the node after removing the xi log xi term.
+
+def _endpoint_correction(f_side, f0, a, h, c_ll=0.0):
+    """(trapezoid - integral) on [x0, inf) for f = f0 + f1 xi + a xi log xi + c_L xi^2 log xi
+    + c_LL xi^2 log^2 xi + f2 xi^2 + O(xi^3 log^2 xi).
+
+    Euler-Maclaurin with Navot's generalisation (docs/method.md 3):
+    -(h^2/12) f1 + a h^2 (zeta(-1) log h - zeta'(-1)) - c_L h^3 zeta'(-2)
+    + c_LL h^3 (zeta''(-2) - 2 zeta'(-2) log h); the xi^2 term adds nothing at O(h^3).  a and
+    c_LL are known analytically; f1 and c_L are fitted from the four grid values next to the
+    node after removing them (with only three values given, the older third-order rule: f1
+    alone, c_L = c_LL = 0).
     """
-    xi = h * np.arange(1, 4)
-    g = f_side - f0 - a * xi * np.log(xi)
-    # interpolate g = f1 xi + f2 xi^2 + f3 xi^3 at xi = h, 2h, 3h
-    f1 = (18.0 * g[0] - 9.0 * g[1] + 2.0 * g[2]) / (6.0 * h)
-    return -(h * h / 12.0) * f1 + a * h * h * (_ZETA_M1 * np.log(h) - _DZETA_M1)
+    f_side = np.asarray(f_side, dtype=float)
+    if f_side.size < _FIT_POINTS:
+        xi = h * np.arange(1, 4)
+        g = f_side[:3] - f0 - a * xi * np.log(xi)
+        f1 = (18.0 * g[0] - 9.0 * g[1] + 2.0 * g[2]) / (6.0 * h)
+        return -(h * h / 12.0) * f1 + a * h * h * (_ZETA_M1 * np.log(h) - _DZETA_M1)
+    xi = h * np.arange(1, _FIT_POINTS + 1)
+    lx = np.log(xi)
+    g = f_side[:_FIT_POINTS] - f0 - a * xi * lx - c_ll * (xi * lx) ** 2
+    f1, c_l = (_fit_matrix(h) @ g)[:2]
+    lh = np.log(h)
+    return (-(h * h / 12.0) * f1 + a * h * h * (_ZETA_M1 * lh - _DZETA_M1)
+            - c_l * h**3 * _DZETA_M2 + c_ll * h**3 * (_DDZETA_M2 - 2.0 * _DZETA_M2 * lh))
 
 
-def split_trapezoid(dx, f, line_nodes, one_sided, log_coeffs):
+def split_trapezoid(dx, f, line_nodes, one_sided, log_coeffs, log2_coeffs=None):
     """int f dx on the periodic grid for f smooth except at the nodes ``line_nodes``.
 
     At each node j, f has the one-sided limits ``one_sided[i]`` = (f(x_j-), f(x_j+)) and, on
     either side, a xi log xi term with coefficients ``log_coeffs[i]`` = (a_left, a_right), xi >= 0
-    the distance from the node.  The integral is split at each node into one-sided pieces; each
-    gets the Euler-Maclaurin/Navot end-point correction, which makes the rule third order in dx
-    instead of O(dx^2 log dx).  (The value f[j] itself is not used.)
+    the distance from the node, and (``log2_coeffs[i]``, optional) a xi^2 log^2 xi term.  The
+    integral is split at each node into one-sided pieces; each gets the Euler-Maclaurin/Navot
+    end-point correction (``_endpoint_correction``): with ``log2_coeffs`` the rule is fourth
+    order in dx up to logarithms, without it third order, instead of O(dx^2 log dx).  (The
+    value f[j] itself is not used.)
     """
     total = np.sum(f)
-    for j, limits, coeffs in zip(line_nodes, one_sided, log_coeffs):
+    if log2_coeffs is None:
+        log2_coeffs = [None] * len(line_nodes)
+    for j, limits, coeffs, c2 in zip(line_nodes, one_sided, log_coeffs, log2_coeffs):
         total -= f[j]
-        for f0, a, side in ((limits[0], coeffs[0], f[j - 1:j - 4:-1]),
-                            (limits[1], coeffs[1], f[j + 1:j + 4])):
-            total += 0.5 * f0 - _endpoint_correction(side, f0, a, dx) / dx
+        k = _FIT_POINTS if c2 is not None else 3
+        c2 = (0.0, 0.0) if c2 is None else c2
+        for f0, a, cll, side in ((limits[0], coeffs[0], c2[0], f[j - 1:j - 1 - k:-1]),
+                                 (limits[1], coeffs[1], c2[1], f[j + 1:j + 1 + k])):
+            total += 0.5 * f0 - _endpoint_correction(side, f0, a, dx, cll) / dx
     return dx * total
 
 
@@ -183,17 +214,20 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
     """
     ups = np.broadcast_to(np.asarray(tension, dtype=float), u_x.shape)
     f = ups * arc_length_excess(u_x, w_x)
-    limits, coeffs = [], []
+    limits, coeffs, coeffs2 = [], [], []
     for j, sides, logs in zip(line_nodes, _one_sided_slopes(u_x, w_x, line_nodes, half_jumps),
                               log_coeffs):
-        lim, co = [], []
+        lim, co, co2 = [], [], []
         for (ux0, wx0), (au, aw) in zip(sides, logs):
             lim.append(ups[j] * arc_length_excess(ux0, wx0))
             dl = np.sqrt((1.0 + ux0) ** 2 + wx0**2)
             co.append(ups[j] * ((1.0 + ux0) * au + wx0 * aw) / dl)
+            # (1/2) Hessian of the arc length on the xi log xi parts of the slopes
+            co2.append(ups[j] * (wx0 * au - (1.0 + ux0) * aw) ** 2 / (2.0 * dl**3))
         limits.append(lim)
         coeffs.append(co)
-    return split_trapezoid(dx, f, line_nodes, limits, coeffs)
+        coeffs2.append(co2)
+    return split_trapezoid(dx, f, line_nodes, limits, coeffs, coeffs2)
 
 
 # --- travelling droplet on a viscoelastic layer (docs/model.md 9) ------------------------------

@@ -253,7 +253,7 @@ def _kink_lines(parts: SingularParts, s):
                         (1.0, parts.u_lines[1], parts.w_lines[1])):
         def line(k, p):
             r2 = s * s + p * p
-            return k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2))
+            return k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2)) + k.c4 / (r2 * r2)
         # F[H] = (e^{isR} - e^{-isR})/(is),  F[x H] = e^{isR}(iR/s - 1/s^2) + e^{-isR}(iR/s + 1/s^2)
         box = -sgn / (1j * s)
         xbox = 1j * r / s + sgn / (s * s)

@@ -327,17 +327,29 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
     scene = problem.scene
     h = scene.thickness_m
     e_scale = scene.shear_modulus_Pa * h * h      # J/m per nondimensional energy
+    wide = None
     if states is None:
         fine = problem.fields(theta_l, theta_r, volume=True, keep=True)
         grids = (problem.grid.coarsened(), problem.grid.coarsened().coarsened())
         coarse, coarser = (problem.fields(theta_l, theta_r, g, volume=True, keep=True) for g in grids)
     else:
-        fine, coarse, coarser = states
+        fine, coarse, coarser = states[:3]
+        if len(states) > 3:
+            wide = states[3]
     edge = problem.edge_amplitude
+
+    def domain_error(f_value, name, node=None):
+        """The periodic images' share: measured where the caller has the coarse grid's state
+        on a domain twice as wide (``wide``), else bounded by the edge amplitude."""
+        if wide is None:
+            return edge * abs(f_value)
+        if node is None:
+            return abs(getattr(wide, name) - getattr(coarse, name))
+        return abs(wide.w[wide.line_nodes[node]] - coarse.w[coarse.line_nodes[node]])
 
     def err(name):
         values = [getattr(f, name) for f in (fine, coarse, coarser)]
-        return float(richardson_error(*values)[0] + edge * abs(values[0])) * e_scale
+        return float(richardson_error(*values)[0] + domain_error(values[0], name)) * e_scale
 
     arc = droplet_arc(theta_l, theta_r, scene.area_m2, scene.surface_tension_N_m)
     jl, jr = fine.line_nodes
@@ -357,7 +369,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
     for side, idx in (("left", 0), ("right", 1)):
         heights = [f.w[f.line_nodes[idx]] for f in (fine, coarse, coarser)]
         errors[f"ridge_height_{side}_m"] = float(richardson_error(*heights)[0]
-                                                 + edge * abs(heights[0])) * h
+                                                 + domain_error(heights[0], None, idx)) * h
     # R and Pi depend on the angles only: propagate the angle errors (first order)
     d = 1e-7
     for name, attr in (("contact_half_width_m", "half_width"), ("pressure_Pa", "pressure")):
@@ -685,6 +697,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     bw = problem.basis(r1, Grid(2 * g1.n, g1.m))
     tw = _minimise_on_curve(problem, bw, t1, symmetric)[0]
     domain = abs(tw - t1)
+    wide = _basis_fields(problem, bw, t1)        # grid1's state on the wide domain: energies
     _, _, _, samples, r_step, t_step = levels[-1]
     r, t = levels[-1][1], levels[-1][2]
     dmean = abs(0.5 * sum(angles_at(r * (1 + 1e-7), t, nd.area)) -
@@ -704,7 +717,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
         message = (_unstable_message(problem, curv, r_f) + "; the values are those of the "
                    "stationary symmetric state")
     return _record(problem, fine_state.theta_left, fine_state.theta_right, angle_err, status,
-                   message, dtheta_err, states=(fine_state, c1, c2))
+                   message, dtheta_err, states=(fine_state, c1, c2, wide))
 
 
 def _curve_curvature(problem, b, t):

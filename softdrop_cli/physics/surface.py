@@ -34,11 +34,14 @@ _WINDOW = 46.0   # e^{-46} ~ 1e-20: kink functions are evaluated only where p|xi
 
 @dataclass(frozen=True)
 class LineKink:
-    """One contact-line kink: slope jump -jump, slope ~ -log xi log|xi| next to x0."""
+    """One contact-line kink: slope jump -jump, slope ~ -log xi log|xi| next to x0, and the
+    s^-4 term ``c4`` of the response's expansion (value c4 (1 + p|xi|) e^{-p|xi|}/(4 p^3), a
+    |xi|^3 singularity), so that the remainder is O(s^-5)."""
 
     x0: float
     jump: float
     log: float
+    c4: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -67,8 +70,10 @@ class SingularParts:
         for i, (x0, c_n, c_t) in enumerate(((-r, loads.n_left, loads.f_left),
                                             (r, loads.n_right, -loads.f_right))):
             a_n, a_t = c_n / sigma, c_t / kappa
-            w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi + extra_log_w[i]))
-            u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi + extra_log_u[i]))
+            w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi + extra_log_w[i],
+                                    a_n * (qn * qn + p_normal**2)))
+            u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi + extra_log_u[i],
+                                    a_t * (qt * qt + p_tangential**2)))
         return cls(p_normal, p_tangential, tuple(w_lines), tuple(u_lines), r,
                    -loads.pressure / sigma, loads.box_slope / sigma)
 
@@ -92,8 +97,9 @@ class SingularParts:
                                        (r, loads.n_right, -loads.f_right, tensions[1], moduli[1])):
             kap = k2 * sig
             a_n, a_t = c_n / sig, c_t / kap
-            w_lines.append(LineKink(x0, a_n, a_n * (2.0 * mod / sig) / np.pi))
-            u_lines.append(LineKink(x0, a_t, a_t * (2.0 * mod / kap) / np.pi))
+            qn, qt = 2.0 * mod / sig, 2.0 * mod / kap
+            w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi, a_n * (qn * qn + p_normal**2)))
+            u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi, a_t * (qt * qt + p_tangential**2)))
         corner = [(-loads.pressure + loads.box_slope * x0) / sig
                   for x0, sig in ((-r, tensions[0]), (r, tensions[1]))]
         box0, box1 = 0.5 * (corner[0] + corner[1]), (corner[1] - corner[0]) / (2.0 * r)
@@ -103,7 +109,8 @@ class SingularParts:
     @staticmethod
     def _line_hat(s, k: LineKink, p):
         r2 = s * s + p * p
-        return np.exp(-1j * s * k.x0) * (k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2)))
+        return np.exp(-1j * s * k.x0) * (k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2))
+                                         + k.c4 / (r2 * r2))
 
     def spectra(self, s):
         """(K_u^, K_w^) at wavenumbers s >= 0."""
@@ -123,9 +130,10 @@ class SingularParts:
         for lines, p, val, slope in ((self.w_lines, self.p_normal, w, w_x),
                                      (self.u_lines, self.p_tangential, u, u_x)):
             for k in lines:
-                sl, e2p, ak1, s1, xk0, _ = _shapes(x, k.x0, p, cache)
-                val[sl] += k.jump * e2p - k.log / p * ak1
-                slope[sl] += k.jump * s1 + k.log * xk0
+                sh = _shapes(x, k.x0, p, cache)
+                sl, e2p, ak1, s1, xk0 = sh[:5]
+                val[sl] += k.jump * e2p - k.log / p * ak1 + k.c4 * sh[6]
+                slope[sl] += k.jump * s1 + k.log * xk0 + k.c4 * sh[7]
         return u, w, u_x, w_x
 
     def regular_curvatures(self, x, cache: dict | None = None):
@@ -136,8 +144,9 @@ class SingularParts:
         for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
             c = np.zeros_like(x)
             for k in lines:
-                sl, e2p, _, _, _, k0_reg = _shapes(x, k.x0, p, cache)
-                c[sl] += k.jump * p * p * e2p + k.log * k0_reg
+                sh = _shapes(x, k.x0, p, cache)
+                sl, e2p, k0_reg = sh[0], sh[1], sh[5]
+                c[sl] += k.jump * p * p * e2p + k.log * k0_reg + k.c4 * sh[8]
             out.append(c)
         return tuple(out)
 
@@ -150,9 +159,11 @@ class SingularParts:
             f, xf = 0.0, 0.0
             for k in lines:
                 r2 = s * s + p * p
-                g = k.jump * p * p / r2 + np.pi * k.log * s * s / (r2 * np.sqrt(r2))
+                g = (k.jump * p * p / r2 + np.pi * k.log * s * s / (r2 * np.sqrt(r2))
+                     - k.c4 * s * s / (r2 * r2))
                 dg = (-2.0 * k.jump * p * p * s / r2**2
-                      + np.pi * k.log * (2.0 * s / r2**1.5 - 3.0 * s**3 / r2**2.5))
+                      + np.pi * k.log * (2.0 * s / r2**1.5 - 3.0 * s**3 / r2**2.5)
+                      - k.c4 * (2.0 * s / r2**2 - 4.0 * s**3 / r2**3))
                 e = np.exp(-1j * s * k.x0)
                 f = f + e * g
                 xf = xf + 1j * e * (-1j * k.x0 * g + dg)
@@ -182,7 +193,9 @@ def kink_shapes(x, x0, p):
     """Unit kink shapes at x0 on the window p|xi| < _WINDOW (outside all are < 1e-20).
 
     Returns (slice, e/(2p), |xi| K_1(p|xi|), -sign(xi) e/2, xi K_0(p|xi|),
-    K_0(p|xi|) - p|xi| K_1(p|xi|) [0 at xi = 0]) with e = e^{-p|xi|}.
+    K_0(p|xi|) - p|xi| K_1(p|xi|) [0 at xi = 0], (1 + p|xi|) e/(4p^3), -xi e/(4p),
+    -(1 - p|xi|) e/(4p)) with e = e^{-p|xi|}: the last three are the s^-4 kink
+    F^-1[1/(s^2 + p^2)^2] and its first two derivatives.
     """
     lo = max(0, int(np.searchsorted(x, x0 - _WINDOW / p)) - 1)
     hi = min(x.size, int(np.searchsorted(x, x0 + _WINDOW / p)) + 1)
@@ -198,7 +211,8 @@ def kink_shapes(x, x0, p):
     ak1 = np.where(pos, a * k1, 1.0 / p)          # |xi| K1(p|xi|) -> 1/p
     xk0 = np.where(pos, xi * k0, 0.0)
     k0_reg = np.where(pos, k0 - pa * k1, 0.0)
-    return sl, e / (2.0 * p), ak1, -np.sign(xi) * e / 2.0, xk0, k0_reg
+    return (sl, e / (2.0 * p), ak1, -np.sign(xi) * e / 2.0, xk0, k0_reg,
+            (1.0 + pa) * e / (4.0 * p**3), -xi * e / (4.0 * p), -(1.0 - pa) * e / (4.0 * p))
 
 
 def box_kink_fields(x, box0, box1, r, p):

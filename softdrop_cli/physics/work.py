@@ -45,15 +45,18 @@ def check_functional(name: str) -> str:
     return energy_functional(name).name
 
 
-def _kink_integral(jump: float, log: float, p: float, length: float) -> float:
-    """∫_0^L of the line kink A e^{-p xi}/(2p) - (b/p) xi K_1(p xi) (``surface``), L = length.
+def _kink_integral(jump: float, log: float, p: float, length: float, c4: float = 0.0) -> float:
+    """∫_0^L of the line kink A e^{-p xi}/(2p) - (b/p) xi K_1(p xi) + c4 (1 + p xi) e^{-p xi}/(4p^3)
+    (``surface``), L = length.
 
-    ∫_0^z t K_1(t) dt = ∫_0^z K_0 - z K_0(z)  (since (t K_0)' = K_0 - t K_1).
+    ∫_0^z t K_1(t) dt = ∫_0^z K_0 - z K_0(z)  (since (t K_0)' = K_0 - t K_1);
+    ∫_0^z (1 + t) e^{-t} dt = 2 - (2 + z) e^{-z}.
     """
     z = p * length
     exp_part = jump * (-np.expm1(-z)) / (2.0 * p * p)
     k1_part = (special.iti0k0(z)[1] - z * special.k0(z)) / (p * p) if z < 700.0 else 0.5 * np.pi / p**2
-    return float(exp_part - log / p * k1_part)
+    c4_part = c4 * (2.0 - (2.0 + z) * np.exp(-z)) / (4.0 * p**4)
+    return float(exp_part - log / p * k1_part + c4_part)
 
 
 def _box_kink_integral(box0: float, r: float, p: float) -> float:
@@ -71,7 +74,7 @@ def box_integral(parts: SingularParts, rem_w_hat, s, period: float) -> float:
     r = parts.half_width
     total = 0.0
     for k in parts.w_lines:
-        total += _kink_integral(k.jump, k.log, parts.p_normal, 2.0 * r)
+        total += _kink_integral(k.jump, k.log, parts.p_normal, 2.0 * r, k.c4)
     total += _box_kink_integral(parts.box0, r, parts.p_normal)
     s = np.asarray(s, dtype=float)[1:-1]
     re = np.real(np.asarray(rem_w_hat))
@@ -105,22 +108,24 @@ def quadratic_surface_energy(dx: float, u_x, w_x, tension, k2: float, line_nodes
 
     Trapezoid split at the contact lines (``energy.split_trapezoid``): the slopes jump there
     (``parts.half_jumps``) and carry xi log xi terms (``parts.log_coefficients``), so the
-    integrand's one-sided limits and its xi log xi coefficients 2 S_q'(v0) a are passed on.
+    integrand's one-sided limits, its xi log xi coefficients 2 S_q'(v0) a and its
+    xi^2 log^2 xi coefficients S_q(a) are passed on (fourth order in dx up to logarithms).
     """
     ups = np.broadcast_to(np.asarray(tension, dtype=float), np.shape(u_x))
     f = 0.5 * ups * (k2 * u_x * u_x + w_x * w_x)
-    limits, coeffs = [], []
+    limits, coeffs, coeffs2 = [], [], []
     for j, (du, dw), logs in zip(line_nodes, parts.half_jumps(), parts.log_coefficients()):
         sides = ((u_x[j] + du, w_x[j] + dw), (u_x[j] - du, w_x[j] - dw))
         limits.append([0.5 * ups[j] * (k2 * a * a + b * b) for a, b in sides])
         coeffs.append([ups[j] * (k2 * a * au + b * aw) for (a, b), (au, aw) in zip(sides, logs)])
-    return float(split_trapezoid(dx, f, line_nodes, limits, coeffs))
+        coeffs2.append([0.5 * ups[j] * (k2 * au * au + aw * aw) for au, aw in logs])
+    return float(split_trapezoid(dx, f, line_nodes, limits, coeffs, coeffs2))
 
 
 def _area_under(x, u, w, u_x, line_nodes, parts) -> float:
     """∫ Z dX = ∫_{-R}^{R} w (1 + u_x) dx over the wetted surface, trapezoid with the
-    Euler-Maclaurin/Navot end-point corrections of ``energy.split_trapezoid`` (third order in
-    dx): at the contact lines u_x takes its one-sided limit inside the drop (the slope jumps,
+    Euler-Maclaurin/Navot end-point corrections of ``energy.split_trapezoid`` (fourth order in
+    dx up to logarithms): at the contact lines u_x takes its one-sided limit inside the drop (the slope jumps,
     ``parts.half_jumps``) and carries a xi log xi term (``parts.log_coefficients``), w is
     continuous."""
     from .energy import _endpoint_correction
@@ -133,8 +138,9 @@ def _area_under(x, u, w, u_x, line_nodes, parts) -> float:
     f0_l = w[jl] * (1.0 + u_x[jl] - du_l)          # right-hand limit at -R
     f0_r = w[jr] * (1.0 + u_x[jr] + du_r)          # left-hand limit at +R
     total = dx * (np.sum(f[jl + 1:jr]) + 0.5 * (f0_l + f0_r))
-    total -= _endpoint_correction(f[jl + 1:jl + 4], f0_l, w[jl] * au_l, dx)
-    total -= _endpoint_correction(f[jr - 1:jr - 4:-1], f0_r, w[jr] * au_r, dx)
+    # four values a side: f1 and the xi^2 log xi term fitted (w u_x has no xi^2 log^2 xi term)
+    total -= _endpoint_correction(f[jl + 1:jl + 5], f0_l, w[jl] * au_l, dx)
+    total -= _endpoint_correction(f[jr - 1:jr - 5:-1], f0_r, w[jr] * au_r, dx)
     return float(total)
 
 
