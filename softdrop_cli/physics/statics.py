@@ -481,6 +481,18 @@ def _unstable_message(problem: _Problem, curvature: float, r: float) -> str:
             f"d2E/dDelta_theta2 = {curvature * scale:.3g} J/m per rad^2 < 0 ({why})")
 
 
+def _resting_saddle(problem: _Problem, grid: Grid):
+    """(curvature, R) if the functional curves down along the asymmetry at the resting
+    symmetric droplet (theta_l = theta_r = 90 deg, where the search starts) on ``grid``, else
+    None.  On a graded layer a minimum found beyond such a saddle is not on a branch from rest
+    (measured: F at 60 % in gamma_s on 1 kPa ran to theta = 4.3, 173.8 deg, R = 3.2 um); the
+    paper's functional and the deformed arc curve up there on every scene measured."""
+    nd = problem.nd
+    r0 = droplet_arc(0.5 * math.pi, 0.5 * math.pi, nd.area, nd.gamma).half_width
+    curv, floor = _antisymmetric_curvature(problem, problem.basis(r0, grid), 0.0)
+    return (curv, r0) if curv < -floor else None
+
+
 def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bool):
     """t* minimising E_total along the curve R = const of basis ``b`` (Newton on 4th-order
     differences of the exact, smooth E(t); t = 0 by symmetry on a uniform layer).  Returns
@@ -684,6 +696,18 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     # a saddle keeps its values (a stationary state) under the status "unstable"
     g_f, r_f, t_f = levels[-1][0], levels[-1][1], levels[-1][2]
     curv, floor = _antisymmetric_curvature(problem, problem.basis(r_f, g_f), t_f)
+    if not symmetric and curv >= floor:
+        saddle = _resting_saddle(problem, grid2)
+        if saddle is not None:
+            tl, tr = angles_at(r_f, t_f, nd.area)
+            out = _failed(_unstable_message(problem, *saddle) + "; the search ran along the "
+                          "asymmetry to a minimum at the edge of the droplet states, theta = "
+                          f"({math.degrees(tl):.4g}, {math.degrees(tr):.4g}) deg, R = "
+                          f"{r_f * problem.scene.thickness_m * 1e6:.4g} um, which is no "
+                          "equilibrium branch of the resting droplet")
+            out.status = "unstable"
+            out.n_evaluations = problem.n_evaluations
+            return out
     states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
@@ -777,8 +801,12 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                     f"({math.degrees(x[0]):.4g}, {math.degrees(x[1]):.4g}) deg has the "
                     "negative curvature d2E/dDelta_theta2 = "
                     f"{0.5 * eig[0] * problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2:.3g}"
-                    " J/m per rad^2 along the asymmetry (the solid surface energy's "
-                    "antisymmetric curvature outweighs the elastic one; docs/model.md)")
+                    " J/m per rad^2 along the asymmetry (" + (
+                        "the solid surface energy's antisymmetric curvature outweighs the "
+                        "elastic one; docs/model.md 8" if problem.functional == "paper" else
+                        "the free energy has no minimum along the asymmetry on any layer; "
+                        "docs/model.md 7.1" if problem.functional == "free_energy" else
+                        "docs/model.md 7.1") + ")")
             else:
                 status, message = "failed", "energy Hessian is not positive definite"
             break
