@@ -343,8 +343,12 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None,
 # --------------------------------------------------------------------------------------------
 
 
-def load_grid(path: str | os.PathLike, *, max_points: int | None = None) -> Any:
+def load_grid(path: str | os.PathLike, *, max_points: int | None = None,
+              energy: str | None = None) -> Any:
     """Read and validate a sweep grid file (every point, before any work).
+
+    ``energy``: the functional every point minimises, overriding the grid's ``[model]
+    energy`` ("paper", "free_energy" or "deformed_arc"; as ``softdrop sweep --energy``).
 
     Returns
     -------
@@ -352,7 +356,7 @@ def load_grid(path: str | os.PathLike, *, max_points: int | None = None) -> Any:
     """
     from softdrop_cli.sweep.grid import load_grid as _load
 
-    return _load(path, max_points=max_points)
+    return _load(path, max_points=max_points, energy=energy)
 
 
 def run_sweep(grid: Any, out: str | os.PathLike, *, workers: int = 2, resume: bool = False,

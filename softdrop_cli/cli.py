@@ -211,7 +211,7 @@ def scene(
     out: Optional[str] = typer.Option(None, "--out", metavar="FILE.h5",
                                       help="Also write results and surface profile to HDF5."),
     force: bool = typer.Option(False, "--force", help="Overwrite the --out file if it exists."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Static droplet: equilibrium contact angles, or energies at given angles."""
@@ -301,7 +301,7 @@ def _parse_range(text: str) -> list[float]:
 def threshold(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Threshold gradient: the smallest amplitude whose asymmetry reaches motion.threshold_deg."""
@@ -329,7 +329,7 @@ def asymmetry(
     relative_variation: str = typer.Option(..., "--relative-variation", metavar="START:STOP:NUM",
                                            help="|a|/mean values (signed), e.g. 0:0.6:13."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Contact-angle asymmetry Delta theta against the relative variation |a|/mean."""
@@ -352,7 +352,7 @@ def asymmetry(
 def velocity(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Steady droplet speed on the viscoelastic layer, or its pinned / no_root status."""
@@ -420,11 +420,15 @@ def sweep(
         help="Also write the HDF5 file every S seconds while running (0: after every point)."),
     progress_every: float = typer.Option(10.0, "--progress-every", metavar="S", hidden=True,
                                          help="Seconds between plain progress lines."),
+    energy: Optional[str] = typer.Option(
+        None, "--energy", metavar="paper|free_energy|deformed_arc",
+        help=_ENERGY_HELP.replace("the scene's", "the grid's") + " Recorded in the output "
+             "(attribute energy_functional); a journal of another functional does not resume."),
 ) -> None:
     """Run a parameter grid (all points validated first) and write the results to HDF5."""
     import signal
 
-    from softdrop_cli.sweep.grid import load_grid
+    from softdrop_cli.sweep.grid import check_energy_option, load_grid
     from softdrop_cli.sweep.progress import format_duration, make_progress
     from softdrop_cli.sweep.runner import (
         BACKENDS,
@@ -459,6 +463,11 @@ def sweep(
         problems.append(f"--checkpoint-every {checkpoint_every}: must be >= 0")
     if retry_failed and not resume:
         problems.append("--retry-failed needs --resume (it re-runs failed points of the journal)")
+    if energy is not None:
+        try:
+            check_energy_option(energy)
+        except ConfigError as exc:
+            problems.append(str(exc))
     if problems:
         _fail("\n".join(problems), EXIT_BAD_INPUT)
     validating = {"last": time.perf_counter(), "shown": False}
@@ -478,10 +487,14 @@ def sweep(
     try:
         check_sweep_output(out, resume=resume, force=force, inputs=[grid_file],
                            journal_from=journal)
-        grid = load_grid(grid_file, max_points=max_points, progress=validation_progress)
+        grid = load_grid(grid_file, max_points=max_points, progress=validation_progress,
+                         energy=energy)
     except (ConfigError, SweepInputError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
-    typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}')
+    typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}'
+               + (f"; energy functional {grid.energy_functional}"
+                  + (" (--energy)" if grid.energy_option else "")
+                  if grid.energy_functional != "paper" or grid.energy_option else ""))
 
     def _terminate(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt

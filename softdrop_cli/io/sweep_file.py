@@ -133,6 +133,10 @@ def write_sweep_file(path: str | os.PathLike, *, grid: Any, table: ResultTable,
             a["grid_text"] = h5_text(grid.text)
             a["grid_hash"] = grid.grid_hash
             a["config_resolved_json"] = json.dumps(grid.resolved_config(), indent=2)
+            # the functional every point minimised, and whether --energy chose it over the
+            # grid file's [model] energy ("" if not)
+            a["energy_functional"] = grid.energy_functional
+            a["energy_option"] = grid.energy_option
             a["n_points"] = n
             a["n_done"] = len(table)
             a["n_failed"] = n_failed

@@ -53,7 +53,7 @@ from softdrop_cli.config import (
 )
 from softdrop_cli.sweep.kinds import KINDS, kind_problem
 
-__all__ = ["Axis", "SweepGrid", "load_grid", "parse_grid", "canonical_json", "DEFAULT_MAX_POINTS",
+__all__ = ["Axis", "SweepGrid", "load_grid", "parse_grid", "check_energy_option", "canonical_json", "DEFAULT_MAX_POINTS",
            "MEMORY_PER_POINT_BYTES", "memory_available_bytes"]
 
 DEFAULT_MAX_POINTS = 100_000
@@ -122,6 +122,17 @@ class SweepGrid:
     base: dict[str, dict[str, Any]]      # scalar raw values (user units) of the non-axis keys
     hashes: list[str] = field(default_factory=list)
     grid_hash: str = ""
+    energy_option: str = ""              # --energy, overriding [model] energy ("" if not given)
+
+    @property
+    def energy_functional(self) -> str:
+        """The functional every point minimises: ``--energy`` if given, else the grid's
+        ``[model] energy`` (default "paper"); ``model.energy`` cannot be swept."""
+        if self.energy_option:
+            return self.energy_option
+        model = self.base.get("model")
+        value = model.get("energy", "paper") if isinstance(model, dict) else "paper"
+        return value if isinstance(value, str) else "paper"
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -462,17 +473,40 @@ def _memory_problem(size: int, lengths: list[int]) -> str | None:
             f"the {_gb(available)} of memory available; split the grid into smaller sweeps")
 
 
+def check_energy_option(energy: Any, option: str = "--energy") -> str:
+    """``energy`` if it is one of the functionals, else ConfigError naming ``option`` and the
+    allowed values."""
+    from softdrop_cli.physics.params import ENERGY_FUNCTIONALS
+
+    if not (isinstance(energy, str) and energy in ENERGY_FUNCTIONALS):
+        raise ConfigError([f"{option} {energy}: unknown energy functional; allowed "
+                           f"{', '.join(ENERGY_FUNCTIONALS)}"])
+    return energy
+
+
 def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = None,
-               progress: Callable[[int, int], None] | None = None) -> SweepGrid:
+               progress: Callable[[int, int], None] | None = None,
+               energy: str | None = None) -> SweepGrid:
     """Parse and fully validate a grid file's text (every point). Raises ``ConfigError``.
 
-    ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``. The grid's size
+    ``max_points`` (from ``--max-points``) overrides ``[sweep] max_points``; ``energy`` (from
+    ``--energy``) overrides ``[model] energy`` at every point (so it enters the point hashes
+    and the grid hash: a journal of another functional does not resume). The grid's size
     is computed from the axis lengths before any axis is expanded, and refused if it exceeds the
     limit or the memory available. ``progress(done, total)`` is called before the per-point
     validation starts and then every ``PROGRESS_EVERY_POINTS`` points.
     """
     path = str(path)
+    if energy is not None:
+        check_energy_option(energy)
     data = config.load_toml_text(text, path)
+    if energy is not None:
+        model = data.get("model")
+        if isinstance(model, dict):
+            model["energy"] = energy
+        elif model is None:
+            data["model"] = {"energy": energy}
+        # a malformed [model] section is left for the scene validator to report
 
     problems = _Problems(path, text)
     kind, name, file_max = _parse_sweep_section(data.pop("sweep", None), path, problems)
@@ -567,7 +601,7 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
         problems.raise_if_any()
 
     grid = SweepGrid(path=path, text=text, kind=kind or "", name=name if isinstance(name, str) else "",
-                max_points=limit, axes=axes_t, base=base)
+                max_points=limit, axes=axes_t, base=base, energy_option=energy or "")
 
     # --- every point through the scene validator (and the kind's own check)
     structural = bool(problems.items)
@@ -612,7 +646,11 @@ def parse_grid(text: str, path: str = "<string>", *, max_points: int | None = No
 
 
 def load_grid(path: str | Path, *, max_points: int | None = None,
-              progress: Callable[[int, int], None] | None = None) -> SweepGrid:
-    """Read and validate a grid file. Raises ``ConfigError`` (also for unreadable files)."""
+              progress: Callable[[int, int], None] | None = None,
+              energy: str | None = None) -> SweepGrid:
+    """Read and validate a grid file (``energy``: as ``parse_grid``). Raises ``ConfigError``
+    (also for unreadable files)."""
+    if energy is not None:
+        check_energy_option(energy)      # before the file is even read
     return parse_grid(read_text_file(path, "grid file"), str(path), max_points=max_points,
-                      progress=progress)
+                      progress=progress, energy=energy)

@@ -793,6 +793,15 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
             except OSError as exc:
                 raise SweepInputError(f"{jsource}: cannot read the journal "
                                       f"({exc.strerror or exc})") from None
+            journal_energy = (contents.header or {}).get("energy_functional")
+            if journal_energy is not None and journal_energy != grid.energy_functional:
+                asked = (f"--energy {grid.energy_option}" if grid.energy_option else
+                         f"[model] energy = \"{grid.energy_functional}\" of the grid file")
+                raise SweepInputError(
+                    f"{jsource}: its points minimise the energy functional "
+                    f"{journal_energy!r}, this run asks for {grid.energy_functional!r} "
+                    f"({asked}); refusing to resume. Use --force to start over with "
+                    f"{grid.energy_functional!r}, or another --out")
             if contents.header is not None and contents.header.get("grid_hash") != grid.grid_hash:
                 raise SweepInputError(
                     f"{jsource}: recorded for a different grid or configuration (grid hash "
@@ -832,6 +841,7 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
             except OSError:
                 pass
         header = {"grid_hash": grid.grid_hash, "kind": grid.kind, "name": grid.name,
+                  "energy_functional": grid.energy_functional,
                   "n_points": grid.size, "grid_file": grid.path, "started_utc": started,
                   "softdrop_version": softdrop_cli.__version__}
         note = {"utc": _utc(), "pid": os.getpid(), "workers": workers, "backend": backend}
