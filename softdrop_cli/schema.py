@@ -390,6 +390,36 @@ def _free_energy(record: Any) -> float:
             - getattr(record.raw, "work_of_loads_J_m", math.nan))
 
 
+def _free_energy_model_error(record: Any) -> float:
+    """F - (E_el + E_solid + gamma L_def) = gamma L_drop - W - gamma L_def [J/m]: what the free
+    energy's linearised liquid term (-W) misses of the exact deformed arc (docs/model.md 7.1)."""
+    raw = record.raw
+    return (getattr(raw, "energy_liquid_J_m", math.nan) - getattr(raw, "work_of_loads_J_m", math.nan)
+            - getattr(raw, "energy_liquid_deformed_J_m", math.nan))
+
+
+_FE_PARTS = ("energy_liquid_J_m", "work_of_loads_J_m", "energy_liquid_deformed_J_m")
+
+
+def _free_energy_model_error_error(record: Any, errors: Mapping[str, float]) -> float | None:
+    parts = [finite_or_none(errors.get(k)) for k in _FE_PARTS]
+    return None if None in parts else sum(abs(p) for p in parts)
+
+
+def _free_energy_model_error_relative(record: Any) -> float:
+    w = getattr(record.raw, "work_of_loads_J_m", math.nan)
+    return _free_energy_model_error(record) / w if w else math.nan
+
+
+def _free_energy_model_error_relative_error(record: Any, errors: Mapping[str, float]) -> float | None:
+    abs_err = _free_energy_model_error_error(record, errors)
+    w = finite_or_none(getattr(record.raw, "work_of_loads_J_m", math.nan))
+    rel = finite_or_none(_free_energy_model_error_relative(record))
+    if abs_err is None or not w or rel is None:
+        return None
+    return abs_err / abs(w) + abs(rel) * abs(finite_or_none(errors.get("work_of_loads_J_m")) or 0.0) / abs(w)
+
+
 def _functional_code(record: Any) -> float:
     return ENERGY_FUNCTIONAL_CODES.get(record.energy_functional, math.nan)
 
@@ -447,6 +477,15 @@ STATE = Schema("scene", (
     Field("energy_liquid_deformed_J_m", "J/m", "liquid surface energy gamma L_def of the arc on "
           "the deformed surface per unit length", _raw("energy_liquid_deformed_J_m"), 1.0,
           "energy_liquid_deformed_J_m", label="energy_liquid_deformed"),
+    Field("free_energy_model_error_J_m", "J/m", "the free energy's modelling error at this "
+          "state, F - (E_el + E_solid + gamma L_def) = gamma (L_drop - L_def) - W per unit "
+          "length: what its linearised liquid term -W misses of the exact deformed arc",
+          _free_energy_model_error, 1.0, _free_energy_model_error_error,
+          label="free_energy_model_error"),
+    Field("free_energy_model_error_relative", "1", "the free energy's modelling error over "
+          "the work of the loads, (F - deformed-arc energy) / W",
+          _free_energy_model_error_relative, 1.0, _free_energy_model_error_relative_error,
+          label="free_energy_model_error_rel"),
     Field("ridge_height_left_um", "um", "wetting-ridge height at the left contact line",
           "ridge_height_left_m", UM, "ridge_height_left_m", label="ridge_height_left",
           finite_when_ok=True),

@@ -105,3 +105,35 @@ def test_sweep_file_says_which_functional(tmp_path):
     with h5py.File(out) as f:
         resolved = json.loads(f.attrs["config_resolved_json"])
     assert resolved["scene"]["model"]["energy"] == "deformed_arc"
+
+
+def test_free_energy_modelling_error_is_reported_and_of_second_order(tmp_path):
+    """(F - deformed-arc energy)/W at the free energy's own (saddle) state, uniform layer: F's
+    liquid term -W is the deformed arc to first order in the displacement, so the remainder is
+    of second order and, relative to W (first order), falls at least like 1/G.  Measured at
+    tolerance 1e-3: -0.0327 at 1 kPa, -0.0083 at 3 kPa (a factor 3.9 for a factor 3 in G;
+    docs/model.md 7.1 has -0.033, -0.0083 at 1e-5).  The CLI's JSON carries it."""
+    rel = {}
+    for g in (1.0, 3.0):
+        rec = sd.equilibrium(sd.paper_scene().replace(tolerance=1e-3, shear_modulus_kPa=g),
+                             energy="free_energy")
+        v, e = rec.values(), rec.errors()
+        assert rec.status == "unstable"                        # the saddle, values kept
+        assert v["free_energy_model_error_J_m"] == pytest.approx(
+            v["energy_liquid_J_m"] - v["work_of_loads_J_m"] - v["energy_liquid_deformed_J_m"],
+            rel=1e-12)
+        # its own error estimate (the three energies' discretisation errors): 1 % at 1e-3
+        assert e["free_energy_model_error_relative"] < 0.05 * abs(v["free_energy_model_error_relative"])
+        rel[g] = v["free_energy_model_error_relative"]
+    assert -0.1 < rel[1.0] < 0 and -0.1 < rel[3.0] < 0
+    assert rel[1.0] / rel[3.0] > 3.0
+    from typer.testing import CliRunner
+
+    from softdrop_cli import cli
+
+    res = CliRunner().invoke(cli.app, ["scene", str(scene_file(tmp_path)), "--json",
+                                       "--energy", "free_energy"])
+    assert res.exit_code == 1                  # the saddle: status "unstable", JSON written
+    out = json.JSONDecoder().raw_decode(res.stdout)[0]
+    assert out["free_energy_model_error_relative"] == pytest.approx(rel[1.0], rel=1e-2)
+    assert out["error_estimate"]["free_energy_model_error_J_m"] > 0
