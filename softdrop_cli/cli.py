@@ -317,9 +317,11 @@ def threshold(
                   f"  +- {e['threshold_amplitude']:.1e}",
                   f"  relative variation        {out['threshold_relative_variation']:.7g}",
                   f"  max slope                 {out['threshold_max_slope_per_um']:.7g} {out['threshold_slope_unit']}",
+                  f"  Delta theta there         {out['delta_theta_at_threshold_deg']:+.7g} deg "
+                  "(theta_r - theta_l; its sign is not the force's: see softdrop velocity)",
                   f"  equilibria                {rec.raw.n_solves} in {rec.wall_time_s:.3g} s"]
     _emit(rec, as_json, lines)
-    if rec.status == "failed":
+    if rec.status in ("failed", "unstable"):      # no threshold: as scene, a status not ok
         raise typer.Exit(EXIT_FAILURE)
 
 

@@ -326,7 +326,8 @@ class ThresholdRecord(_Fields):
 
     @property
     def status(self) -> str:
-        """"ok", "no_threshold_in_range" or "failed"."""
+        """"ok", "no_threshold_in_range", "unstable" (the functional has no equilibrium on
+        the gradient, e.g. the free energy) or "failed"."""
         return str(self.raw.status)
 
     @property

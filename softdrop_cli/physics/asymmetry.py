@@ -3,6 +3,8 @@
 * ``asymmetry_curve``: Delta theta = theta_r - theta_l at equilibrium against the relative
   variation |a|/mean of the graded property (warm-started solves along a).
 * ``threshold_gradient``: the smallest amplitude a > 0 with |Delta theta(a)| = Delta theta*
+  (on |Delta theta|: its sign is the scene's, e.g. the deformed arc's, and says nothing about
+  the direction of the force, which ``statics.driving_force`` gives)
   (``motion.threshold_deg``), found by a safeguarded secant iteration started from the linear
   response Delta theta ~ a dDelta/da at small a.  It is the *smallest* crossing under the
   assumption, checked on every sample, that |Delta theta| grows monotonically with a up to the
@@ -68,11 +70,15 @@ def asymmetry_curve(scene: StaticScene, relative_variations, *, tolerance: float
     return points
 
 
+class _NoEquilibrium(RuntimeError):
+    """The functional has no stable equilibrium at a sampled amplitude (status "unstable")."""
+
+
 @dataclass
 class ThresholdResult:
     """Smallest gradient amplitude reaching the motion threshold (SciPy-style record)."""
 
-    status: str                      # "ok" | "no_threshold_in_range" | "failed"
+    status: str                      # "ok" | "no_threshold_in_range" | "unstable" | "failed"
     message: str
     property: str
     threshold_amplitude: float       # SI (N/m or Pa); nan unless status ok
@@ -127,6 +133,8 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
         nonlocal warm
         st = solve_equilibrium(with_amplitude(scene, a), tolerance=tolerance, fft_options=fft_options,
                                gradient_model=gradient_model, model_error=False, **warm)
+        if st.status == "unstable":      # the functional, not the search: no equilibrium
+            raise _NoEquilibrium(f"no equilibrium at a = {a:g}: {st.message}")
         if st.status != "ok":
             raise RuntimeError(f"equilibrium at a = {a:g} failed: {st.message}")
         warm = {"initial": (st.theta_left_rad, st.theta_right_rad), "hessian": st._hessian}
@@ -223,5 +231,7 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                 model = {"dth": nan, "a": nan}
                 msg += f"; no modelling-error estimate (the full model: {full.message})"
         return result("ok", msg, a_star, st_star, a_err, model)
+    except _NoEquilibrium as exc:
+        return result("unstable", str(exc))
     except RuntimeError as exc:
         return result("failed", str(exc))
