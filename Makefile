@@ -45,7 +45,10 @@ SOFTDROP    := $(VENV)/bin/softdrop
 OUT         := out
 FIGDIR      := figures
 RIDGES      := $(sort $(wildcard configs/fig_ridge_*.toml))
-GRIDS       := $(filter-out $(RIDGES),$(sort $(wildcard configs/fig_*.toml)))
+# grids without [model] energy, swept once per functional (--energy; docs/model.md 7.1)
+FUNCTIONAL_GRIDS := $(sort $(wildcard configs/fig_functionals_*.toml))
+FUNCTIONALS := paper deformed_arc free_energy
+GRIDS       := $(filter-out $(RIDGES) $(FUNCTIONAL_GRIDS),$(sort $(wildcard configs/fig_*.toml)))
 SOLVER_SRC  := $(wildcard softdrop_cli/physics/*.py softdrop_cli/numerics/*.py)
 
 # results computed by older solver code are stale: start those sweeps over
@@ -65,11 +68,17 @@ figures: venv $(OUT)/.solver-stamp $(OUT)/bench.h5
 	    --checkpoint-every 30 || rc=$$?; \
 	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
 	done
+	@set -e; for g in $(FUNCTIONAL_GRIDS); do for e in $(FUNCTIONALS); do \
+	  rc=0; $(SOFTDROP) sweep $$g --energy $$e --out $(OUT)/$$(basename $$g .toml)_$$e.h5 --resume \
+	    --retry-failed --checkpoint-every 30 || rc=$$?; \
+	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
+	done; done
 	@set -e; for r in $(RIDGES); do \
 	  rc=0; $(SOFTDROP) scene $$r --out $(OUT)/$$(basename $$r .toml).h5 --force > /dev/null || rc=$$?; \
 	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
 	done
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)
+	$(SOFTDROP) figures $(OUT)/fig_*.h5 --energy deformed_arc --only dalpha --only velplots --out $(FIGDIR)
 	$(SOFTDROP) report $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)/REPORT.md
 
 # discard every computed figure result (the next make figures computes everything again)

@@ -150,7 +150,7 @@ def validate(file: str = typer.Argument(..., metavar="FILE", help="Scene file (T
         typer.echo("  " + line)
 
 
-_ENERGY_HELP = ("The functional minimised, overriding the scene's [model] energy: paper "
+_ENERGY_HELP = ("The functional minimised, overriding the scene's \\[model] energy: paper "
                 "(E_total [Edef]), free_energy (E_total - W, the work of the droplet's loads "
                 "counted) or deformed_arc (the liquid arc on the deformed surface); "
                 "docs/model.md 7.1.")
@@ -630,6 +630,10 @@ def figures(
                                                   "velplots, ridge, work_precision."),
     formats: str = typer.Option("png,pdf", "--formats", metavar="EXT,...",
                                 help="File formats (matplotlib), comma-separated."),
+    energy: str = typer.Option("paper", "--energy", metavar="paper|free_energy|deformed_arc",
+                               help="Draw the sweeps of this functional (\\[model] energy; "
+                                    "default the paper's); another functional's figures are "
+                                    "written as NAME_<functional>.png."),
 ) -> None:
     """The paper's figures (PNG and PDF) from result files; no recomputation."""
     from pathlib import Path
@@ -642,13 +646,19 @@ def figures(
         _fail(f"--only {', '.join(bad)}: must be one of {', '.join(FIGURES)}", EXIT_BAD_INPUT)
     if not exts or any(e not in ("png", "pdf", "svg") for e in exts):
         _fail(f"--formats {formats}: allowed png, pdf, svg", EXIT_BAD_INPUT)
+    from softdrop_cli.sweep.grid import check_energy_option
+
+    try:
+        check_energy_option(energy)
+    except ConfigError as exc:
+        _fail(str(exc), EXIT_BAD_INPUT)
     inv = _inventory(files)
     try:
         Path(out).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         _fail(f"--out {out}: cannot create the directory ({exc})", EXIT_BAD_INPUT)
     try:
-        results = render_all(inv, Path(out), list(only) if only else None, exts)
+        results = render_all(inv, Path(out), list(only) if only else None, exts, energy)
     except Exception as exc:  # noqa: BLE001 - a plotting bug must not print a traceback
         _fail(f"figures failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
     for r in results:

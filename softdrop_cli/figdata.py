@@ -22,6 +22,7 @@ Which files feed which panel is decided by what a file varies (its axes):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Iterable
@@ -55,18 +56,39 @@ class Inventory:
     scenes: list[SceneData] = field(default_factory=list)
     benches: list[BenchData] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
+    #: the functional whose sweeps ``of`` returns (model.energy): the figures and the claims
+    #: are drawn and judged per functional, never mixing two
+    energy: str = "paper"
 
-    def of(self, kind: str, prop: str | None = None, model: str = "answer") -> list[SweepData]:
-        """Sweeps of a kind (and graded property).  ``model``: "answer" (default) the sweeps
-        the figures and claims use, solved with gradient_model auto or full; "first_order"
-        the paper's expansion (for the first-order-vs-full table); "any"."""
+    def of(self, kind: str, prop: str | None = None, model: str = "answer",
+           energy: str | None = None) -> list[SweepData]:
+        """Sweeps of a kind (and graded property) under the functional ``energy`` (default:
+        the inventory's, ``self.energy``; "any" for all).  ``model``: "answer" (default) the
+        sweeps the figures and claims use, solved with gradient_model auto or full;
+        "first_order" the paper's expansion (for the first-order-vs-full table); "any"."""
+        energy = self.energy if energy is None else energy
+
         def keep(s):
+            if energy != "any" and s.energy_functional != energy:
+                return False
             if model == "any":
                 return True
             return (s.gradient_model == "first_order") == (model == "first_order")
 
         return [s for s in self.sweeps if s.kind == kind and (prop is None or s.prop == prop)
                 and keep(s)]
+
+    def for_energy(self, energy: str) -> "Inventory":
+        """The same files, with ``of`` (so every series, figure panel and claim) under the
+        functional ``energy``."""
+        return dataclasses.replace(self, energy=energy)
+
+    def functionals(self) -> list[str]:
+        """The functionals of the sweeps, in the order of ``ENERGY_FUNCTIONALS``."""
+        from softdrop_cli.physics.params import ENERGY_FUNCTIONALS
+
+        present = {s.energy_functional for s in self.sweeps}
+        return [e for e in ENERGY_FUNCTIONALS if e in present]
 
 
 def load(paths: Iterable[str]) -> Inventory:
@@ -158,11 +180,17 @@ def _field(name: str):
     return lambda f: f.data.get(name, np.full(f.shape, np.nan))
 
 
+def _curve_file(f: SweepData, prop: str) -> bool:
+    """A file of the paper's curves: varies the amplitude (and the mean) only, a >= 0 (signed
+    mirror pairs are the functionals comparison's, ``mirror_pairs``)."""
+    return (f.varies_only((MEAN_KEY[prop], *AMPLITUDE_AXES))
+            and any(a in f.axes for a in AMPLITUDE_AXES)
+            and not bool(np.any(f.amplitude() < 0)))
+
+
 def asymmetry_series(inv: Inventory, prop: str) -> tuple[list[Series], list[SweepData]]:
     """Delta theta (deg) against |a|/mean, per mean (Fig. dalpha a, b)."""
-    files = [f for f in inv.of("asymmetry", prop)
-             if f.varies_only((MEAN_KEY[prop], *AMPLITUDE_AXES))
-             and any(a in f.axes for a in AMPLITUDE_AXES)]
+    files = [f for f in inv.of("asymmetry", prop) if _curve_file(f, prop)]
     return _by_mean(files, lambda f: f.relative_variation(), "delta_theta_deg",
                     {"amplitude": lambda f: f.amplitude()}), files
 
@@ -199,8 +227,7 @@ def velocity_series(inv: Inventory, prop: str, dissipation: str) -> tuple[list[S
     """Speed (um/s) against the max slope, per mean (Fig. velplots), one dissipation convention."""
     files = [f for f in inv.of("velocity", prop)
              if f.scene.get("motion", {}).get("dissipation", "full") == dissipation
-             and f.varies_only((MEAN_KEY[prop], *AMPLITUDE_AXES))
-             and any(a in f.axes for a in AMPLITUDE_AXES)]
+             and _curve_file(f, prop)]
     return _by_mean(files, lambda f: f.max_slope(), "velocity_um_s",
                     {"amplitude": lambda f: np.abs(f.amplitude()),
                      "delta_theta_deg": _field("delta_theta_deg")}), files

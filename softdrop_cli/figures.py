@@ -110,8 +110,18 @@ def _why_missing(files: list[fd.SweepData], what: str) -> str:
     return f"no computed {what} points"
 
 
+# the functional the figures being drawn show (``render_all(energy=...)``): figures of another
+# functional than the paper's say so and are written as NAME_<functional>.png
+_ENERGY = {"name": "paper"}
+
+
 def _save(fig: Any, name: str, out_dir: Path, formats: tuple[str, ...]) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
+    energy = _ENERGY["name"]
+    if energy != "paper":
+        fig.text(0.01, 0.002, f"energy functional: {energy} (docs/model.md 7.1)", fontsize=7,
+                 color="0.3", ha="left", va="bottom")
+        name = f"{name}_{energy}"
     paths = []
     for ext in formats:
         path = out_dir / f"{name}.{ext}"
@@ -584,11 +594,19 @@ FIGURES: dict[str, Callable[..., Figure]] = {
 
 
 def render_all(inv: fd.Inventory, out_dir: Path, names: list[str] | None = None,
-               formats: tuple[str, ...] = ("png", "pdf")) -> list[Figure]:
-    """Every figure (or those named) into ``out_dir``; figures are closed after saving."""
+               formats: tuple[str, ...] = ("png", "pdf"), energy: str = "paper") -> list[Figure]:
+    """Every figure (or those named) into ``out_dir``; figures are closed after saving.
+
+    ``energy``: the functional whose sweeps are drawn (model.energy; default the paper's);
+    another functional's figures carry its name and are written as NAME_<functional>.*"""
     out = []
-    for name in names or list(FIGURES):
-        result = FIGURES[name](inv, Path(out_dir), formats)
-        plt.close(result.fig)
-        out.append(result)
+    inv = inv.for_energy(energy)
+    _ENERGY["name"] = energy
+    try:
+        for name in names or list(FIGURES):
+            result = FIGURES[name](inv, Path(out_dir), formats)
+            plt.close(result.fig)
+            out.append(result)
+    finally:
+        _ENERGY["name"] = "paper"
     return out

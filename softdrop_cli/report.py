@@ -574,8 +574,43 @@ def _profile_choice(inv: fd.Inventory) -> Choice:
     return ch
 
 
+def _functional_choice(inv: fd.Inventory) -> Choice:
+    """The energy functional (docs/model.md 7.1): its effect on the uniform angle and on the
+    direction of the driving force, from the functionals' sweeps."""
+    from softdrop_cli.report_functionals import mirror_rows, uniform_rows
+
+    ch = Choice("energy functional (docs/model.md 7.1): the paper's liquid arc on a flat base "
+                "leaves out the work W of the droplet's loads", "the paper's E_total",
+                "deformed arc (E_el + E_solid + γ L_def); free energy F = E_total − W (no minimum "
+                "in Δθ: a saddle)", NA, "-")
+    parts, errs = [], []
+    uni = [r for r in uniform_rows(inv) if "paper" in r and "deformed_arc" in r]
+    if uni:
+        d = [(r["G"], r["deformed_arc"][0] - r["paper"][0]) for r in uni]
+        parts.append("θ_eq (deformed arc − paper) on a uniform layer: " + ", ".join(
+            f"{dd:+.3g}° at {g:g} kPa" for g, dd in d))
+        errs.append(f"angles to ≤ {max(max(r['paper'][1], r['deformed_arc'][1]) for r in uni):.0e}°")
+    me = [(r["G"], r["model_error"]) for r in uniform_rows(inv) if math.isfinite(r.get("model_error", math.nan))]
+    if me:
+        parts.append("F's modelling error (F − deformed arc)/W: " + ", ".join(
+            f"{v:.2g} at {g:g} kPa" for g, v in me))
+    for r in mirror_rows(inv):
+        if r["energy"] == "deformed_arc" and math.isfinite(r["force"]):
+            paper = next((q for q in mirror_rows(inv) if q["energy"] == "paper"
+                          and q["prop"] == r["prop"] and q["mean"] == r["mean"] and q["rv"] == r["rv"]), None)
+            if paper is not None and math.isfinite(paper["force"]):
+                parts.append(f"{fd.PROPERTY_LABEL[r['prop']]} +{100 * r['rv']:.3g} %: driving force "
+                             f"{paper['force']:+.3g} (paper) vs {r['force']:+.3g} N/m (deformed arc)"
+                             + (": reversed" if paper["force"] * r["force"] < 0 else ""))
+    if parts:
+        ch.effect = "; ".join(parts)
+        ch.error = "; ".join(errs) or "-"
+    return ch
+
+
 def modelling_choices(inv: fd.Inventory) -> list[Choice]:
     return [
+        _functional_choice(inv),
         _k2_choice(inv),
         _dissipation_choice(inv),
         _profile_choice(inv),
@@ -608,6 +643,9 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
              "Numbers come from the HDF5 files listed at the end; the verdict rules are fixed in "
              "`softdrop_cli/report.py` and stated in each row.", "",
              "## The paper's claims", "",
+             "Judged on the paper's functional E_total [Edef] (`[model] energy = \"paper\"`); "
+             "under the other functionals see the section on the deformed-arc free energy below.",
+             "",
              "| claim | paper | ours | error estimate | verdict |", "|---|---|---|---|---|"]
     for c in cl:
         lines.append(f"| {_cell(c.claim)} | {_cell(c.paper)} | {_cell(c.ours)} | {_cell(c.error)} "
@@ -622,6 +660,9 @@ def render_markdown(inv: fd.Inventory, figure_names: list[str] | None = None) ->
     for c in ch:
         lines.append(f"| {_cell(c.choice)} | {_cell(c.ours)} | {_cell(c.alternatives)} | "
                      f"{_cell(c.effect)} | {_cell(c.error)} |")
+    from softdrop_cli.report_functionals import render_section
+
+    lines += [""] + render_section(inv)
     fo_rows = first_order_vs_full(inv)
     lines += ["", "## The paper's first-order expansion against the full model", "",
               "Every claim above is judged on the full model (all orders in the gradient "

@@ -294,6 +294,12 @@ class SweepData:
         return str(self.scene.get("gradient", {}).get("property", "none"))
 
     @property
+    def energy_functional(self) -> str:
+        """model.energy of the sweep, the functional every point minimised ("paper" for files
+        written before it existed)."""
+        return str(self.scene.get("model", {}).get("energy", "paper"))
+
+    @property
     def gradient_model(self) -> str:
         """numerics.gradient_model of the sweep ("auto" for files written before it existed)."""
         return str(self.scene.get("numerics", {}).get("gradient_model", "auto"))
