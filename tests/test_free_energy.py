@@ -403,13 +403,14 @@ def test_free_energy_reports_its_saddle_and_its_missing_minimum():
 def test_free_energy_edge_state_on_a_steep_gradient_is_unstable(sign):
     """60 % in gamma_s on 1 kPa (a = 24 mN/m, L = 50 um), full model: before the guard the search
     ran along the asymmetry to the edge of the droplet states (theta = 4.32, 173.81 deg,
-    R = 3.2 um) and called it "ok".  F curves down along the asymmetry at the resting
-    symmetric droplet, so that is no equilibrium branch: status "unstable", no values.
+    R = 3.2 um) and called it "ok".  F's uniform layer has no stable resting droplet (a saddle)
+    and F curves down at the symmetric state of that R too, so no branch of equilibria leads
+    there from rest: status "unstable", no values.
 
-    Oracle for the reported curvature: the second difference of F along t = Delta theta at
-    fixed R, by direct state evaluation (no load basis) at +-1 deg: measured -8.2342e-7 J/m
-    per rad^2 (+-2 deg: -8.2337e-7, so the difference's own error is ~1e-4); the message prints
-    3 digits (-8.23e-07), hence the 1e-2 tolerance.  The mirror image (-a) says the same."""
+    Oracle for the reported curvature (the uniform saddle's): the second difference of the
+    uniform layer's F along t = Delta theta at its stationary R, by direct state evaluation (no
+    load basis) at +-1 deg; measured -8.29e-7 J/m per rad^2, the message prints 3 digits,
+    hence the 1e-2 tolerance.  The mirror image (-a) says the same."""
     from softdrop_cli.physics.basis import angles_at
     from softdrop_cli.physics.statics import evaluate_state
 
@@ -417,14 +418,17 @@ def test_free_energy_edge_state_on_a_steep_gradient_is_unstable(sign):
                              gradient=Gradient("surface_energy", sign * 0.024, 50e-6))
     st = solve_equilibrium(sc, tolerance=1e-3, gradient_model="full")
     assert st.status == "unstable", st.message
-    assert "edge of the droplet states" in st.message
+    assert "edge of the droplet states" in st.message and "uniform layer" in st.message
     assert math.isnan(st.theta_left_rad) and math.isnan(st.contact_half_width_m)
     reported = float(re.search(r"d2E/dDelta_theta2 = (\S+) J/m", st.message).group(1))
+    uniform = dataclasses.replace(sc, gradient=None)
+    saddle = solve_equilibrium(uniform, tolerance=1e-3)
+    assert saddle.status == "unstable"
     h = PAPER.thickness_m
-    r0 = droplet_arc(math.pi / 2, math.pi / 2, PAPER.area_m2 / h**2, 1.0).half_width
+    r = saddle.contact_half_width_m / h
     d = math.radians(1.0)
-    f = [evaluate_state(sc, *angles_at(r0, t, PAPER.area_m2 / h**2), tolerance=1e-3,
-                        gradient_model="full").free_energy_J_m for t in (-d, 0.0, d)]
+    f = [evaluate_state(uniform, *angles_at(r, t, PAPER.area_m2 / h**2),
+                        tolerance=1e-3).free_energy_J_m for t in (-d, 0.0, d)]
     direct = (f[0] - 2.0 * f[1] + f[2]) / d**2
     assert direct < 0
     assert reported == pytest.approx(direct, rel=1e-2)
@@ -432,9 +436,13 @@ def test_free_energy_edge_state_on_a_steep_gradient_is_unstable(sign):
 
 def test_the_guard_leaves_the_other_functionals_alone_on_a_steep_gradient():
     """The same 60 % scene under the paper's functional and the deformed arc: both curve up at
-    the resting droplet (nondimensional +0.21 and +0.29 per rad^2 at R = 0.693 h, measured),
-    so their equilibria stand; the deformed arc's Delta theta keeps the paper's sign and the
-    mirror image flips it (Delta theta(-a) = -Delta theta(a) to the solver's error)."""
+    the symmetric state of their equilibria's R (nondimensional +0.12 and +0.29 per rad^2,
+    measured) and have stable uniform layers, so their equilibria stand; the deformed arc's
+    Delta theta keeps the paper's sign and the mirror image flips it (Delta theta(-a) =
+    -Delta theta(a) to the solver's error).  And the case that needs the uniform layer: the
+    deformed arc on gamma_s = 10 mN/m curves down at the 90-degree droplet, but its uniform
+    state (73.0 deg) is stable, and a 1 % gradient gives a small Delta theta of a's sign
+    (measured 0.664 deg at 1e-3), not "unstable"."""
     for fn in ("paper", "deformed_arc"):
         dth = []
         for sign in (1.0, -1.0):
@@ -446,3 +454,8 @@ def test_the_guard_leaves_the_other_functionals_alone_on_a_steep_gradient():
         (p, ep), (m, em) = dth
         assert p > 0
         assert abs(p + m) <= ep + em + 1e-9
+    soft = dataclasses.replace(PAPER, surface_energy_N_m=0.01, energy_functional="deformed_arc",
+                               gradient=Gradient("surface_energy", 1e-4, 50e-6))
+    st = solve_equilibrium(soft, tolerance=1e-3, gradient_model="full")
+    assert st.status == "ok", st.message
+    assert 0 < math.degrees(st.delta_theta_rad) < 5.0

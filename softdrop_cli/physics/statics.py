@@ -211,6 +211,7 @@ class _Problem:
         self.graded = graded_tension(scene, gradient_model)
         self.tolerance = tolerance
         opts = dict(fft_options or {})
+        self.fft_options = opts
         self.fft_factory = lambda n: real_fft(n, **opts)
         self.n_evaluations = 0
         self.warm: dict = {}              # previous state's full-model solution, per grid
@@ -481,16 +482,51 @@ def _unstable_message(problem: _Problem, curvature: float, r: float) -> str:
             f"d2E/dDelta_theta2 = {curvature * scale:.3g} J/m per rad^2 < 0 ({why})")
 
 
-def _resting_saddle(problem: _Problem, grid: Grid):
-    """(curvature, R) if the functional curves down along the asymmetry at the resting
-    symmetric droplet (theta_l = theta_r = 90 deg, where the search starts) on ``grid``, else
-    None.  On a graded layer a minimum found beyond such a saddle is not on a branch from rest
-    (measured: F at 60 % in gamma_s on 1 kPa ran to theta = 4.3, 173.8 deg, R = 3.2 um); the
-    paper's functional and the deformed arc curve up there on every scene measured."""
-    nd = problem.nd
-    r0 = droplet_arc(0.5 * math.pi, 0.5 * math.pi, nd.area, nd.gamma).half_width
-    curv, floor = _antisymmetric_curvature(problem, problem.basis(r0, grid), 0.0)
-    return (curv, r0) if curv < -floor else None
+_UNIFORM_STATES: dict = {}        # (uniform scene, tolerance) -> its equilibrium, per process
+
+
+def _uniform_state(problem: _Problem) -> StaticState:
+    """The equilibrium of the scene's uniform layer (the means, the same functional and
+    tolerance): the a -> 0 limit of a graded scene (cached: a threshold search or an asymmetry
+    curve asks for the same one at every amplitude)."""
+    scene = dataclasses.replace(problem.scene, gradient=None)
+    key = (scene, problem.tolerance, repr(sorted(problem.fft_options.items())))
+    if key not in _UNIFORM_STATES:
+        if len(_UNIFORM_STATES) > 64:
+            _UNIFORM_STATES.clear()
+        _UNIFORM_STATES[key] = _solve_equilibrium_model(scene, tolerance=problem.tolerance,
+                                                        fft_options=problem.fft_options)
+    return _UNIFORM_STATES[key]
+
+
+def _beyond_a_saddle(problem: _Problem, r: float, t: float, grid: Grid) -> str | None:
+    """Why the graded minimum (R = ``r``, asymmetry ``t``) is no equilibrium of a droplet at
+    rest, or None if it is one.
+
+    It is not when the functional curves down along the asymmetry at the symmetric state of
+    that R *and* the uniform layer of the same means has no stable resting droplet (its
+    symmetric state is a saddle): then no branch of equilibria leads from rest (a -> 0) to the
+    state found, which lies beyond the saddle (measured: F at 60 % in gamma_s on 1 kPa ran to
+    theta = 4.3, 173.8 deg, R = 3.2 um).  Both conditions are needed: the deformed arc on
+    gamma_s = 10 mN/m curves down at the 90-degree droplet but has a stable uniform state at
+    73 deg (its graded states near it stand), and the paper's functional at k^2 = 10 on 1 kPa
+    curves down at the small R of its 30 % state (Delta theta = 116 deg) but up on the uniform
+    layer (docs/model.md 8)."""
+    curv, floor = _antisymmetric_curvature(problem, problem.basis(r, grid), 0.0)
+    if curv >= -floor:
+        return None
+    uniform = _uniform_state(problem)
+    if uniform.status != "unstable":
+        return None
+    tl, tr = angles_at(r, t, problem.nd.area)
+    scale = problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2
+    return (f"{uniform.message.split('; the values are')[0]} on the uniform layer of the same "
+            "means, so on the gradient no "
+            "branch of equilibria leads from rest to the minimum the search found beyond the "
+            f"saddle, theta = ({math.degrees(tl):.4g}, {math.degrees(tr):.4g}) deg, R = "
+            f"{r * problem.scene.thickness_m * 1e6:.4g} um (the symmetric state of that R "
+            f"curves down too, {curv * scale:.3g} J/m per rad^2): at the edge of the droplet "
+            "states, not an equilibrium")
 
 
 def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bool):
@@ -697,14 +733,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     g_f, r_f, t_f = levels[-1][0], levels[-1][1], levels[-1][2]
     curv, floor = _antisymmetric_curvature(problem, problem.basis(r_f, g_f), t_f)
     if not symmetric and curv >= floor:
-        saddle = _resting_saddle(problem, grid2)
-        if saddle is not None:
-            tl, tr = angles_at(r_f, t_f, nd.area)
-            out = _failed(_unstable_message(problem, *saddle) + "; the search ran along the "
-                          "asymmetry to a minimum at the edge of the droplet states, theta = "
-                          f"({math.degrees(tl):.4g}, {math.degrees(tr):.4g}) deg, R = "
-                          f"{r_f * problem.scene.thickness_m * 1e6:.4g} um, which is no "
-                          "equilibrium branch of the resting droplet")
+        beyond = _beyond_a_saddle(problem, r_f, t_f, grid2)
+        if beyond is not None:
+            out = _failed(beyond)
             out.status = "unstable"
             out.n_evaluations = problem.n_evaluations
             return out
