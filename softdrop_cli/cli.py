@@ -564,6 +564,10 @@ def show(
     shape = " x ".join(str(ax["size"]) for ax in summary["axes"]) or "no axes"
     lines.append(f"  grid      {a['grid_file']}: {shape} = {a['n_points']} points, "
                  f"hash {str(a['grid_hash'])[:12]}")
+    if a.get("energy_functional"):           # files written before it existed: the paper's
+        lines.append(f"  energy    {a['energy_functional']}"
+                     + (" (softdrop sweep --energy)" if a.get("energy_option") else
+                        " ([model] energy of the grid)"))
     for ax in summary["axes"]:
         unit = "" if ax["units"] == "1" else f" {ax['units']}"
         lines.append(f"  axis      {ax['name']:<22} {ax['size']:>4} values in "

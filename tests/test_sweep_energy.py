@@ -57,6 +57,7 @@ def test_sweep_under_the_deformed_arc_is_recorded_and_not_resumed_under_another(
         assert f.attrs["energy_functional"] == "deformed_arc"
         assert f.attrs["energy_option"] == "deformed_arc"
         assert json.loads(f.attrs["config_resolved_json"])["scene"]["model"]["energy"] == "deformed_arc"
+    assert "energy    deformed_arc (softdrop sweep --energy)" in invoke("show", "r.h5").output
     ds = sd.open_sweep("r.h5")
     assert list(ds["energy_functional"].values) == [ENERGY_FUNCTIONAL_CODES["deformed_arc"]] * 2
     base = sd.load_scene(scene_file(grid_dir))          # the grid's scene, one point
