@@ -150,7 +150,7 @@ def validate(file: str = typer.Argument(..., metavar="FILE", help="Scene file (T
         typer.echo("  " + line)
 
 
-_ENERGY_HELP = ("The functional minimised, overriding the scene's [model] energy: paper "
+_ENERGY_HELP = ("The functional minimised, overriding the scene's \\[model] energy: paper "
                 "(E_total [Edef]), free_energy (E_total - W, the work of the droplet's loads "
                 "counted) or deformed_arc (the liquid arc on the deformed surface); "
                 "docs/model.md 7.1.")
@@ -211,7 +211,7 @@ def scene(
     out: Optional[str] = typer.Option(None, "--out", metavar="FILE.h5",
                                       help="Also write results and surface profile to HDF5."),
     force: bool = typer.Option(False, "--force", help="Overwrite the --out file if it exists."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Static droplet: equilibrium contact angles, or energies at given angles."""
@@ -301,7 +301,7 @@ def _parse_range(text: str) -> list[float]:
 def threshold(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Threshold gradient: the smallest amplitude whose asymmetry reaches motion.threshold_deg."""
@@ -317,9 +317,11 @@ def threshold(
                   f"  +- {e['threshold_amplitude']:.1e}",
                   f"  relative variation        {out['threshold_relative_variation']:.7g}",
                   f"  max slope                 {out['threshold_max_slope_per_um']:.7g} {out['threshold_slope_unit']}",
+                  f"  Delta theta there         {out['delta_theta_at_threshold_deg']:+.7g} deg "
+                  "(theta_r - theta_l; its sign is not the force's: see softdrop velocity)",
                   f"  equilibria                {rec.raw.n_solves} in {rec.wall_time_s:.3g} s"]
     _emit(rec, as_json, lines)
-    if rec.status == "failed":
+    if rec.status in ("failed", "unstable"):      # no threshold: as scene, a status not ok
         raise typer.Exit(EXIT_FAILURE)
 
 
@@ -329,7 +331,7 @@ def asymmetry(
     relative_variation: str = typer.Option(..., "--relative-variation", metavar="START:STOP:NUM",
                                            help="|a|/mean values (signed), e.g. 0:0.6:13."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Contact-angle asymmetry Delta theta against the relative variation |a|/mean."""
@@ -352,7 +354,7 @@ def asymmetry(
 def velocity(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy",
+    energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
 ) -> None:
     """Steady droplet speed on the viscoelastic layer, or its pinned / no_root status."""
@@ -420,11 +422,15 @@ def sweep(
         help="Also write the HDF5 file every S seconds while running (0: after every point)."),
     progress_every: float = typer.Option(10.0, "--progress-every", metavar="S", hidden=True,
                                          help="Seconds between plain progress lines."),
+    energy: Optional[str] = typer.Option(
+        None, "--energy", metavar="paper|free_energy|deformed_arc",
+        help=_ENERGY_HELP.replace("the scene's", "the grid's") + " Recorded in the output "
+             "(attribute energy_functional); a journal of another functional does not resume."),
 ) -> None:
     """Run a parameter grid (all points validated first) and write the results to HDF5."""
     import signal
 
-    from softdrop_cli.sweep.grid import load_grid
+    from softdrop_cli.sweep.grid import check_energy_option, load_grid
     from softdrop_cli.sweep.progress import format_duration, make_progress
     from softdrop_cli.sweep.runner import (
         BACKENDS,
@@ -459,6 +465,11 @@ def sweep(
         problems.append(f"--checkpoint-every {checkpoint_every}: must be >= 0")
     if retry_failed and not resume:
         problems.append("--retry-failed needs --resume (it re-runs failed points of the journal)")
+    if energy is not None:
+        try:
+            check_energy_option(energy)
+        except ConfigError as exc:
+            problems.append(str(exc))
     if problems:
         _fail("\n".join(problems), EXIT_BAD_INPUT)
     validating = {"last": time.perf_counter(), "shown": False}
@@ -478,10 +489,14 @@ def sweep(
     try:
         check_sweep_output(out, resume=resume, force=force, inputs=[grid_file],
                            journal_from=journal)
-        grid = load_grid(grid_file, max_points=max_points, progress=validation_progress)
+        grid = load_grid(grid_file, max_points=max_points, progress=validation_progress,
+                         energy=energy)
     except (ConfigError, SweepInputError) as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
-    typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}')
+    typer.echo(f'{grid_file}: sweep "{grid.name}" (kind {grid.kind}): {grid.describe()}'
+               + (f"; energy functional {grid.energy_functional}"
+                  + (" (--energy)" if grid.energy_option else "")
+                  if grid.energy_functional != "paper" or grid.energy_option else ""))
 
     def _terminate(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
@@ -549,6 +564,10 @@ def show(
     shape = " x ".join(str(ax["size"]) for ax in summary["axes"]) or "no axes"
     lines.append(f"  grid      {a['grid_file']}: {shape} = {a['n_points']} points, "
                  f"hash {str(a['grid_hash'])[:12]}")
+    if a.get("energy_functional"):           # files written before it existed: the paper's
+        lines.append(f"  energy    {a['energy_functional']}"
+                     + (" (softdrop sweep --energy)" if a.get("energy_option") else
+                        " ([model] energy of the grid)"))
     for ax in summary["axes"]:
         unit = "" if ax["units"] == "1" else f" {ax['units']}"
         lines.append(f"  axis      {ax['name']:<22} {ax['size']:>4} values in "
@@ -615,6 +634,10 @@ def figures(
                                                   "velplots, ridge, work_precision."),
     formats: str = typer.Option("png,pdf", "--formats", metavar="EXT,...",
                                 help="File formats (matplotlib), comma-separated."),
+    energy: str = typer.Option("paper", "--energy", metavar="paper|free_energy|deformed_arc",
+                               help="Draw the sweeps of this functional (\\[model] energy; "
+                                    "default the paper's); another functional's figures are "
+                                    "written as NAME_<functional>.png."),
 ) -> None:
     """The paper's figures (PNG and PDF) from result files; no recomputation."""
     from pathlib import Path
@@ -627,13 +650,19 @@ def figures(
         _fail(f"--only {', '.join(bad)}: must be one of {', '.join(FIGURES)}", EXIT_BAD_INPUT)
     if not exts or any(e not in ("png", "pdf", "svg") for e in exts):
         _fail(f"--formats {formats}: allowed png, pdf, svg", EXIT_BAD_INPUT)
+    from softdrop_cli.sweep.grid import check_energy_option
+
+    try:
+        check_energy_option(energy)
+    except ConfigError as exc:
+        _fail(str(exc), EXIT_BAD_INPUT)
     inv = _inventory(files)
     try:
         Path(out).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         _fail(f"--out {out}: cannot create the directory ({exc})", EXIT_BAD_INPUT)
     try:
-        results = render_all(inv, Path(out), list(only) if only else None, exts)
+        results = render_all(inv, Path(out), list(only) if only else None, exts, energy)
     except Exception as exc:  # noqa: BLE001 - a plotting bug must not print a traceback
         _fail(f"figures failed: {type(exc).__name__}: {exc}".splitlines()[0], EXIT_FAILURE)
     for r in results:

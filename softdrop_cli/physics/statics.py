@@ -212,6 +212,7 @@ class _Problem:
         self.graded = graded_tension(scene, gradient_model)
         self.tolerance = tolerance
         opts = dict(fft_options or {})
+        self.fft_options = opts
         self.fft_factory = lambda n: real_fft(n, **opts)
         self.n_evaluations = 0
         self.warm: dict = {}              # previous state's full-model solution, per grid
@@ -483,6 +484,53 @@ def _unstable_message(problem: _Problem, curvature: float, r: float) -> str:
             f"d2E/dDelta_theta2 = {curvature * scale:.3g} J/m per rad^2 < 0 ({why})")
 
 
+_UNIFORM_STATES: dict = {}        # (uniform scene, tolerance) -> its equilibrium, per process
+
+
+def _uniform_state(problem: _Problem) -> StaticState:
+    """The equilibrium of the scene's uniform layer (the means, the same functional and
+    tolerance): the a -> 0 limit of a graded scene (cached: a threshold search or an asymmetry
+    curve asks for the same one at every amplitude)."""
+    scene = dataclasses.replace(problem.scene, gradient=None)
+    key = (scene, problem.tolerance, repr(sorted(problem.fft_options.items())))
+    if key not in _UNIFORM_STATES:
+        if len(_UNIFORM_STATES) > 64:
+            _UNIFORM_STATES.clear()
+        _UNIFORM_STATES[key] = _solve_equilibrium_model(scene, tolerance=problem.tolerance,
+                                                        fft_options=problem.fft_options)
+    return _UNIFORM_STATES[key]
+
+
+def _beyond_a_saddle(problem: _Problem, r: float, t: float, grid: Grid) -> str | None:
+    """Why the graded minimum (R = ``r``, asymmetry ``t``) is no equilibrium of a droplet at
+    rest, or None if it is one.
+
+    It is not when the functional curves down along the asymmetry at the symmetric state of
+    that R *and* the uniform layer of the same means has no stable resting droplet (its
+    symmetric state is a saddle): then no branch of equilibria leads from rest (a -> 0) to the
+    state found, which lies beyond the saddle (measured: F at 60 % in gamma_s on 1 kPa ran to
+    theta = 4.3, 173.8 deg, R = 3.2 um).  Both conditions are needed: the deformed arc on
+    gamma_s = 10 mN/m curves down at the 90-degree droplet but has a stable uniform state at
+    73 deg (its graded states near it stand), and the paper's functional at k^2 = 10 on 1 kPa
+    curves down at the small R of its 30 % state (Delta theta = 116 deg) but up on the uniform
+    layer (docs/model.md 8)."""
+    curv, floor = _antisymmetric_curvature(problem, problem.basis(r, grid), 0.0)
+    if curv >= -floor:
+        return None
+    uniform = _uniform_state(problem)
+    if uniform.status != "unstable":
+        return None
+    tl, tr = angles_at(r, t, problem.nd.area)
+    scale = problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2
+    return (f"{uniform.message.split('; the values are')[0]} on the uniform layer of the same "
+            "means, so on the gradient no "
+            "branch of equilibria leads from rest to the minimum the search found beyond the "
+            f"saddle, theta = ({math.degrees(tl):.4g}, {math.degrees(tr):.4g}) deg, R = "
+            f"{r * problem.scene.thickness_m * 1e6:.4g} um (the symmetric state of that R "
+            f"curves down too, {curv * scale:.3g} J/m per rad^2): at the edge of the droplet "
+            "states, not an equilibrium")
+
+
 def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bool):
     """t* minimising E_total along the curve R = const of basis ``b`` (Newton on 4th-order
     differences of the exact, smooth E(t); t = 0 by symmetry on a uniform layer).  Returns
@@ -686,6 +734,13 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     # a saddle keeps its values (a stationary state) under the status "unstable"
     g_f, r_f, t_f = levels[-1][0], levels[-1][1], levels[-1][2]
     curv, floor = _antisymmetric_curvature(problem, problem.basis(r_f, g_f), t_f)
+    if not symmetric and curv >= floor:
+        beyond = _beyond_a_saddle(problem, r_f, t_f, grid2)
+        if beyond is not None:
+            out = _failed(beyond)
+            out.status = "unstable"
+            out.n_evaluations = problem.n_evaluations
+            return out
     states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
@@ -780,8 +835,12 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                     f"({math.degrees(x[0]):.4g}, {math.degrees(x[1]):.4g}) deg has the "
                     "negative curvature d2E/dDelta_theta2 = "
                     f"{0.5 * eig[0] * problem.scene.shear_modulus_Pa * problem.scene.thickness_m**2:.3g}"
-                    " J/m per rad^2 along the asymmetry (the solid surface energy's "
-                    "antisymmetric curvature outweighs the elastic one; docs/model.md)")
+                    " J/m per rad^2 along the asymmetry (" + (
+                        "the solid surface energy's antisymmetric curvature outweighs the "
+                        "elastic one; docs/model.md 8" if problem.functional == "paper" else
+                        "the free energy has no minimum along the asymmetry on any layer; "
+                        "docs/model.md 7.1" if problem.functional == "free_energy" else
+                        "docs/model.md 7.1") + ")")
             else:
                 status, message = "failed", "energy Hessian is not positive definite"
             break
