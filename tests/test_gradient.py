@@ -170,15 +170,15 @@ def test_asymmetry_curve_warm_starts_agree_with_cold_solves():
 
 @pytest.fixture(scope="module")
 def reference_2_percent():
-    """The full model at 2 % and tolerance 1e-7 (its own error ~1e-6 deg, 100x below the
-    tolerance-1e-4 solve's)."""
-    return dtheta(0.02, tol=1e-7, angle_tolerance_rad=math.radians(1e-9))
+    """At 2 % and tolerance 1e-8 (its own error ~1e-8 deg, more than 10x below the
+    tolerance-1e-6 solve's true error of 3e-7 deg since the fourth-order kinks)."""
+    return dtheta(0.02, tol=1e-8, angle_tolerance_rad=math.radians(1e-10))
 
 
 @pytest.mark.parametrize("tol", [1e-4, pytest.param(1e-6, marks=pytest.mark.slow)])
 def test_delta_theta_error_estimate_within_factor_ten(tol, reference_2_percent):
     """The Delta theta error estimate (Richardson over three grids + a twice-wider domain)
-    against a tolerance-1e-7 reference: within a factor 10 of the true error."""
+    against a tolerance-1e-8 reference: within a factor 10 of the true error."""
     ref = reference_2_percent
     st = dtheta(0.02, tol=tol)
     true = abs(st.delta_theta_rad - ref.delta_theta_rad)

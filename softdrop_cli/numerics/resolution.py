@@ -11,8 +11,8 @@ Nondimensional (lengths / h).  Length scales of a uniform scene:
 The grid spacing follows the observed fourth-order convergence of the energies (kinks to
 O(s^-4) and the Navot end-point terms to xi^2 log^2 xi; tests assert the order): relative error
 ~ C (dx / l)^4 with l the smallest scale, C = 0.085 calibrated on the paper's scene so that the
-equilibrium angle's error is ~7 tolerance degrees (the full modulus model converges at third
-order with a smaller constant: the same rule keeps it within that);
+equilibrium angle's error is ~7 tolerance degrees; the full graded models keep the third-order
+rule ``THIRD_ORDER`` (``Substrate.convergence``);
 the domain half-width is R + ln(1/tol)/lambda with a safety factor.  ``statics`` checks both
 a posteriori (a second, coarser grid for the discretisation error; the field amplitude at the
 domain edge for the periodic images) and refines when the check fails.
@@ -87,6 +87,10 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
 
 ERROR_CONSTANT = 0.085
 CONVERGENCE_ORDER = 4.0
+#: the third-order rule (two-term kinks): kept for the full graded models, whose angles are
+#: limited by more than the kinks (measured at 60 % surface energy: Delta theta errors 5.5e-5,
+#: 1.9e-5, 5.6e-6 deg on 8192, 24576, 49152 points under the fourth-order rule)
+THIRD_ORDER = (3.0, 0.5)
 MIN_STEPS = 16        # grid steps per R on the finest grid (4 on the coarsest of three)
 MAX_POINTS = 2**22
 
@@ -96,7 +100,8 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
                       max_points: int = MAX_POINTS, profile_length: float = math.inf,
                       decay_sigma: float | None = None,
                       decay_kappa: float | None = None,
-                      far_field_power: float = 1.0) -> Resolution:
+                      far_field_power: float = 1.0,
+                      convergence: tuple = (CONVERGENCE_ORDER, ERROR_CONSTANT)) -> Resolution:
     """Grid with relative energy error ~ tolerance for contact half-width ``half_width``.
 
     ``domain_factor`` and ``refine`` (powers of two) enlarge the domain or refine the spacing when
@@ -106,11 +111,13 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
     sigma, kappa; a graded surface energy decays most slowly where the tension is largest).
     ``far_field_power``: 2 where an energy depends linearly on the far field (a graded surface
     energy's solid energy holds int Upsilon' u dx), so the fields must decay to tolerance^2.
+    ``convergence`` = (order, constant) of the model's error in dx (``Substrate.convergence``).
     """
     if not (0.0 < tolerance < 1.0):
         raise ValueError("tolerance must lie in (0, 1)")
     scale = min(sigma / 2.0, kappa / 2.0, half_width, 1.0, profile_length)
-    dx_target = scale * (tolerance / ERROR_CONSTANT) ** (1.0 / CONVERGENCE_ORDER) / refine
+    order, constant = convergence
+    dx_target = scale * (tolerance / constant) ** (1.0 / order) / refine
     decay = decay_rate_estimate(sigma if decay_sigma is None else decay_sigma,
                                 kappa if decay_kappa is None else decay_kappa)
     half_x = domain_factor * (half_width + far_field_power * math.log(1.0 / tolerance) / decay + 2.0)

@@ -119,6 +119,7 @@ class LoadBasis:
     iterations: int = 0
     evaluations: int = field(default=0)
     work: np.ndarray | None = None        # (5, 5): W = c^T M c, M_ij = l_i(v_j) (``work``)
+    fourth_order: bool = True             # the solid energy's end terms (``energy``)
 
     @property
     def line_nodes(self):
@@ -138,7 +139,7 @@ class LoadBasis:
         parts = combine_parts(self.parts, c)
         e_s = energy.solid_surface_energy(self.dx, comb[2], comb[3], self.tension,
                                           self.line_nodes, parts.half_jumps(),
-                                          parts.log_coefficients())
+                                          parts.log_coefficients(), self.fourth_order)
         u, w = comb[0], comb[1]
         edge = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
         if keep:
@@ -219,7 +220,7 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     unit = substrate_of(graded).unit_responses(g, nd, unit_loads(r), settings=settings, warm=warm)
     items, energy_of, many = unit.items, unit.energy_of, unit.many
     tension, iterations = unit.tension, unit.iterations
-    quad = _polarised(energy_of, items, many)
+    quad = unit.quadratic() if unit.quadratic is not None else _polarised(energy_of, items, many)
     phase = (-1.0) ** np.arange(nk) / dx
     fields = np.empty((5, 4, n))
     spectra = np.empty((5, 2, nk), dtype=complex)
@@ -239,7 +240,7 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         box = box_integral(parts, spectra[j, 1] - parts.spectra(s)[1], s, big_x)
         work[:, j] = load_functionals(fields[j, 0], fields[j, 1], line_nodes, box)
     return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
-                     tension, iterations, work=work)
+                     tension, iterations, work=work, fourth_order=unit.fourth_order)
 
 
 __all__ = ["UNIT_LOADS", "unit_loads", "load_coefficients", "combine_parts", "angles_at",

@@ -203,7 +203,8 @@ def _one_sided_slopes(u_x, w_x, line_nodes, half_jumps):
             for j, (du, dw) in zip(line_nodes, half_jumps)]
 
 
-def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coeffs):
+def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coeffs,
+                         fourth_order: bool = True):
     """[Esurf] solid part, ∫ Upsilon(x) (dl - dx), trapezoid with singular end-point corrections.
 
     ``tension`` is Upsilon (a number, or an array on the grid for a graded surface energy).
@@ -227,7 +228,7 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
         limits.append(lim)
         coeffs.append(co)
         coeffs2.append(co2)
-    return split_trapezoid(dx, f, line_nodes, limits, coeffs, coeffs2)
+    return split_trapezoid(dx, f, line_nodes, limits, coeffs, coeffs2 if fourth_order else None)
 
 
 # --- travelling droplet on a viscoelastic layer (docs/model.md 9) ------------------------------

@@ -202,7 +202,10 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     tensions = (sigma + a * g_lr[0], sigma + a * g_lr[1])
     if min(tensions) <= 0.0 or sigma - abs(a) * np.max(np.abs(g)) <= 0.0:
         raise RuntimeError("the surface tension must stay positive: |a| max|g~| < mean")
-    parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t)
+    # without the s^-4 kink term: with it the remainder's slower O(dx^1.6) part (the Upsilon'
+    # terms at the lines) is what the three grids see, and their Richardson estimate of
+    # Delta theta fell 75x short at 20 % (docs/method.md 2)
+    parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t, fourth=False)
     t_hat, n_hat = loads.transforms(s)
     prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
     pt, pn = prod.spectra(s, loads.half_width)

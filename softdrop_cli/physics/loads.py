@@ -50,8 +50,7 @@ class ContactLoads:
         """(T^(s), N^(s)) for s >= 0."""
         s = np.asarray(s, dtype=float)
         r = self.half_width
-        e_plus = np.exp(1j * s * r)
-        e_minus = np.conj(e_plus)
+        e_minus, e_plus = line_phases(s, r)
         box, xbox = box_moment_transforms(s, r)
         t_hat = self.f_left * e_plus - self.f_right * e_minus
         n_hat = self.n_left * e_plus + self.n_right * e_minus - self.pressure * box
@@ -72,8 +71,44 @@ class ContactLoads:
                             a * self.pressure, self.half_width, a * self.box_slope)
 
 
+_MEMO: dict = {}
+_MEMO_SIZE = 64
+
+
+def memoised(kind: str, s, extra: tuple, compute):
+    """``compute()`` for the wavenumber array ``s`` and the numbers ``extra``, remembered for the
+    last few keys (a basis evaluates the same transforms of the same grid many times): the key
+    is the grid's (size, first, second, last wavenumber) and ``extra``; the results are made
+    read-only.  Non-grid arrays (complex, or not 1-D) are computed every time."""
+    if not (isinstance(s, np.ndarray) and s.ndim == 1 and s.dtype == np.float64 and s.size > 1):
+        return compute()
+    key = (kind, s.size, float(s[0]), float(s[1]), float(s[-1])) + extra
+    hit = _MEMO.get(key)
+    if hit is None:
+        hit = compute()
+        for a in hit:
+            if isinstance(a, np.ndarray):
+                a.flags.writeable = False
+        if len(_MEMO) >= _MEMO_SIZE:
+            _MEMO.pop(next(iter(_MEMO)))
+        _MEMO[key] = hit
+    return hit
+
+
 def box_moment_transforms(s, r):
     """(F[H(R-|x|)], F[x H(R-|x|)]) at s >= 0, with series near s = 0 (no cancellation)."""
+    return memoised("box", s, (float(r),), lambda: _box_moment_transforms(s, r))
+
+
+def line_phases(s, x0):
+    """(e^{-i s x0}, e^{i s x0}) at the wavenumbers s (remembered per grid, ``memoised``)."""
+    def compute():
+        e = np.exp(-1j * np.asarray(s) * x0)
+        return e, np.conj(e)
+    return memoised("phase", s, (float(x0),), compute)
+
+
+def _box_moment_transforms(s, r):
     s = np.asarray(s, dtype=float)
     sr = s * r
     small = sr < 1e-3

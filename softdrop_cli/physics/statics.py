@@ -237,7 +237,8 @@ class _Problem:
                                                 domain_factor=factor, profile_length=length,
                                                 decay_sigma=sig_decay,
                                                 decay_kappa=self.nd.k2 * sig_decay,
-                                                far_field_power=far_power)
+                                                far_field_power=far_power,
+                                                convergence=self.substrate.convergence)
             if self.uses_bases:
                 # the periodic images are a property of the domain: probe it on the grid with a
                 # quarter of the points (the first grid the minimiser uses anyway)

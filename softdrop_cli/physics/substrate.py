@@ -88,6 +88,7 @@ class LayerResponse:
     energy_elastic_boundary: float = float("nan")
     drag_paper: float = 0.0
     drag_work: float = 0.0
+    fourth_order: bool = True     # the solid energy's end terms to xi^2 log^2 xi
 
 
 @dataclass
@@ -101,6 +102,8 @@ class UnitResponses:
     many: object = None
     tension: object = None
     iterations: int = 0
+    quadratic: object = None      # () -> Q directly, when the variant has it cheaper
+    fourth_order: bool = True
 
 
 class Substrate:
@@ -126,6 +129,20 @@ class Substrate:
         return nd.sigma, nd.sigma, None
 
     far_field_power = 1.0
+
+    @property
+    def convergence(self):
+        """(order, constant) of the discretisation error in dx the grid rule assumes
+        (``numerics.resolution``): fourth order for the uniform layer and the first-order
+        models, the third-order rule for the full graded models."""
+        from ..numerics.resolution import CONVERGENCE_ORDER, ERROR_CONSTANT, THIRD_ORDER
+        if not self.fourth_order or (self.model == "full" and self.amplitude != 0.0):
+            return THIRD_ORDER
+        return (CONVERGENCE_ORDER, ERROR_CONSTANT)
+
+    #: the fourth-order contact-line numerics (the s^-4 kink term and the xi^2 log^2 xi end
+    #: terms, docs/method.md 2-3); off for the graded surface energy
+    fourth_order = True
 
     def solver_tolerance(self, tolerance: float) -> float:
         """Relative residual of the Krylov solves of the full models."""
@@ -153,7 +170,24 @@ class Substrate:
         def energy_of(p):
             return energy.elastic_energy_boundary(g.ds, g.s, p[1], p[2], p[3], p[4], nd.sigma,
                                                   nd.kappa, p[0], g.nk)
-        return UnitResponses(items, energy_of, None, nd.sigma, 0)
+
+        def quadratic():
+            # [Eelastic_FT] is bilinear in (load, response): the body sum of all pairs in one
+            # product, the analytic tails (scalar, quadratic in the loads) by polarisation
+            s2 = g.s * g.s
+            wts = energy.trapezoid_weights(g.nk) * (g.ds / (2.0 * np.pi))
+            v = np.array([np.concatenate([it[3], it[4]]) for it in items])
+            lv = np.array([np.concatenate([it[1] - nd.kappa * s2 * it[3],
+                                           it[2] - nd.sigma * s2 * it[4]]) for it in items])
+            w2 = np.concatenate([wts, wts])
+            body = np.real((lv * w2) @ np.conj(v).T)
+            body = 0.5 * (body + body.T)
+            s_last = g.s[g.nk - 1]
+            tails = _polarised_scalar(
+                lambda ld: energy.discrete_tail(ld, s_last, g.ds, nd.sigma, nd.kappa),
+                [it[0] for it in items])
+            return body + tails
+        return UnitResponses(items, energy_of, None, nd.sigma, 0, quadratic)
 
 
 class UniformLayer(Substrate):
@@ -182,6 +216,10 @@ class GradedTension(Substrate):
     model: str = "first_order"
     slope: object = None
     kind = "surface_energy"
+    # third-order numerics: with the s^-4 kink term the full model's remainder keeps a slower
+    # O(dx^1.6) part (the Upsilon' terms at the lines) that fooled the three-grid estimate of
+    # Delta theta (75x short at 20 %), and first order must match it (docs/method.md 2)
+    fourth_order = False
 
     @property
     def uses_load_bases(self) -> bool:
@@ -234,12 +272,14 @@ class GradedTension(Substrate):
                 out.energy_elastic = elastic_energy_local(g.ds, g.s, u_hat, w_hat, full.parts,
                                                           g.nk - 1)
             out.energy_elastic_volume = out.energy_elastic_boundary = out.energy_elastic
+            out.fourth_order = False
             return out
         # first order ([stressBCstatic] expanded in a): the O(1) response's curvatures load the
         # layer at O(a) (``perturbation``)
         t_hat, n_hat = loads.transforms(g.s)
         u_hat, w_hat = layer.surface_response(g.s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
-        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential)
+        parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential,
+                                         fourth=False)
         k_u, k_w = parts.spectra(g.s)
         curv = np.stack([-(g.s * g.s) * (u_hat - k_u), -(g.s * g.s) * (w_hat - k_w)]) * g.phase
         curv[:, -1] = 0.0
@@ -255,9 +295,12 @@ class GradedTension(Substrate):
         u_hat, w_hat = layer.surface_response(g.s, t_hat, n_hat, nd.sigma, nd.kappa, modulus)
         parts = SingularParts.from_loads(loads, nd.sigma, nd.kappa, g.p_normal, g.p_tangential,
                                          extra_log_w=tuple(a * b for b in first.log_w),
-                                         extra_log_u=tuple(a * b for b in first.log_u))
-        return _uniform_energies(g, nd, loads, t_hat, n_hat, u_hat, w_hat, parts,
-                                 nd.sigma + a * gx, rheology, modulus, volume)
+                                         extra_log_u=tuple(a * b for b in first.log_u),
+                                         fourth=False)
+        out = _uniform_energies(g, nd, loads, t_hat, n_hat, u_hat, w_hat, parts,
+                                nd.sigma + a * gx, rheology, modulus, volume)
+        out.fourth_order = False
+        return out
 
     def unit_responses(self, g, nd, loads, *, settings=None, warm=None):
         if self.model != "full":
@@ -284,7 +327,8 @@ class GradedTension(Substrate):
             return elastic_energy_local_many(g.ds, g.s, [c[3] for c in combos],
                                              [c[4] for c in combos], [c[5] for c in combos],
                                              g.nk - 1)
-        return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations)
+        return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations,
+                             fourth_order=False)
 
 
 @dataclass(frozen=True)
@@ -422,6 +466,16 @@ class GradedModulus(Substrate):
                                                [c[4] for c in combos], nd.sigma, nd.kappa,
                                                [c[5] for c in combos], moduli, g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma, corrs[0].iterations)
+
+
+def _polarised_scalar(f, loads):
+    """Q with f(sum c_j loads_j) = c^T Q c for a quadratic f of ContactLoads (15 evaluations)."""
+    k = len(loads)
+    q = np.diag([f(ld) for ld in loads])
+    for i in range(k):
+        for j in range(i + 1, k):
+            q[i, j] = q[j, i] = 0.5 * (f(loads[i] + loads[j]) - q[i, i] - q[j, j])
+    return q
 
 
 def substrate_of(graded) -> Substrate:

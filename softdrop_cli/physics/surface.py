@@ -27,9 +27,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
-from .loads import ContactLoads, box_moment_transforms
+from .loads import ContactLoads, box_moment_transforms, line_phases, memoised
 
 _WINDOW = 46.0   # e^{-46} ~ 1e-20: kink functions are evaluated only where p|xi| < _WINDOW
+
+
+def _kink_denominators(s, p):
+    """(1/(s^2+p^2), 1/(s^2+p^2)^{3/2}, 1/(s^2+p^2)^2), remembered per grid and p."""
+    def compute():
+        r2 = np.asarray(s) ** 2 + p * p
+        inv1 = 1.0 / r2
+        return inv1, inv1 / np.sqrt(r2), inv1 * inv1
+    return memoised("kink", s, (float(p),), compute)
 
 
 @dataclass(frozen=True)
@@ -58,11 +67,13 @@ class SingularParts:
 
     @classmethod
     def from_loads(cls, loads: ContactLoads, sigma: float, kappa: float, p_normal: float,
-                   p_tangential: float, extra_log_w=(0.0, 0.0), extra_log_u=(0.0, 0.0)):
+                   p_tangential: float, extra_log_w=(0.0, 0.0), extra_log_u=(0.0, 0.0),
+                   fourth: bool = True):
         """Kinks of the response to ``loads`` on a surface of tensions sigma, kappa.
 
         ``extra_log_*`` add to the xi log xi coefficients b at (-R, +R) (first-order graded
-        tension, where the load itself is log-singular at the contact lines).
+        tension, where the load itself is log-singular at the contact lines).  ``fourth``: also
+        the s^-4 term c4 (off for a graded surface energy, docs/method.md 2).
         """
         r = loads.half_width
         qn, qt = 2.0 / sigma, 2.0 / kappa
@@ -71,15 +82,15 @@ class SingularParts:
                                             (r, loads.n_right, -loads.f_right))):
             a_n, a_t = c_n / sigma, c_t / kappa
             w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi + extra_log_w[i],
-                                    a_n * (qn * qn + p_normal**2)))
+                                    a_n * (qn * qn + p_normal**2) if fourth else 0.0))
             u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi + extra_log_u[i],
-                                    a_t * (qt * qt + p_tangential**2)))
+                                    a_t * (qt * qt + p_tangential**2) if fourth else 0.0))
         return cls(p_normal, p_tangential, tuple(w_lines), tuple(u_lines), r,
                    -loads.pressure / sigma, loads.box_slope / sigma)
 
     @classmethod
     def from_local_tensions(cls, loads: ContactLoads, tensions, k2: float, p_normal: float,
-                            p_tangential: float, moduli=(1.0, 1.0)):
+                            p_tangential: float, moduli=(1.0, 1.0), fourth: bool = True):
         """Kinks of the response to ``loads`` when each contact line sees its own surface
         tension (the full model of a graded surface energy or modulus).
 
@@ -89,7 +100,8 @@ class SingularParts:
         modulus and tension, b = A q_l/pi, q_l = 2 G_l/sigma_l.  The pressure box makes a jump
         in curvature -Pi/sigma_l at each corner: the linear box (box0 + box1 x) through the two
         corner values carries exactly these jumps.  With equal tensions and unit moduli this is
-        ``from_loads``.
+        ``from_loads``.  ``fourth``: also the s^-4 term c4 = A (q_l^2 + p^2) of the local
+        half-space (off for the full graded surface energy, docs/method.md 2).
         """
         r = loads.half_width
         w_lines, u_lines = [], []
@@ -98,8 +110,10 @@ class SingularParts:
             kap = k2 * sig
             a_n, a_t = c_n / sig, c_t / kap
             qn, qt = 2.0 * mod / sig, 2.0 * mod / kap
-            w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi, a_n * (qn * qn + p_normal**2)))
-            u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi, a_t * (qt * qt + p_tangential**2)))
+            c4n = a_n * (qn * qn + p_normal**2) if fourth else 0.0
+            c4t = a_t * (qt * qt + p_tangential**2) if fourth else 0.0
+            w_lines.append(LineKink(x0, a_n, a_n * qn / np.pi, c4n))
+            u_lines.append(LineKink(x0, a_t, a_t * qt / np.pi, c4t))
         corner = [(-loads.pressure + loads.box_slope * x0) / sig
                   for x0, sig in ((-r, tensions[0]), (r, tensions[1]))]
         box0, box1 = 0.5 * (corner[0] + corner[1]), (corner[1] - corner[0]) / (2.0 * r)
@@ -108,9 +122,8 @@ class SingularParts:
     # --- spectra -----------------------------------------------------------------------
     @staticmethod
     def _line_hat(s, k: LineKink, p):
-        r2 = s * s + p * p
-        return np.exp(-1j * s * k.x0) * (k.jump / r2 - np.pi * k.log / (r2 * np.sqrt(r2))
-                                         + k.c4 / (r2 * r2))
+        inv1, inv3, inv4 = _kink_denominators(s, p)
+        return line_phases(s, k.x0)[0] * (k.jump * inv1 - (np.pi * k.log) * inv3 + k.c4 * inv4)
 
     def spectra(self, s):
         """(K_u^, K_w^) at wavenumbers s >= 0."""
