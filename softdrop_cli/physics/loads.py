@@ -16,6 +16,7 @@ where f_{l,r} = gamma (cos theta_{l,r} - cos theta_Y) with theta_Y = 90 deg, n_{
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,11 +79,14 @@ _MEMO_SIZE = 64
 def memoised(kind: str, s, extra: tuple, compute):
     """``compute()`` for the wavenumber array ``s`` and the numbers ``extra``, remembered for the
     last few keys (a basis evaluates the same transforms of the same grid many times): the key
-    is the grid's (size, first, second, last wavenumber) and ``extra``; the results are made
-    read-only.  Non-grid arrays (complex, or not 1-D) are computed every time."""
+    holds the array's bytes (a digest: two grids that agree at a few wavenumbers but differ in
+    the last bit elsewhere must not share results, or a result would depend on what was computed
+    before it) and ``extra``; the results are made read-only.  Non-grid arrays (complex, or not
+    1-D) are computed every time."""
     if not (isinstance(s, np.ndarray) and s.ndim == 1 and s.dtype == np.float64 and s.size > 1):
         return compute()
-    key = (kind, s.size, float(s[0]), float(s[1]), float(s[-1])) + extra
+    digest = hashlib.blake2b(np.ascontiguousarray(s).data, digest_size=16).digest()
+    key = (kind, s.size, digest) + extra
     hit = _MEMO.get(key)
     if hit is None:
         hit = compute()
