@@ -134,7 +134,8 @@ class Substrate:
     def convergence(self):
         """(order, constant) of the discretisation error in dx the grid rule assumes
         (``numerics.resolution``): fourth order for the uniform layer and the first-order
-        models, the third-order rule for the full graded models."""
+        modulus model, the third-order rule for the full models and the graded surface energy
+        (``fourth_order`` off)."""
         from ..numerics.resolution import CONVERGENCE_ORDER, ERROR_CONSTANT, THIRD_ORDER
         if not self.fourth_order or (self.model == "full" and self.amplitude != 0.0):
             return THIRD_ORDER
