@@ -79,13 +79,13 @@ def clapeyron_defect(scene, model, tol, grid_level=0, angles=ANGLES):
 # --- Clapeyron: W = 2 x the stored quadratic energy ------------------------------------------
 
 def test_clapeyron_uniform_layer():
-    """Measured (tolerance 1e-8 grids, 12288 points): 8.4e-9 on the fine grid, 2.7e-8 on half
-    the points (the quadrature of S_q at the kinks, fourth order up to logarithms but not yet
-    asymptotic there: 2e-8, 4.2e-9, 6.6e-10 at 64, 128, 256 steps per R on a fixed domain)."""
-    fine = clapeyron_defect(PAPER, "first_order", 1e-8)
-    coarse = clapeyron_defect(PAPER, "first_order", 1e-8, grid_level=1)
-    assert abs(fine) < 3e-8
-    assert abs(coarse) / abs(fine) > 2.5
+    """Measured (tolerance 1e-9 grids): 2.0e-9 on the fine grid, 1.13e-8 on half the points
+    (ratio 5.5: the quadrature of S_q at the kinks, fourth order up to logarithms; on the
+    tolerance-1e-8 grids, 8.4e-9 and 2.7e-8, not yet asymptotic)."""
+    fine = clapeyron_defect(PAPER, "first_order", 1e-9)
+    coarse = clapeyron_defect(PAPER, "first_order", 1e-9, grid_level=1)
+    assert abs(fine) < 1e-8
+    assert abs(coarse) / abs(fine) > 4.0
 
 
 @pytest.mark.slow

@@ -166,12 +166,16 @@ def _add(p, q):
     return tuple(out)
 
 
-def _polarised(energy_of, items, many=None):
+def polarised(energy_of, items, many=None, add=None, blocks=None):
     """Q with E(sum c_j item_j) = c^T Q c for a quadratic E, from 15 evaluations (``many``:
-    a function evaluating a list of items at once, when that is cheaper)."""
+    a function evaluating a list of items at once, when that is cheaper; ``add``: the sum of
+    two items, default ``_add`` of responses; ``blocks``: groups of indices with no cross terms
+    between groups, whose cross pairs are not evaluated)."""
+    add = _add if add is None else add
     k = len(items)
-    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
-    combos = list(items) + [_add(items[i], items[j]) for i, j in pairs]
+    group = {i: g for g, idx in enumerate(blocks or [range(k)]) for i in idx}
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k) if group[i] == group[j]]
+    combos = list(items) + [add(items[i], items[j]) for i, j in pairs]
     values = many(combos) if many is not None else [energy_of(c) for c in combos]
     diag = values[:k]
     q = np.diag(diag)
@@ -220,7 +224,7 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     unit = substrate_of(graded).unit_responses(g, nd, unit_loads(r), settings=settings, warm=warm)
     items, energy_of, many = unit.items, unit.energy_of, unit.many
     tension, iterations = unit.tension, unit.iterations
-    quad = unit.quadratic() if unit.quadratic is not None else _polarised(energy_of, items, many)
+    quad = unit.quadratic() if unit.quadratic is not None else polarised(energy_of, items, many)
     phase = (-1.0) ** np.arange(nk) / dx
     fields = np.empty((5, 4, n))
     spectra = np.empty((5, 2, nk), dtype=complex)

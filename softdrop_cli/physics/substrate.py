@@ -185,9 +185,10 @@ class Substrate:
             body = 0.5 * (body + body.T)
             s_last = g.s[g.nk - 1]
             # |T^|^2 and |N^|^2 do not mix (f_l, f_r) with (n_l, n_r, Pi): two blocks
-            tails = _polarised_scalar(
+            from .basis import polarised
+            tails = polarised(
                 lambda ld: energy.discrete_tail(ld, s_last, g.ds, nd.sigma, nd.kappa),
-                [it[0] for it in items], blocks=[(0, 1), (2, 3, 4)])
+                [it[0] for it in items], add=lambda a, b: a + b, blocks=[(0, 1), (2, 3, 4)])
             return body + tails
         return UnitResponses(items, energy_of, None, nd.sigma, 0, quadratic)
 
@@ -468,21 +469,6 @@ class GradedModulus(Substrate):
                                                [c[4] for c in combos], nd.sigma, nd.kappa,
                                                [c[5] for c in combos], moduli, g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma, corrs[0].iterations)
-
-
-def _polarised_scalar(f, loads, blocks=None):
-    """Q with f(sum c_j loads_j) = c^T Q c for a quadratic f of ContactLoads.  ``blocks``:
-    groups of indices with no cross terms between groups (the uniform layer's tails couple
-    tangential loads only with tangential ones), so only pairs within a group are evaluated
-    (9 evaluations instead of 15 for the unit loads)."""
-    k = len(loads)
-    group = {i: g for g, idx in enumerate(blocks or [range(k)]) for i in idx}
-    q = np.diag([f(ld) for ld in loads])
-    for i in range(k):
-        for j in range(i + 1, k):
-            if group[i] == group[j]:
-                q[i, j] = q[j, i] = 0.5 * (f(loads[i] + loads[j]) - q[i, i] - q[j, j])
-    return q
 
 
 def substrate_of(graded) -> Substrate:
