@@ -289,3 +289,18 @@ def test_parseval(backend, n, rng):
     lhs = np.sum(x**2) * dx
     rhs = (dx**2 / X_width) * (a2[0] + 2 * np.sum(a2[1:-1]) + a2[-1])
     assert abs(lhs - rhs) <= 1e-13 * lhs
+
+
+def test_estimate_results_do_not_depend_on_earlier_measured_plans(rng):
+    """FFTW reuses wisdom of a more rigorous planner; an "estimate" transform made after a
+    "measure" plan of the same size must still give the bits it gives in a fresh process
+    (a sweep worker and the caller must agree bit for bit)."""
+    n = 3 * 2**11                         # a size no other test plans
+    x = rng.standard_normal((2, n))
+    X = np.fft.rfft(x)
+    first_f = RealFFT(n, backend="pyfftw", effort="estimate").forward(x)
+    first_i = RealFFT(n, backend="pyfftw", effort="estimate").inverse(X)
+    RealFFT(n, backend="pyfftw", effort="measure").forward(x)
+    RealFFT(n, backend="pyfftw", effort="measure").inverse(X)
+    np.testing.assert_array_equal(RealFFT(n, backend="pyfftw", effort="estimate").forward(x), first_f)
+    np.testing.assert_array_equal(RealFFT(n, backend="pyfftw", effort="estimate").inverse(X), first_i)
