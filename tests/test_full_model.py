@@ -133,3 +133,34 @@ def test_auto_gives_the_full_answer_where_first_order_would_not():
     assert auto_t.gradient_model_used == "first_order"
     assert abs(auto_t.delta_theta_rad - full_t.delta_theta_rad) <= (
         auto_t.error_estimate["delta_theta_rad"] + full_t.error_estimate["delta_theta_rad"])
+
+
+def test_the_load_basis_cache_is_bounded_and_changes_no_result(monkeypatch):
+    """An equilibrium builds a dozen load bases per grid (~260 bytes per grid point each) and
+    only comes back to the last few: keeping ``BASES_PER_GRID`` per grid gives the unbounded
+    cache's state bit for bit, with the same number of basis solves (none rebuilt)."""
+    from softdrop_cli.physics import statics
+
+    held, solves = [], []
+    basis = statics._Problem.basis
+
+    def counting(self, half_width, grid=None):
+        b = basis(self, half_width, grid)
+        held.append(max(sum(1 for k in self.bases if k[:2] == g) for g in
+                        {k[:2] for k in self.bases}))
+        solves.append(self.basis_solves)
+        return b
+
+    monkeypatch.setattr(statics._Problem, "basis", counting)
+    sc = scene(rel=0.3)
+    bounded = solve_equilibrium(sc, tolerance=1e-4, gradient_model="full")
+    bounded_held, bounded_solves, limit = max(held), solves[-1], statics.BASES_PER_GRID
+    held.clear(), solves.clear()
+    monkeypatch.setattr(statics, "BASES_PER_GRID", 10**6)
+    unbounded = solve_equilibrium(sc, tolerance=1e-4, gradient_model="full")
+    assert bounded.status == unbounded.status == "ok"
+    assert bounded_held == limit < max(held)
+    assert bounded_solves == solves[-1]
+    for key in ("theta_left_rad", "theta_right_rad", "energy_total_J_m"):
+        assert getattr(bounded, key) == getattr(unbounded, key)
+    assert bounded.error_estimate == unbounded.error_estimate

@@ -39,6 +39,7 @@ import dataclasses
 import math
 import time
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -61,6 +62,7 @@ from .substrate import GradedModulus, GradedTension, substrate_of
 
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
+BASES_PER_GRID = 4             # load bases kept per grid (``_Problem.basis``)
 DEFAULT_ANGLE_TOLERANCE = math.radians(1e-6)
 
 
@@ -226,7 +228,7 @@ class _Problem:
         # uniform layers and the full models go through load bases (``basis``); the paper's
         # first-order expansion state by state
         self.uses_bases = self.substrate.uses_load_bases
-        self.bases: dict = {}
+        self.bases: OrderedDict = OrderedDict()   # (n, m, R) -> LoadBasis, least recent first
         self.basis_solves = 0
         self.krylov_iterations = 0
         self.solver_tol = self.substrate.solver_tolerance(tolerance)
@@ -273,18 +275,27 @@ class _Problem:
         return default_nz(s_max), DEFAULT_DELTA_SCALE / s_max
 
     def basis(self, half_width: float, grid: Grid | None = None) -> LoadBasis:
-        """The load basis at R = ``half_width`` on ``grid`` (cached per grid and R)."""
+        """The load basis at R = ``half_width`` on ``grid``, cached per grid and R.
+
+        The cache keeps the ``BASES_PER_GRID`` most recently used bases of each grid (a basis
+        holds about 260 bytes per grid point: an equilibrium builds a dozen per grid, and the
+        searches only come back to the last few: the stencil of three and its minimum)."""
         grid = grid or self.grid
         key = (grid.n, grid.m, float(half_width))
-        if key not in self.bases:
-            settings = BasisSettings(grid.n, grid.m, self.kink_tension, self.solver_tol,
-                                     self.modulus_nodes())
-            b = build_basis(self.nd, self.graded, half_width, settings, self.fft_factory,
-                            warm=self.warm)
-            self.basis_solves += 1
-            self.krylov_iterations += b.iterations
-            self.bases[key] = b
-        return self.bases[key]
+        if key in self.bases:
+            self.bases.move_to_end(key)
+            return self.bases[key]
+        settings = BasisSettings(grid.n, grid.m, self.kink_tension, self.solver_tol,
+                                 self.modulus_nodes())
+        b = build_basis(self.nd, self.graded, half_width, settings, self.fft_factory,
+                        warm=self.warm)
+        self.basis_solves += 1
+        self.krylov_iterations += b.iterations
+        same_grid = [k for k in self.bases if k[:2] == key[:2]]
+        for old in same_grid[:max(0, len(same_grid) + 1 - BASES_PER_GRID)]:
+            del self.bases[old]
+        self.bases[key] = b
+        return b
 
     def fields(self, theta_l, theta_r, grid: Grid | None = None, volume=False, keep=False,
                rheology=None, shift=0.0, work_check=False) -> StateFields:
