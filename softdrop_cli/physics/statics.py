@@ -46,6 +46,7 @@ import numpy as np
 
 from ..numerics.fft import real_fft
 from ..numerics.krylov import single_blas_thread
+from ..numerics.memory import memory_problem
 from ..numerics.resolution import choose_resolution, richardson_error
 from scipy.optimize import brentq
 
@@ -241,6 +242,11 @@ class _Problem:
                                                 decay_kappa=self.nd.k2 * sig_decay,
                                                 far_field_power=far_power,
                                                 convergence=self.substrate.convergence)
+            # before any work: a grid this process cannot hold ends the solve here, clearly
+            memory = memory_problem(self.resolution.n, self.substrate.memory_per_point_bytes,
+                                    f"the scene (tolerance {tolerance:g})")
+            if memory:
+                raise ValueError(memory)
             if self.uses_bases:
                 # the periodic images are a property of the domain: probe it on the grid with a
                 # quarter of the points (the first grid the minimiser uses anyway)

@@ -149,6 +149,11 @@ class Substrate:
         """Relative residual of the Krylov solves of the full models."""
         return 1e-12
 
+    #: peak memory of an equilibrium per grid point of its finest grid, bytes: a bound with
+    #: a margin over the measured peak (uniform layer: 3.8 KB at 262144 points;
+    #: ``numerics.memory``, docs/method.md)
+    memory_per_point_bytes = 6 * 1024
+
     # ---- the layer's answer ----------------------------------------------------------------
     def respond(self, g: GridSetup, nd, loads: ContactLoads, *, rheology=None, shift=0.0,
                 volume=False, work_check=True, warm=None, solver_tol=1e-13) -> LayerResponse:
@@ -223,6 +228,8 @@ class GradedTension(Substrate):
     # O(dx^1.6) part (the Upsilon' terms at the lines) that fooled the three-grid estimate of
     # Delta theta (75x short at 20 %), and first order must match it (docs/method.md 2)
     fourth_order = False
+    # measured peaks: 5.7 KB per point (first order, 131072 points), 5.1 KB (full)
+    memory_per_point_bytes = 8 * 1024
 
     @property
     def uses_load_bases(self) -> bool:
@@ -349,6 +356,12 @@ class GradedModulus(Substrate):
     @property
     def uses_load_bases(self) -> bool:
         return self.model == "full"
+
+    @property
+    def memory_per_point_bytes(self):
+        # the z nodes of the modulus solvers: measured 205 KB per point (first order, 3072
+        # points, 38 nodes) and 45 KB (full, 12288 points; its correction on a 4x coarser grid)
+        return (64 if self.model == "full" else 300) * 1024
 
     def solver_tolerance(self, tolerance):
         # the bases' energies enter the R model through differences over 1e-3 R, so the

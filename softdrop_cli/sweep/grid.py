@@ -51,6 +51,7 @@ from softdrop_cli.config import (
     Scene,
     scene_from_data,
 )
+from softdrop_cli.numerics.memory import memory_available_bytes
 from softdrop_cli.sweep.kinds import KINDS, kind_problem
 
 __all__ = ["Axis", "SweepGrid", "load_grid", "parse_grid", "check_energy_option", "canonical_json", "DEFAULT_MAX_POINTS",
@@ -428,33 +429,6 @@ def _planned_lengths(data: dict[str, Any]) -> list[int]:
                 if isinstance(num, int) and not isinstance(num, bool) and num >= 1:
                     lengths.append(num)
     return lengths
-
-
-def memory_available_bytes() -> int | None:
-    """Memory this process may still use: MemAvailable, capped by a cgroup (v2 or v1) limit;
-    None if unknown (then nothing is refused on memory grounds)."""
-    available = None
-    try:
-        with open("/proc/meminfo", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    available = int(line.split()[1]) * 1024
-                    break
-    except (OSError, ValueError, IndexError):
-        pass
-    for limit_file, usage_file in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
-                                   ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
-                                    "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
-        try:
-            limit = Path(limit_file).read_text().strip()
-            usage = int(Path(usage_file).read_text().strip())
-        except (OSError, ValueError):
-            continue
-        if limit.isdigit() and int(limit) < 2**60:
-            room = max(0, int(limit) - usage)
-            available = room if available is None else min(available, room)
-        break
-    return available
 
 
 def _gb(n: float) -> str:

@@ -49,6 +49,7 @@ from typing import Any, Callable, Iterable, Iterator
 import softdrop_cli
 from softdrop_cli.io.paths import OutputPathError, check_output_path, temp_prefix
 from softdrop_cli.io.sweep_file import ResultTable, write_sweep_file
+from softdrop_cli.numerics.memory import SOLVES_ENV
 from softdrop_cli.sweep.grid import SweepGrid
 from softdrop_cli.sweep.journal import (
     Journal,
@@ -127,11 +128,14 @@ def _watch_parent(parent_pid: int) -> None:
         time.sleep(WATCHDOG_INTERVAL_S)
 
 
-def _worker_init(parent_pid: int) -> None:
-    """loky worker initializer: one BLAS thread, and a watchdog that ends the worker when its
-    parent (the sweep process) dies. The parent pid is compared, not pid 1: an orphan is
-    re-parented to init or to a subreaper."""
+def _worker_init(parent_pid: int, solves: int = 1) -> None:
+    """loky worker initializer: one BLAS thread, the number of solves that run at once on this
+    machine (``solves``: each solve's memory check takes its share of the available memory,
+    ``numerics.memory``), and a watchdog that ends the worker when its parent (the sweep
+    process) dies. The parent pid is compared, not pid 1: an orphan is re-parented to init or
+    to a subreaper."""
     _limit_threads()
+    os.environ[SOLVES_ENV] = str(solves)
     if os.getppid() != parent_pid:
         os._exit(0)
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="softdrop-parent-watchdog",
@@ -418,8 +422,9 @@ class _Backend:
         if self.name == "loky":
             n_jobs = max(2, self.workers)
             pre = 1 if (concurrent == 1 or self.workers == 1) else "2*n_jobs"
+            solves = 1 if pre == 1 else n_jobs
             cfg = parallel_config(backend="loky", inner_max_num_threads=1,
-                                  initializer=_worker_init, initargs=(os.getpid(),))
+                                  initializer=_worker_init, initargs=(os.getpid(), solves))
         else:
             n_jobs = max(2, self.threads())
             local_single = self.cluster is not None and self.workers == 1
@@ -488,7 +493,8 @@ def open_backend(name: str, workers: int, scheduler: str | None,
     # worker is run as two with one task in flight, as for loky)
     cluster = LocalCluster(n_workers=max(2, workers), threads_per_worker=1, processes=True,
                            host="127.0.0.1", scheduler_port=0, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+                           silence_logs=logging.ERROR,
+                           env={SOLVES_ENV: str(max(2, workers) if workers > 1 else 1)})
     client = Client(cluster, set_as_default=False)
     return _Backend("dask", workers, None, client, cluster)
 

@@ -1,0 +1,100 @@
+"""Bounded memory per solve: a scene whose grid this process cannot hold ends at once with a
+clear "failed" status (the need estimated from its grid points, before any work), the estimate
+bounds what a solve really takes, and sweep workers split the machine's memory between them."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from softdrop_cli.numerics import memory
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.statics import solve_equilibrium
+
+AREA = 600 * math.pi * 1e-12
+
+
+def near_rigid():
+    """G = 1 MPa with a 30 % surface-energy gradient: 1.6 million points at tolerance 1e-3."""
+    return StaticScene(50e-6, 1e6, 0.04, 1.0, AREA, 0.064,
+                       Gradient("surface_energy", 0.3 * 0.04, 50e-6))
+
+
+def test_a_scene_too_large_for_memory_fails_at_once_with_its_need(monkeypatch):
+    monkeypatch.setattr(memory, "memory_available_bytes", lambda: 2**30)
+    monkeypatch.delenv(memory.SOLVES_ENV, raising=False)
+    st = solve_equilibrium(near_rigid(), tolerance=1e-3)
+    assert st.status == "failed" and st.n_evaluations == 0
+    assert "needs 1572864 grid points" in st.message
+    assert "more than the 1 GB this solve may use" in st.message
+    assert "loosen numerics.tolerance" in st.message
+
+
+def test_concurrent_solves_share_the_available_memory(monkeypatch):
+    monkeypatch.setattr(memory, "memory_available_bytes", lambda: 10 * 2**30)
+    need = 4 * 2**30 / 8192                         # points of ~4 GB at 8 KB each
+    monkeypatch.setenv(memory.SOLVES_ENV, "2")
+    assert memory.memory_problem(int(need), 8192, "x") is None            # 4.2 GB <= 5 GB
+    monkeypatch.setenv(memory.SOLVES_ENV, "3")
+    msg = memory.memory_problem(int(need), 8192, "x")                     # > 3.33 GB
+    assert "shared by 3 concurrent solves" in msg and "run fewer workers" in msg
+    monkeypatch.setattr(memory, "memory_available_bytes", lambda: None)
+    assert memory.memory_problem(10**12, 8192, "x") is None               # unknown: no refusal
+
+
+def _worker_solves():
+    import os
+
+    return os.environ.get(memory.SOLVES_ENV)
+
+
+@pytest.mark.parametrize("workers,expected", [(2, "2"), (1, "1")])
+def test_sweep_workers_know_how_many_solves_share_the_machine(workers, expected):
+    from joblib import delayed
+
+    from softdrop_cli.sweep.runner import _Backend
+
+    cfg, par = _Backend("loky", workers).parallel(None)
+    with cfg:
+        seen = set(par(delayed(_worker_solves)() for _ in range(4)))
+    assert seen == {expected}
+
+
+_PEAK = textwrap.dedent("""
+    import json, math, resource, sys
+    from softdrop_cli.physics.params import Gradient, StaticScene
+    from softdrop_cli.physics.statics import _Problem, solve_equilibrium
+    kind, g_pa, tol = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+    grad = None if kind == "uniform" else Gradient("surface_energy", 0.3 * 0.04, 50e-6)
+    scene = StaticScene(50e-6, g_pa, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064, grad)
+    problem = _Problem(scene, tol, None, "full")       # imports, plans: the base
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    st = solve_equilibrium(scene, tolerance=tol, gradient_model="full")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    print(json.dumps({"status": st.status, "points": st.grid_points, "used": peak - before,
+                      "per_point": problem.substrate.memory_per_point_bytes}))
+""")
+
+
+def _peak(kind, g_pa, tol):
+    out = subprocess.run([sys.executable, "-c", _PEAK, kind, str(g_pa), str(tol)],
+                         capture_output=True, text=True, check=True, timeout=600)
+    return json.loads(out.stdout)
+
+
+@pytest.mark.parametrize("kind,g_pa,tol", [
+    ("uniform", 1e5, 1e-6),                                             # 262144 points
+    pytest.param("surface_energy", 1e5, 3e-3, marks=pytest.mark.slow),   # 98304 points, full
+])
+def test_the_memory_estimate_bounds_what_a_solve_takes(kind, g_pa, tol):
+    """Peak resident memory of a solve in a fresh process (above what it held before): below
+    the estimate, and not so far below that the check would refuse scenes that fit (> 1/3)."""
+    r = _peak(kind, g_pa, tol)
+    assert r["status"] == "ok" and r["points"] >= 98304
+    estimate = r["points"] * r["per_point"]
+    assert estimate / 3 < r["used"] <= estimate, r
