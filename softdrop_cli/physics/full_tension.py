@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from ..numerics.krylov import gmres
 from . import layer
-from .loads import ContactLoads, box_moment_transforms
+from .loads import ContactLoads, box_moment_transforms, line_phases
 from .surface import SingularParts, box_kink_fields
 
 
@@ -89,7 +89,7 @@ class TensionProduct:
 
     def spectra(self, s, half_width: float):
         """The whole of P[v] at s (delta parts included): (T^, N^)."""
-        e_l, e_r = np.exp(1j * s * half_width), np.exp(-1j * s * half_width)
+        e_r, e_l = line_phases(s, half_width)           # e^{-isR}, e^{isR}
         return (self.t_hat + self.delta_u[0] * e_l + self.delta_u[1] * e_r,
                 self.n_hat + self.delta_w[0] * e_l + self.delta_w[1] * e_r)
 

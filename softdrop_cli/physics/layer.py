@@ -57,7 +57,13 @@ def surface_compliance(s: np.ndarray):
     Returns ``(c_tt, c_tn, c_nn)`` for s >= 0 with u^ = c_tt T^ + c_tn N^ and
     w^ = -c_tn T^ + c_nn N^ (c_tn is purely imaginary).  Finite for every s >= 0.
     """
+    from .loads import memoised
+
     s = np.asarray(s, dtype=float)
+    return memoised("compliance", s, (), lambda: _surface_compliance(s))
+
+
+def _surface_compliance(s):
     pos = s > 0.0
     sp = np.where(pos, s, 1.0)
     e2 = np.exp(-2.0 * sp)
@@ -77,17 +83,24 @@ class SurfaceResponse:
     modulus, with its four coefficient arrays formed once (for repeated solves)."""
 
     def __init__(self, s, sigma: float, kappa: float, modulus=1.0):
-        c_tt, c_tn, c_nn = (c / modulus for c in surface_compliance(s))
-        s2 = np.asarray(s, dtype=float) ** 2
-        m11 = 1.0 + c_tt * kappa * s2
-        m12 = c_tn * sigma * s2
-        m21 = -c_tn * kappa * s2
-        m22 = 1.0 + c_nn * sigma * s2
-        det = m11 * m22 - m12 * m21
-        self.ut = (m22 * c_tt + m12 * c_tn) / det
-        self.un = (m22 * c_tn - m12 * c_nn) / det
-        self.wt = -(m11 * c_tn + m21 * c_tt) / det
-        self.wn = (m11 * c_nn - m21 * c_tn) / det
+        def compute():
+            c_tt, c_tn, c_nn = (c / modulus for c in surface_compliance(s))
+            s2 = np.asarray(s, dtype=float) ** 2
+            m11 = 1.0 + c_tt * kappa * s2
+            m12 = c_tn * sigma * s2
+            m21 = -c_tn * kappa * s2
+            m22 = 1.0 + c_nn * sigma * s2
+            det = m11 * m22 - m12 * m21
+            return ((m22 * c_tt + m12 * c_tn) / det, (m22 * c_tn - m12 * c_nn) / det,
+                    -(m11 * c_tn + m21 * c_tt) / det, (m11 * c_nn - m21 * c_tn) / det)
+        if isinstance(modulus, (int, float)):
+            # the static layer: the same four arrays for every solve on the grid
+            from .loads import memoised
+            coeffs = memoised("response", s, (float(sigma), float(kappa), float(modulus)),
+                              compute)
+        else:
+            coeffs = compute()
+        self.ut, self.un, self.wt, self.wn = coeffs
 
     def __call__(self, t_hat, n_hat):
         return self.ut * t_hat + self.un * n_hat, self.wt * t_hat + self.wn * n_hat

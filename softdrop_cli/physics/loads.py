@@ -17,6 +17,7 @@ where f_{l,r} = gamma (cos theta_{l,r} - cos theta_Y) with theta_Y = 90 deg, n_{
 from __future__ import annotations
 
 import hashlib
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,6 +77,27 @@ _MEMO: dict = {}
 _MEMO_SIZE = 64
 
 
+_DIGESTS: dict = {}
+
+
+def _digest(s: np.ndarray) -> bytes:
+    """blake2b of the array's bytes; for a read-only array that owns its data (a grid's
+    wavenumbers, ``GridSetup``) remembered per object, so that it is hashed once, not at every
+    one of the thousands of calls an equilibrium makes (a weak reference proves the object is
+    the same one)."""
+    frozen = not s.flags.writeable and s.base is None
+    if frozen:
+        hit = _DIGESTS.get(id(s))
+        if hit is not None and hit[0]() is s:
+            return hit[1]
+    digest = hashlib.blake2b(np.ascontiguousarray(s).data, digest_size=16).digest()
+    if frozen:
+        if len(_DIGESTS) >= 4 * _MEMO_SIZE:
+            _DIGESTS.clear()
+        _DIGESTS[id(s)] = (weakref.ref(s), digest)
+    return digest
+
+
 def memoised(kind: str, s, extra: tuple, compute):
     """``compute()`` for the wavenumber array ``s`` and the numbers ``extra``, remembered for the
     last few keys (a basis evaluates the same transforms of the same grid many times): the key
@@ -85,8 +107,7 @@ def memoised(kind: str, s, extra: tuple, compute):
     1-D) are computed every time."""
     if not (isinstance(s, np.ndarray) and s.ndim == 1 and s.dtype == np.float64 and s.size > 1):
         return compute()
-    digest = hashlib.blake2b(np.ascontiguousarray(s).data, digest_size=16).digest()
-    key = (kind, s.size, digest) + extra
+    key = (kind, s.size, _digest(s)) + extra
     hit = _MEMO.get(key)
     if hit is None:
         hit = compute()

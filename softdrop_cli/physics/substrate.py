@@ -58,6 +58,7 @@ class GridSetup:
         self.ds = 2.0 * np.pi / self.big_x
         self.nk = self.n // 2 + 1
         self.s = self.ds * np.arange(self.nk)
+        self.s.flags.writeable = False        # shared by every transform of the grid (memoised)
         self.x = self.dx * (np.arange(self.n) - self.n // 2)
         self.fft = self.fft_factory(self.n)
         # x_0 = -X/2, and f(x_j) = inverse(f^ / dx)

@@ -171,13 +171,11 @@ class SingularParts:
         for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
             f, xf = 0.0, 0.0
             for k in lines:
-                r2 = s * s + p * p
-                g = (k.jump * p * p / r2 + np.pi * k.log * s * s / (r2 * np.sqrt(r2))
-                     - k.c4 * s * s / (r2 * r2))
-                dg = (-2.0 * k.jump * p * p * s / r2**2
-                      + np.pi * k.log * (2.0 * s / r2**1.5 - 3.0 * s**3 / r2**2.5)
-                      - k.c4 * (2.0 * s / r2**2 - 4.0 * s**3 / r2**3))
-                e = np.exp(-1j * s * k.x0)
+                # the shapes depend on (s, p, x0) only, the coefficients on the load: the
+                # shapes are computed once per grid and line (``memoised``), not per load
+                e, g_j, g_l, g_4, d_j, d_l, d_4 = _curvature_shapes(s, p, k.x0)
+                g = k.jump * g_j + k.log * g_l + k.c4 * g_4
+                dg = k.jump * d_j + k.log * d_l + k.c4 * d_4
                 f = f + e * g
                 xf = xf + 1j * e * (-1j * k.x0 * g + dg)
             out.append((f, xf))
@@ -191,6 +189,22 @@ class SingularParts:
         """Per node: ((au_left, aw_left), (au_right, aw_right)), the xi log xi coefficients of
         the slopes with xi >= 0 the distance from the node (b on the left, -b on the right)."""
         return [((ku.log, kw.log), (-ku.log, -kw.log)) for ku, kw in zip(self.u_lines, self.w_lines)]
+
+
+def _curvature_shapes(s, p, x0):
+    """Per unit coefficient (jump, log, c4) of a line kink at x0 with width 1/p: the spectra g
+    of its regular curvature (without e^{-isx0}) and their s-derivatives dg, and the phase
+    e^{-isx0} (``LineKink.regular_curvature_spectra``)."""
+    def compute():
+        r2 = s * s + p * p
+        g_j = p * p / r2
+        g_l = np.pi * s * s / (r2 * np.sqrt(r2))
+        g_4 = -s * s / (r2 * r2)
+        d_j = -2.0 * p * p * s / r2**2
+        d_l = np.pi * (2.0 * s / r2**1.5 - 3.0 * s**3 / r2**2.5)
+        d_4 = -(2.0 * s / r2**2 - 4.0 * s**3 / r2**3)
+        return (line_phases(s, x0)[0], g_j, g_l, g_4, d_j, d_l, d_4)
+    return memoised("curvature", s, (float(p), float(x0)), compute)
 
 
 def _shapes(x, x0, p, cache):
