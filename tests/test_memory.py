@@ -98,3 +98,23 @@ def test_the_memory_estimate_bounds_what_a_solve_takes(kind, g_pa, tol):
     assert r["status"] == "ok" and r["points"] >= 98304
     estimate = r["points"] * r["per_point"]
     assert estimate / 3 < r["used"] <= estimate, r
+
+
+def test_the_transform_memo_is_bounded_in_bytes(monkeypatch):
+    """``loads.memoised`` keeps at most ``_MEMO_BYTES``: on a grid of millions of points a few
+    entries are already hundreds of MB. Evicted entries are computed again, with equal values."""
+    import numpy as np
+
+    from softdrop_cli.physics import loads
+
+    monkeypatch.setattr(loads, "_MEMO", {})
+    monkeypatch.setattr(loads, "_MEMO_HELD", 0)
+    monkeypatch.setattr(loads, "_MEMO_BYTES", 3 * 8 * 1000)          # three arrays of 1000
+    s = np.linspace(0.0, 1.0, 1000)
+    for x0 in range(10):
+        e = loads.memoised("test", s, (float(x0),), lambda: (s * x0,))[0]
+        assert np.array_equal(e, s * x0)
+        assert loads._MEMO_HELD == sum(v[1] for v in loads._MEMO.values()) <= loads._MEMO_BYTES
+    assert len(loads._MEMO) == 3
+    again = loads.memoised("test", s, (0.0,), lambda: (s * 0.0,))[0]    # evicted: recomputed
+    assert np.array_equal(again, 0.0 * s)

@@ -73,8 +73,10 @@ class ContactLoads:
                             a * self.pressure, self.half_width, a * self.box_slope)
 
 
-_MEMO: dict = {}
-_MEMO_SIZE = 64
+_MEMO: dict = {}                 # key -> (result, bytes), oldest first
+_MEMO_SIZE = 64                  # entries at most ...
+_MEMO_BYTES = 512 * 2**20        # ... and bytes at most (a grid of millions of points)
+_MEMO_HELD = 0
 
 
 _DIGESTS: dict = {}
@@ -103,21 +105,27 @@ def memoised(kind: str, s, extra: tuple, compute):
     last few keys (a basis evaluates the same transforms of the same grid many times): the key
     holds the array's bytes (a digest: two grids that agree at a few wavenumbers but differ in
     the last bit elsewhere must not share results, or a result would depend on what was computed
-    before it) and ``extra``; the results are made read-only.  Non-grid arrays (complex, or not
+    before it) and ``extra``; the results are made read-only.  At most ``_MEMO_SIZE`` entries
+    and ``_MEMO_BYTES`` bytes are held (oldest out first).  Non-grid arrays (complex, or not
     1-D) are computed every time."""
     if not (isinstance(s, np.ndarray) and s.ndim == 1 and s.dtype == np.float64 and s.size > 1):
         return compute()
     key = (kind, s.size, _digest(s)) + extra
     hit = _MEMO.get(key)
     if hit is None:
+        global _MEMO_HELD
         hit = compute()
+        size = 0
         for a in hit:
             if isinstance(a, np.ndarray):
                 a.flags.writeable = False
-        if len(_MEMO) >= _MEMO_SIZE:
-            _MEMO.pop(next(iter(_MEMO)))
-        _MEMO[key] = hit
-    return hit
+                size += a.nbytes
+        while _MEMO and (len(_MEMO) >= _MEMO_SIZE or _MEMO_HELD + size > _MEMO_BYTES):
+            _MEMO_HELD -= _MEMO.pop(next(iter(_MEMO)))[1]
+        _MEMO[key] = (hit, size)
+        _MEMO_HELD += size
+        return hit
+    return hit[0]
 
 
 def box_moment_transforms(s, r):
