@@ -191,3 +191,36 @@ def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
     weak = dataclasses.replace(scene, gradient=Gradient("surface_energy", 2e-4, 50e-6))
     pinned = droplet_velocity(weak, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-5, **FO)
     assert pinned.status == "pinned" and 0 < pinned.driving_force_N_m < force
+
+
+@pytest.mark.parametrize("fun,a,b,root,most", [
+    (lambda x: math.exp(x) - 2.0, -3.0, 3.0, math.log(2.0), 15),
+    (lambda x: x**3 - x - 2.0, 1.0, 2.0, 1.5213797068045676, 12),
+    (lambda x: math.tanh(50.0 * (x - 0.3)), -1.0, 1.0, 0.3, 20),    # steep: bisections
+    (lambda x: -1.0 if x < 0.3 else 1.0, 0.0, 1.0, 0.3, 60),         # a jump: bisection only
+])
+def test_the_speed_root_finder_meets_its_tolerance(fun, a, b, root, most):
+    """``secant_root`` (the balance's root in log tau) against known simple roots: within xtol
+    (the residual test |f / slope| is a distance for a simple root), at an evaluated point; the
+    bisection safeguard takes over where secant steps stall."""
+    from softdrop_cli.physics.dynamics import secant_root
+
+    seen = []
+
+    def counted(x):
+        seen.append(x)
+        return fun(x)
+
+    x = secant_root(counted, a, b, xtol=1e-10)
+    assert x in seen and len(seen) <= most
+    assert abs(x - root) <= 1e-10
+
+
+def test_the_speed_root_finder_says_when_it_fails():
+    from softdrop_cli.physics.dynamics import secant_root
+
+    with pytest.raises(RuntimeError, match="no root to 1e-10 after 5 evaluations"):
+        secant_root(lambda x: math.tanh(50.0 * (x - 0.3)), -1.0, 1.0, xtol=1e-10,
+                    max_evaluations=5)
+    with pytest.raises(ValueError, match="does not bracket"):
+        secant_root(lambda x: x * x + 1.0, -1.0, 1.0, xtol=1e-10)

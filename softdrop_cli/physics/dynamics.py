@@ -10,8 +10,8 @@ v; the layer responds with g = G (1 + (i omega t_v)^n), omega = -s v ([complex_g
     dissipation   v D(v),  D = c * drag_paper(v)  ([Psolid2] / v; c = 2 for "full" = ∬ tau:eps_dot,
                                                    c = 1 for "paper")
 
-so v drops out of the balance F(v) = D(v), solved for tau = v t_v / h by Brent's method on
-log tau over v in [1e-6, 1e4] um/s.  F is a central difference in X of the dynamic total energy
+so v drops out of the balance F(v) = D(v), solved for tau = v t_v / h by safeguarded secant steps (``secant_root``)
+on log tau over v in [1e-6, 1e4] um/s.  F is a central difference in X of the dynamic total energy
 ([Eel_moving] + [Esurf]) with the shift applied to the smooth gradient profile g~(x + X) and the
 same v on both sides; the paper's one-sided Delta t = 1e-4 s difference [Erelease] is available
 (``dt_s``) and tested to agree.  The direction of motion is that of decreasing static energy;
@@ -21,8 +21,9 @@ is pinned (v = 0, status "pinned"); no balance in the speed range is status "no_
 Both gradients: a graded surface energy through the O(a) loads of ``perturbation`` on the
 travelling layer, a graded modulus through ``stiffness_moving`` ([Eel_moving] and [Psolid2] with
 G~ kept; on a stiffness gradient the droplet moves toward the stiffer side in this model).
-Brent's bracket: the slow-speed guess tau0 (F / D)^(1/n) +- ``BRACKET`` in log tau when it
-brackets the root, else the whole range; about 10 balances per speed.
+The bracket: the slow-speed guess tau0 (F / D)^(1/n) +- ``BRACKET`` in log tau when it
+brackets the root (the fast end of the range is then never solved), else the whole range;
+about 6-8 balances per speed (docs/method.md 14).
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
@@ -140,7 +140,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     dissipation : {"full", "paper"}
         ∬ tau:eps_dot, or the paper's [Psolid2] (half of it).
     tolerance : float
-        Requested relative accuracy (grid choice, Brent's tolerance).
+        Requested relative accuracy (grid choice, the root's tolerance in log v).
     static : StaticState, optional
         The static equilibrium to start from; its ``gradient_model_used`` then fixes the model
         of the moving droplet (the two must be the same model).
@@ -257,43 +257,57 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
         f_low, d_low = probe.balance(taus[0])
     drop = probe
     known = {}                                   # log tau -> release - dissipation
+    balances = {}                                # log tau -> (F, D, work rate)
 
     def h_of(log_tau):
         if log_tau not in known:
-            f, d = drop.balance(math.exp(log_tau))
-            known[log_tau] = f - d
+            # the work rate costs nothing beside the balance: kept for the root's check
+            f, d, w = drop.balance(math.exp(log_tau), work=True)
+            known[log_tau], balances[log_tau] = f - d, (f, d, w)
         return known[log_tau]
 
     lo, hi = math.log(taus[0]), math.log(taus[1])
     known[lo] = f_low - d_low
-    h_lo, h_hi = h_of(lo), h_of(hi)
-    if not (h_lo > 0 > h_hi):
+    # a first guess from the slow end (release ~ constant, dissipation ~ tau^n) and a bracket
+    # of +-BRACKET around it when it holds (it does unless the speed is far from slow), so the
+    # root needs a few balances instead of a dozen; the fast end of the speed range only when
+    # the guess does not bracket the root
+    guess = min(max(lo + math.log(f_low / d_low) / exponent if d_low > 0 else lo, lo), hi)
+    if known[lo] > 0:
+        for x in (guess - BRACKET, guess + BRACKET):
+            if lo < x < hi:
+                h_of(x)
+    if not any(v < 0 for v in known.values()):
+        h_of(hi)
+    h_lo = known[lo]
+    if not (h_lo > 0 and any(v < 0 for v in known.values())):
+        h_hi = h_of(hi)
         return out("no_root", f"release - dissipation does not change sign for v in "
                    f"[{SPEED_RANGE_M_S[0] * 1e6:g}, {SPEED_RANGE_M_S[1] * 1e6:g}] um/s "
                    f"(ends {h_lo:.3g}, {h_hi:.3g})", direction=direction, dth=dth, st=st,
                    n=problem.n_evaluations)
-    # a first guess from the slow end (release ~ constant, dissipation ~ tau^n) and a bracket
-    # of +-BRACKET around it when it holds (it does unless the speed is far from slow), so
-    # Brent needs a few balances instead of a dozen; then the tightest bracket known
-    guess = min(max(lo + math.log(f_low / d_low) / exponent if d_low > 0 else lo, lo), hi)
-    for x in (guess - BRACKET, guess + BRACKET):
-        if lo < x < hi:
-            h_of(x)
     below = max(x for x, hx in known.items() if hx > 0)
     above = min(x for x, hx in known.items() if hx < 0 and x > below)
-    # log tau to 1e-3 of the tolerance: far below the error estimate, and fewer costly balances
-    root = brentq(h_of, below, above, xtol=max(1e-12, 1e-3 * tolerance), rtol=1e-12)
+    # log tau (the relative error of v) to 1e-2 of the tolerance, far below the error estimate
+    try:
+        root = secant_root(h_of, below, above, xtol=max(1e-12, 1e-2 * tolerance))
+    except RuntimeError as exc:
+        return out("failed", f"release = dissipation: {exc}", direction=direction, dth=dth,
+                   st=st, n=problem.n_evaluations)
     tau = math.exp(root)
     v = tau * h / relaxation_time_s
-    force, drag, work = drop.balance(tau, work=True)
+    force, drag, work = balances[root]
     scale = scene.shear_modulus_Pa * h           # F, D in units of G h; power = v * (G h) * F
     # error of tau: the balance on coarser grids, extrapolated, through d(F - D)/d log tau
     grid2 = problem.grid.coarsened()
     coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
     err_f = float(richardson_error(force, coarse[0][0], coarse[1][0])[0])
     err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1])[0])
-    if above - below <= 2.0 * BRACKET + 1e-12:   # the bracket's secant: good enough for an error
-        dh = (known[above] - known[below]) / (above - below)
+    # d(F - D)/d log tau from the two balances nearest the root on either side, when close
+    near_below = max(x for x, hx in known.items() if hx > 0 and x <= root)
+    near_above = min(x for x, hx in known.items() if hx < 0 and x >= root)
+    if near_above - near_below <= 2.0 * BRACKET + 1e-12:   # their secant: good enough
+        dh = (known[near_above] - known[near_below]) / (near_above - near_below)
     else:
         eps = 1e-3
         dh = (h_of(root + eps) - h_of(root - eps)) / (2 * eps)
@@ -305,6 +319,47 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     return out("moving", f"release = dissipation at v = {v * 1e6:.6g} um/s ({dissipation} dissipation)",
                v, direction, v * scale * force, v * scale * drag, dth, errors, st,
                problem.n_evaluations, v * scale * work)
+
+
+def secant_root(fun, a: float, b: float, *, xtol: float, max_evaluations: int = 60) -> float:
+    """A root of ``fun`` in the bracket [a, b] (fun(a), fun(b) of opposite signs, both known
+    to ``fun`` at no cost): secant steps through the two latest points, kept inside the
+    bracket, with a bisection after two steps in a row that did not cut the residual tenfold; stops at the first point
+    x whose predicted distance to the root, |fun(x) / slope| (a distance for a simple root, as
+    the transversal crossing of release and dissipation is), is below ``xtol`` (or when the
+    bracket is that narrow) and returns it, so that the root is a point ``fun`` was evaluated
+    at.  On the smooth balance of the moving droplet it needs 3 evaluations after the bracket
+    where TOMS 748 needed 6 and Brent's method 7: both stop on the bracket's width, not on the
+    size of the residual (docs/method.md 14)."""
+    fa, fb = fun(a), fun(b)
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    if (fa > 0) == (fb > 0):
+        raise ValueError("the interval does not bracket a root")
+    lo, f_lo, hi, f_hi = (a, fa, b, fb) if a < b else (b, fb, a, fa)
+    x_prev, f_prev, x_cur, f_cur = lo, f_lo, hi, f_hi
+    stale = 0
+    for _ in range(max_evaluations):
+        x_new = x_cur - f_cur * (x_cur - x_prev) / (f_cur - f_prev) if f_cur != f_prev else lo
+        if stale >= 2 or not (lo < x_new < hi):
+            x_new, stale = 0.5 * (lo + hi), 0
+        f_new = fun(x_new)
+        if f_new == 0.0:
+            return x_new
+        if (f_new > 0) == (f_lo > 0):
+            lo, f_lo = x_new, f_new
+        else:
+            hi, f_hi = x_new, f_new
+        slope = (f_new - f_cur) / (x_new - x_cur)
+        # the residual not cut tenfold: a slow (linear) step; two in a row: bisect
+        stale = stale + 1 if abs(f_new) > 0.1 * min(abs(f_cur), abs(f_prev)) else 0
+        x_prev, f_prev, x_cur, f_cur = x_cur, f_cur, x_new, f_new
+        if abs(f_new) <= xtol * abs(slope) or hi - lo <= xtol:
+            return x_new
+    raise RuntimeError(f"no root to {xtol:g} after {max_evaluations} evaluations (bracket "
+                       f"[{lo:.12g}, {hi:.12g}])")
 
 
 def power_law_fit(slopes, velocities):
