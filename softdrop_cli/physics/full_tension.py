@@ -40,7 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..numerics.krylov import gmres
+from ..numerics.krylov import gmres_batch
 from . import layer
 from .loads import ContactLoads, box_moment_transforms, line_phases
 from .surface import SingularParts, box_kink_fields
@@ -196,53 +196,82 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     as in the first-order travelling model).  Raises RuntimeError when GMRES does not converge
     (|a| max|g~| >= sigma makes the tension negative somewhere).
     """
+    return solve_full_tension_many(x, dx, s, [loads], sigma, k2, g, g_lr, amplitude, p_n, p_t,
+                                   fft, tol=tol, cache=cache, warms=[warm],
+                                   max_iter=max_iter, modulus=modulus)[0]
+
+
+def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_lr,
+                            amplitude: float, p_n: float, p_t: float, fft, *,
+                            tol: float = 1e-12, cache: dict | None = None,
+                            warms=None, max_iter: int = 400,
+                            modulus=1.0) -> list[FullTensionField]:
+    """``solve_full_tension`` for several loads on one layer at once: one operator, the
+    systems solved in lockstep (``krylov.gmres_batch``: one batched pair of transforms per
+    iteration for all of them), each with its own residual test and warm start
+    (``warms``: one dict or None per load)."""
     a = amplitude
     kappa = k2 * sigma
     nk = s.size
     tensions = (sigma + a * g_lr[0], sigma + a * g_lr[1])
     if min(tensions) <= 0.0 or sigma - abs(a) * np.max(np.abs(g)) <= 0.0:
         raise RuntimeError("the surface tension must stay positive: |a| max|g~| < mean")
-    # without the s^-4 kink term: with it the remainder's slower O(dx^1.6) part (the Upsilon'
-    # terms at the lines) is what the three grids see, and their Richardson estimate of
-    # Delta theta fell 75x short at 20 % (docs/method.md 2)
-    parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t, fourth=False)
-    t_hat, n_hat = loads.transforms(s)
-    prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
-    pt, pn = prod.spectra(s, loads.half_width)
+    warms = list(warms) if warms is not None else [None] * len(loads_list)
     response = layer.SurfaceResponse(s, sigma, kappa, modulus)
-    ub, wb = response(t_hat + a * pt, n_hat + a * pn)
-    k_u, k_w = parts.spectra(s)
     pack = _Packing(nk)
-    rhs = pack.pack(ub - k_u, wb - k_w)
+    setups, rhs = [], []
+    for loads in loads_list:
+        # without the s^-4 kink term: with it the remainder's slower O(dx^1.6) part (the
+        # Upsilon' terms at the lines) is what the three grids see, and their Richardson
+        # estimate of Delta theta fell 75x short at 20 % (docs/method.md 2)
+        parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t, fourth=False)
+        t_hat, n_hat = loads.transforms(s)
+        prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
+        pt, pn = prod.spectra(s, loads.half_width)
+        ub, wb = response(t_hat + a * pt, n_hat + a * pn)
+        k_u, k_w = parts.spectra(s)
+        setups.append((parts, pt, pn))
+        rhs.append(pack.pack(ub - k_u, wb - k_w))
     curv_factor = -(s * s) * (-1.0) ** np.arange(nk) / dx     # d_xx, then to the grid
     curv_factor[-1] = 0.0
     back = (-1.0) ** np.arange(nk) * (a * dx)
     gk = np.stack([k2 * g, g])
 
-    def apply(v):
-        ru, rw = pack.unpack(v, nk)
-        prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk
-        ps = fft.forward(prod_x) * back
-        return v - pack.pack(*response(ps[0], ps[1]))
+    def fields_of(block):
+        """(k, size) packed remainders -> (k, 2, nk) spectra (u^, w^)."""
+        return np.stack([np.stack(pack.unpack(v, nk)) for v in block])
 
-    x0 = warm.get("rem") if warm is not None and warm.get("size") == pack.size else None
-    res = gmres(apply, rhs, x0, rtol=tol, max_iter=max_iter)
-    if not res.converged:
-        raise RuntimeError(f"GMRES for the graded surface tension did not converge "
-                           f"({res.iterations} iterations, residual {res.residual:.2e})")
-    sol = res.x
-    if warm is not None:
-        warm["size"], warm["rem"] = pack.size, sol
-    ru, rw = pack.unpack(sol, nk)
-    # P[v] of the solution (per unit a): the kinks' product and the remainder's
-    prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk
-    ps = fft.forward(prod_x) * (-1.0) ** np.arange(nk) * dx
-    p_u, p_w = pt + ps[0], pn + ps[1]
-    p_u[-1] = p_w[-1] = 0.0
-    return FullTensionField(parts, ru, rw, res.iterations, res.residual, p_u, p_w)
+    def apply(block):
+        prod_x = fft.inverse(fields_of(block) * curv_factor) * gk
+        ps = fft.forward(prod_x) * back
+        ru, rw = response(ps[:, 0], ps[:, 1])
+        return block - np.stack([pack.pack(u, w) for u, w in zip(ru, rw)])
+
+    x0 = None
+    if any(w is not None and w.get("size") == pack.size for w in warms):
+        x0 = np.stack([w["rem"] if w is not None and w.get("size") == pack.size
+                       else np.zeros(pack.size) for w in warms])
+    results = gmres_batch(apply, np.stack(rhs), x0, rtol=tol, max_iter=max_iter)
+    out = []
+    for res, (parts, pt, pn), warm in zip(results, setups, warms):
+        if not res.converged:
+            raise RuntimeError(f"GMRES for the graded surface tension did not converge "
+                               f"({res.iterations} iterations, residual {res.residual:.2e})")
+        sol = res.x
+        if warm is not None:
+            warm["size"], warm["rem"] = pack.size, sol
+        ru, rw = pack.unpack(sol, nk)
+        # P[v] of the solution (per unit a): the kinks' product and the remainder's
+        prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk
+        ps = fft.forward(prod_x) * (-1.0) ** np.arange(nk) * dx
+        p_u, p_w = pt + ps[0], pn + ps[1]
+        p_u[-1] = p_w[-1] = 0.0
+        out.append(FullTensionField(parts, ru, rw, res.iterations, res.residual, p_u, p_w))
+    return out
 
 
 __all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",
+           "solve_full_tension_many",
            "box_quadratic_transform", "seam_tapered_profile"]
 
 

@@ -30,7 +30,7 @@ from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
                            elastic_energy_modulus_many, full_modulus_correction,
                            full_modulus_corrections)
 from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
-                           solve_full_tension)
+                           solve_full_tension, solve_full_tension_many)
 from .loads import ContactLoads
 from .perturbation import graded_tension_loads
 from .stiffness import stiffness_first_order
@@ -323,11 +323,13 @@ class GradedTension(Substrate):
         warm = {} if warm is None else warm
         tol = 1e-12 if settings is None else settings.solver_tol
         items, iterations = [], 0
-        for j, ld in enumerate(loads):
-            sol = solve_full_tension(g.x, g.dx, g.s, ld, nd.sigma, nd.k2, gx, g_lr, a,
-                                     g.p_normal, g.p_tangential, g.fft, tol=tol, cache=g.cache,
-                                     warm=warm.setdefault(("tension", g.n, j), {}))
-            iterations += sol.iterations
+        # the unit loads' systems in lockstep: one batched pair of transforms per iteration
+        sols = solve_full_tension_many(
+            g.x, g.dx, g.s, list(loads), nd.sigma, nd.k2, gx, g_lr, a, g.p_normal,
+            g.p_tangential, g.fft, tol=tol, cache=g.cache,
+            warms=[warm.setdefault(("tension", g.n, j), {}) for j in range(len(loads))])
+        for ld, sol in zip(loads, sols):
+            iterations += sol.iterations        # products with the operator, per system
             k_u, k_w = sol.parts.spectra(g.s)
             items.append((ld, None, None, k_u + sol.rem_u, k_w + sol.rem_w, sol.parts))
 
