@@ -67,8 +67,8 @@ Objects are thread-safe (a lock guards the shared buffers) and picklable:
 plans are never pickled, they are dropped by ``__getstate__`` and rebuilt
 lazily in the receiving process (joblib/loky workers). Note that with
 ``effort="measure"`` or higher each new process re-plans (no wisdom is
-shared between processes), and that ``"estimate"`` plans are made with the process's wisdom set
-aside, so that an estimate result never depends on what the process measured before it.
+shared between processes), and that the wisdom of a measured plan is forgotten once the plan is
+made, so that an estimate result never depends on what the process measured before it.
 """
 
 from __future__ import annotations
@@ -184,24 +184,21 @@ def _validate(n: Any, backend: Any, effort: Any, threads: Any) -> tuple[int, str
 _WISDOM_LOCK = threading.Lock()
 
 
-def _without_wisdom(pyfftw, make_plan):
-    """``make_plan()`` with FFTW's process-wide wisdom set aside, then restored.
+def _forget_measured_wisdom(pyfftw) -> None:
+    """Drop FFTW's process-wide wisdom after a measured ("measure" and up) plan is made.
 
-    FFTW's planner reuses wisdom of an equal *or more rigorous* planner: after any
+    FFTW's planner reuses wisdom of an equal *or more rigorous* planner: after a
     ``FFTW_MEASURE`` plan of a size, a later ``FFTW_ESTIMATE`` plan of that size takes the
     measured algorithm, whose round-off differs (measured: up to 2e-13 relative at 2^14).  An
     "estimate" result would then depend on what else the process planned before it (a sweep
-    worker and a notebook would differ in the last bits).  Planned without wisdom, an estimate
-    plan is a function of (shape, direction, threads) alone.
+    worker and a notebook would differ in the last bits).  The measured plan itself is kept
+    (cached per shape); only the wisdom goes, so estimate plans are a function of (shape,
+    direction, threads) alone.  (Setting the wisdom aside around every estimate plan instead
+    costs 4 ms a plan in ``export_wisdom``.)  Plans made by other code in the same process
+    with pyFFTW's own planners are outside this guarantee.
     """
     with _WISDOM_LOCK:
-        saved = pyfftw.export_wisdom()
         pyfftw.forget_wisdom()
-        try:
-            return make_plan()
-        finally:
-            pyfftw.forget_wisdom()
-            pyfftw.import_wisdom(saved)
 
 
 # --------------------------------------------------------------------------
@@ -293,12 +290,10 @@ class RealFFT:
                 fftw_dir = "FFTW_BACKWARD"
                 # the buffer is private: let c2r destroy it (faster algorithms)
                 flags = flags + ("FFTW_DESTROY_INPUT",)
-            if self.effort == "estimate":
-                plan = _without_wisdom(pyfftw, lambda: pyfftw.FFTW(
-                    a, b, axes=(-1,), direction=fftw_dir, flags=flags, threads=self.threads))
-            else:
-                plan = pyfftw.FFTW(a, b, axes=(-1,), direction=fftw_dir, flags=flags,
-                                   threads=self.threads)
+            plan = pyfftw.FFTW(a, b, axes=(-1,), direction=fftw_dir, flags=flags,
+                               threads=self.threads)
+            if self.effort != "estimate":
+                _forget_measured_wisdom(pyfftw)
             self._plans[key] = plan
         return plan
 
