@@ -577,6 +577,9 @@ def work_precision(inv: fd.Inventory, out_dir: Path | None = None,
                                mfc="white", lw=0.8, label="  its a-posteriori error estimate")
                 a.set_xscale("log")
                 a.set_yscale("log")
+                # a range of less than a decade gets minor tick labels that overlap
+                from matplotlib.ticker import NullFormatter
+                a.xaxis.set_minor_formatter(NullFormatter())
                 a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=6,
                          title="p: error ∝ N$^{-p}$ (N grid points); labels: tolerance",
                          title_fontsize=5.5)

@@ -9,6 +9,7 @@ import math
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -65,17 +66,24 @@ def test_sweep_workers_know_how_many_solves_share_the_machine(workers, expected)
     assert seen == {expected}
 
 
+# peak resident memory of this process image: VmHWM (ru_maxrss would carry the high-water mark
+# of the parent that forked it across exec: a test worker that ran a big solve before)
 _PEAK = textwrap.dedent("""
-    import json, math, resource, sys
+    import json, math, sys
+
+    def hwm():
+        with open("/proc/self/status") as fh:
+            return next(int(l.split()[1]) * 1024 for l in fh if l.startswith("VmHWM:"))
+
     from softdrop_cli.physics.params import Gradient, StaticScene
     from softdrop_cli.physics.statics import _Problem, solve_equilibrium
     kind, g_pa, tol = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
     grad = None if kind == "uniform" else Gradient("surface_energy", 0.3 * 0.04, 50e-6)
     scene = StaticScene(50e-6, g_pa, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064, grad)
     problem = _Problem(scene, tol, None, "full")       # imports, plans: the base
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    before = hwm()
     st = solve_equilibrium(scene, tolerance=tol, gradient_model="full")
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = hwm()
     print(json.dumps({"status": st.status, "points": st.grid_points, "used": peak - before,
                       "per_point": problem.substrate.memory_per_point_bytes}))
 """)
@@ -87,6 +95,7 @@ def _peak(kind, g_pa, tol):
     return json.loads(out.stdout)
 
 
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc (Linux)")
 @pytest.mark.parametrize("kind,g_pa,tol", [
     ("uniform", 1e5, 1e-6),                                             # 262144 points
     pytest.param("surface_energy", 1e5, 3e-3, marks=pytest.mark.slow),   # 98304 points, full

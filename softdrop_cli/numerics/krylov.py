@@ -116,6 +116,7 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
     k, size = b.shape
     bnorm = np.linalg.norm(b, axis=1)
     x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
+    x[bnorm == 0.0] = 0.0                   # b = 0: x = 0, whatever the warm start
     target = rtol * bnorm
     count = 0
     r = b - apply(x) if x0 is not None else b.copy()
@@ -127,9 +128,11 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
         if not active.any() or count >= max_iter:
             break
         m = min(restart, max_iter - count)
-        basis = np.zeros((m + 1, k, size))
+        # system-major: basis[i] is system i's Krylov basis, so the Gram-Schmidt products are
+        # one stacked matrix product per step (batched BLAS), not an einsum
+        basis = np.zeros((k, m + 1, size))
         safe = np.where(beta > 0, beta, 1.0)
-        basis[0] = r / safe[:, None]
+        basis[:, 0] = r / safe[:, None]
         hess = np.zeros((k, m + 1, m))
         cs, sn = np.zeros((k, m)), np.zeros((k, m))
         g = np.zeros((k, m + 1))
@@ -137,13 +140,13 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
         steps = np.zeros(k, dtype=int)
         running = active.copy()
         for j in range(m):
-            w = apply(basis[j])
+            w = apply(basis[:, j])
             count += 1
-            v = basis[: j + 1]                                   # (j+1, k, N)
-            h = np.einsum("jkn,kn->kj", v, w)
-            w = w - np.einsum("kj,jkn->kn", h, v)
-            h2 = np.einsum("jkn,kn->kj", v, w)
-            w = w - np.einsum("kj,jkn->kn", h2, v)
+            v = basis[:, : j + 1]                                # (k, j+1, N)
+            h = np.matmul(v, w[:, :, None])[:, :, 0]             # (k, j+1)
+            w = w - np.matmul(h[:, None, :], v)[:, 0]
+            h2 = np.matmul(v, w[:, :, None])[:, :, 0]
+            w = w - np.matmul(h2[:, None, :], v)[:, 0]
             h += h2
             hn = np.linalg.norm(w, axis=1)
             for i in np.flatnonzero(running):
@@ -163,12 +166,12 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
                     running[i] = False
             if not running.any():
                 break
-            basis[j + 1] = w / np.where(hn > 0, hn, 1.0)[:, None]
+            basis[:, j + 1] = w / np.where(hn > 0, hn, 1.0)[:, None]
         for i in np.flatnonzero(active):
             s_i = steps[i]
             if s_i:
                 y = np.linalg.solve(np.triu(hess[i, :s_i, :s_i]), g[i, :s_i])
-                x[i] = x[i] + y @ basis[:s_i, i]
+                x[i] = x[i] + y @ basis[i, :s_i]
         r = b - apply(x)
         count += 1
     res = np.linalg.norm(r, axis=1) / np.where(bnorm > 0, bnorm, 1.0)

@@ -176,6 +176,22 @@ class _Packing:
             out.append(f)
         return out
 
+    def pack_block(self, uw):
+        """``pack`` of a block: (L, 2, nk) spectra (u^, w^) -> (L, size)."""
+        k = self.k
+        return np.concatenate([uw[:, 0, :k].real, uw[:, 0, 1:k].imag,
+                               uw[:, 1, :k].real, uw[:, 1, 1:k].imag], axis=1)
+
+    def unpack_block(self, block, nk):
+        """``unpack`` of a block: (L, size) -> (L, 2, nk) spectra (u^, w^)."""
+        k = self.k
+        half = 2 * k - 1
+        out = np.zeros((block.shape[0], 2, nk), dtype=complex)
+        for c, part in enumerate((block[:, :half], block[:, half:])):
+            out[:, c, :k] = part[:, :k]
+            out[:, c, 1:k] += 1j * part[:, k:]
+        return out
+
 
 def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g, g_lr,
                        amplitude: float, p_n: float, p_t: float, fft, *,
@@ -237,15 +253,11 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
     back = (-1.0) ** np.arange(nk) * (a * dx)
     gk = np.stack([k2 * g, g])
 
-    def fields_of(block):
-        """(k, size) packed remainders -> (k, 2, nk) spectra (u^, w^)."""
-        return np.stack([np.stack(pack.unpack(v, nk)) for v in block])
-
     def apply(block):
-        prod_x = fft.inverse(fields_of(block) * curv_factor) * gk
+        prod_x = fft.inverse(pack.unpack_block(block, nk) * curv_factor) * gk
         ps = fft.forward(prod_x) * back
         ru, rw = response(ps[:, 0], ps[:, 1])
-        return block - np.stack([pack.pack(u, w) for u, w in zip(ru, rw)])
+        return block - pack.pack_block(np.stack([ru, rw], axis=1))
 
     x0 = None
     if any(w is not None and w.get("size") == pack.size for w in warms):

@@ -1,0 +1,57 @@
+"""The lean GMRES of the full models against dense direct solves: one system (``gmres``) and
+systems in lockstep (``gmres_batch``), cold and warm-started, with restarts, and a system that
+converges before the others (it stops being updated, the others go on)."""
+
+import numpy as np
+import pytest
+
+from softdrop_cli.numerics.krylov import gmres, gmres_batch
+
+
+def operator(n=120, spread=0.9, seed=1):
+    """I - K with ||K|| = spread: the form of the full models' operators (identity minus the
+    graded part), non-symmetric."""
+    rng = np.random.default_rng(seed)
+    k = rng.standard_normal((n, n))
+    k *= spread / np.linalg.norm(k, 2)
+    return np.eye(n) - k
+
+
+@pytest.mark.parametrize("restart", [60, 7])
+def test_one_system_matches_the_direct_solve(restart):
+    a = operator()
+    b = np.random.default_rng(2).standard_normal(a.shape[0])
+    res = gmres(lambda v: a @ v, b, rtol=1e-12, restart=restart, max_iter=2000)
+    exact = np.linalg.solve(a, b)
+    assert res.converged and res.residual <= 1e-11
+    assert np.linalg.norm(res.x - exact) <= 1e-10 * np.linalg.norm(exact) * np.linalg.cond(a)
+
+
+@pytest.mark.parametrize("restart", [60, 7])
+def test_systems_in_lockstep_match_the_direct_solves(restart):
+    a = operator()
+    rng = np.random.default_rng(3)
+    b = rng.standard_normal((4, a.shape[0]))
+    b[2] = 0.0                                   # a zero right-hand side: x = 0 at once
+    exact = np.linalg.solve(a, b.T).T
+    x0 = exact + 1e-6 * rng.standard_normal(exact.shape)     # warm starts near the answer
+    x0[1] = 0.0
+    for start in (None, x0):
+        res = gmres_batch(lambda blk: blk @ a.T, b, start, rtol=1e-12, restart=restart,
+                          max_iter=2000)
+        for i, r in enumerate(res):
+            assert r.converged, (i, r.residual)
+            np.testing.assert_allclose(r.x, exact[i], atol=1e-9 * np.abs(exact).max())
+        assert np.all(res[2].x == 0.0)
+
+
+def test_a_warm_start_near_the_answer_saves_iterations():
+    a = operator()
+    b = np.random.default_rng(4).standard_normal((2, a.shape[0]))
+    exact = np.linalg.solve(a, b.T).T
+    cold = gmres_batch(lambda blk: blk @ a.T, b, rtol=1e-12)
+    warm = gmres_batch(lambda blk: blk @ a.T, b, exact * (1 + 1e-6), rtol=1e-12)
+    assert warm[0].iterations < cold[0].iterations
+    single = [gmres(lambda v: a @ v, bi, rtol=1e-12) for bi in b]
+    for w_, s_ in zip(cold, single):            # lockstep = one at a time, to the tolerance
+        np.testing.assert_allclose(w_.x, s_.x, atol=1e-9 * np.abs(exact).max())
