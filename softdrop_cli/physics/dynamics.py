@@ -296,7 +296,8 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
                    st=st, n=problem.n_evaluations)
     tau = math.exp(root)
     v = tau * h / relaxation_time_s
-    force, drag, work = balances[root]
+    # the root is a balance already solved (the slow end's probe excepted: no work rate there)
+    force, drag, work = balances[root] if root in balances else drop.balance(tau, work=True)
     scale = scene.shear_modulus_Pa * h           # F, D in units of G h; power = v * (G h) * F
     # error of tau: the balance on coarser grids, extrapolated, through d(F - D)/d log tau
     grid2 = problem.grid.coarsened()
