@@ -286,8 +286,10 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
                    f"[{SPEED_RANGE_M_S[0] * 1e6:g}, {SPEED_RANGE_M_S[1] * 1e6:g}] um/s "
                    f"(ends {h_lo:.3g}, {h_hi:.3g})", direction=direction, dth=dth, st=st,
                    n=problem.n_evaluations)
-    below = max(x for x, hx in known.items() if hx > 0)
-    above = min(x for x, hx in known.items() if hx < 0 and x > below)
+    # the first sign change in log tau: the smallest balance below zero and the largest one
+    # above zero before it (h_lo > 0 at the slow end, so there is one)
+    above = min(x for x, hx in known.items() if hx < 0)
+    below = max(x for x, hx in known.items() if hx > 0 and x < above)
     # log tau (the relative error of v) to 1e-2 of the tolerance, far below the error estimate
     try:
         root = secant_root(h_of, below, above, xtol=max(1e-12, 1e-2 * tolerance))
