@@ -162,19 +162,10 @@ class _Packing:
         self.size = 2 * (2 * self.k - 1)
 
     def pack(self, u, w):
-        k = self.k
-        return np.concatenate([u[:k].real, u[1:k].imag, w[:k].real, w[1:k].imag])
+        return self.pack_block(np.stack([u, w])[None])[0]
 
     def unpack(self, v, nk):
-        k = self.k
-        half = 2 * k - 1
-        out = []
-        for part in (v[:half], v[half:]):
-            f = np.zeros(nk, dtype=complex)
-            f[:k] = part[:k]
-            f[1:k] += 1j * part[k:]
-            out.append(f)
-        return out
+        return list(self.unpack_block(v[None], nk)[0])
 
     def pack_block(self, uw):
         """``pack`` of a block: (L, 2, nk) spectra (u^, w^) -> (L, size)."""
