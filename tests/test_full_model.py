@@ -164,3 +164,30 @@ def test_the_load_basis_cache_is_bounded_and_changes_no_result(monkeypatch):
     for key in ("theta_left_rad", "theta_right_rad", "energy_total_J_m"):
         assert getattr(bounded, key) == getattr(unbounded, key)
     assert bounded.error_estimate == unbounded.error_estimate
+
+
+@pytest.mark.parametrize("prop, g_pa, rel, tol", [
+    ("surface_energy", 1000.0, 0.6, 1e-5),
+    pytest.param("shear_modulus", 10000.0, 0.9, 1e-3, marks=pytest.mark.slow),
+])
+def test_the_krylov_tolerance_costs_delta_theta_far_less_than_its_estimate(
+        monkeypatch, prop, g_pa, rel, tol):
+    """The full models' GMRES stops at a residual tied to the tolerance (``solver_tolerance``:
+    1e-5 x it for the surface energy, 1e-3 x for the modulus) and starts each basis from the
+    Lagrange polynomial of the nearby ones (``krylov.start_from_history``).  Against the same
+    equilibrium solved 100x tighter, a converged reference for the Krylov part: Delta theta
+    moves by less than 1e-2 of its error estimate (measured 1e-4 at 60 % of 40 mN/m, 5e-5 at
+    90 % of 10 kPa; 100x looser residuals moved it by 0.06-0.15 of the estimate), theta_l by
+    less than 3e-2 of its own (measured 1.2e-2 at 90 % of 10 kPa)."""
+    from softdrop_cli.physics import substrate
+
+    sc = scene(g_pa, prop, rel)
+    st = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    variant = substrate.GradedTension if prop == "surface_energy" else substrate.GradedModulus
+    rule = variant.solver_tolerance
+    monkeypatch.setattr(variant, "solver_tolerance", lambda self, t: 1e-2 * rule(self, t))
+    tight = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    assert st.status == tight.status == "ok"
+    est = st.error_estimate["delta_theta_rad"]
+    assert abs(st.delta_theta_rad - tight.delta_theta_rad) < 1e-2 * est
+    assert abs(st.theta_left_rad - tight.theta_left_rad) < 3e-2 * st.error_estimate["theta_left_rad"]

@@ -55,3 +55,52 @@ def test_a_warm_start_near_the_answer_saves_iterations():
     single = [gmres(lambda v: a @ v, bi, rtol=1e-12) for bi in b]
     for w_, s_ in zip(cold, single):            # lockstep = one at a time, to the tolerance
         np.testing.assert_allclose(w_.x, s_.x, atol=1e-9 * np.abs(exact).max())
+
+
+# ---- warm starts of a family of solves (numerics.krylov.start_from_history) ---------------
+
+def _family(r):
+    """A smooth vector function of the parameter, as a load basis's solutions are of R."""
+    t = np.linspace(0.0, 1.0, 50)
+    return np.sin(3.0 * t + r) + r * r * t
+
+
+def test_a_start_from_three_neighbours_is_third_order_in_their_spacing():
+    from softdrop_cli.numerics.krylov import remember, start_from_history
+
+    r0, ds = 0.7, 1.0
+    errors = []
+    for d in (1e-2, 5e-3):
+        history: list = []
+        for r in (r0 - d, r0, r0 + d):
+            remember(history, r, _family(r), ds)
+        target = r0 + 0.5 * d                      # the stencil's minimum, inside it
+        errors.append(np.max(np.abs(start_from_history(history, target, ds) - _family(target))))
+    # the Lagrange quadratic: error O(d^3); halving d cuts it 8x (observed order 3 +- 0.2)
+    assert errors[0] / errors[1] == pytest.approx(8.0, rel=0.15)
+    one: list = []
+    remember(one, r0, _family(r0), ds)
+    step = np.max(np.abs(start_from_history(one, r0 + 5e-3, ds) - _family(r0 + 5e-3)))
+    assert errors[1] < 1e-4 * step                   # far better than the nearest alone
+
+
+def test_a_start_ignores_other_domains_far_parameters_and_wild_extrapolation():
+    from softdrop_cli.numerics.krylov import HISTORY_LENGTH, remember, start_from_history
+
+    history: list = []
+    remember(history, 0.70, _family(0.70), 1.0)
+    remember(history, 0.70, 10.0 + _family(0.70), 0.5)     # a domain twice as wide, same R
+    # the same R on the same domain: that solution, not the wide domain's
+    assert np.array_equal(start_from_history(history, 0.70, 1.0), _family(0.70))
+    assert np.array_equal(start_from_history(history, 0.70, 0.5), 10.0 + _family(0.70))
+    assert start_from_history(history, 0.9, 1.0) is None          # beyond the 5 % window
+    # two close points and a target far outside them: the linear extrapolation would weigh
+    # ~ (distance / spacing); above MAX_WEIGHT it falls back to the nearest point
+    two: list = []
+    for r in (0.700, 0.7001):
+        remember(two, r, _family(r), 1.0)
+    far = 0.72
+    assert np.array_equal(start_from_history(two, far, 1.0), _family(0.7001))
+    for k in range(5):
+        remember(two, 0.70 + 1e-3 * k, _family(0.70 + 1e-3 * k), 1.0)
+    assert len(two) == HISTORY_LENGTH

@@ -8,6 +8,7 @@ products on the stored basis) and Givens rotations, nothing else.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,6 +87,73 @@ def gmres(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1
     return KrylovResult(x, count, res, bool(res <= 10.0 * rtol))
 
 
+
+
+HISTORY_LENGTH = 3            # solutions kept for the start of the next solve in a family
+HISTORY_WINDOW = 0.05         # ... those within this relative distance of its parameter
+MAX_WEIGHT = 8.0              # the largest Lagrange weight an extrapolated start may use
+
+
+def start_from_history(history, r: float, ds: float) -> np.ndarray | None:
+    """An initial guess for the solve at parameter ``r`` from earlier solutions of the same
+    family, ``history`` = [(r_i, x_i), ...] (``remember``): the Lagrange polynomial in r
+    through up to three of them within ``HISTORY_WINDOW`` r, evaluated at r.  The solutions
+    of a load basis depend smoothly on the contact half-width R, so the last basis of a
+    three-point stencil in R starts with a residual O(dR^2) and the stencil's minimum one
+    O(dR^3), instead of O(dR) from the nearest solution alone (docs/method.md 11).  Points
+    whose extrapolation would need a weight above ``MAX_WEIGHT`` are dropped, farthest
+    first.  Only solutions on the same domain (wavenumber spacing within 10 % of ``ds``: a
+    domain twice as wide has the same number of modes) take part.  None when the history has
+    no solution near r."""
+    near = sorted(((abs(ri - r), ri, xi) for ri, xi, dsi in history
+                   if abs(ri - r) <= HISTORY_WINDOW * abs(r) and domain_ratio(dsi, ds) == 1),
+                  key=lambda e: e[:2])
+    pts = [(ri, xi) for _, ri, xi in near[:HISTORY_LENGTH]]
+    while pts:
+        rs = [p[0] for p in pts]
+        weights = [math.prod((r - rj) / (ri - rj) for rj in rs if rj != ri) for ri in rs]
+        if max(abs(w) for w in weights) <= MAX_WEIGHT:
+            return sum(w * p[1] for w, p in zip(weights, pts))
+        pts = pts[:-1]
+    return None
+
+
+def remember(history: list, r: float, x: np.ndarray, ds: float) -> None:
+    """Add the solution ``x`` at parameter ``r`` on the domain of wavenumber spacing ``ds`` to
+    ``history``, keeping the newest ``HISTORY_LENGTH`` with distinct (r, domain)."""
+    history[:] = [e for e in history if not (e[0] == r and domain_ratio(e[2], ds) == 1)
+                  ][-(HISTORY_LENGTH - 1):]
+    history.append((r, x, ds))
+
+
+def domain_ratio(ds_old: float | None, ds: float) -> int | None:
+    """How a stored solution's wavenumber spacing ``ds_old`` maps onto this grid's ``ds``:
+    1 (about the same domain: mode by mode; the load bases at nearby R have domains within a
+    few per cent, the grids of one equilibrium the same one), 2 (this domain is twice as wide:
+    the periodic-image check), else None (no warm start from it)."""
+    if ds_old is None:
+        return 1
+    ratio = ds_old / ds
+    if abs(ratio - 1.0) < 0.1:
+        return 1
+    if abs(ratio - 2.0) < 0.02:
+        return 2
+    return None
+
+
+def carried_modes(f: np.ndarray, kk: int, widen: int = 1) -> np.ndarray:
+    """Transforms ``f`` (modes along axis 0) carried to ``kk`` modes as a warm start:
+    truncated or zero-padded (same domain), with ``widen`` = 2 first spread onto a domain twice
+    as wide (its even modes are the old ones, the odd ones halfway between)."""
+    if widen == 2:
+        fine = np.zeros((2 * f.shape[0] - 1,) + f.shape[1:], dtype=f.dtype)
+        fine[::2] = f
+        fine[1::2] = 0.5 * (f[:-1] + f[1:])
+        f = fine
+    out = np.zeros((kk,) + f.shape[1:], dtype=f.dtype)
+    m = min(kk, f.shape[0])
+    out[:m] = f[:m]
+    return out
 
 
 def single_blas_thread(func):
@@ -178,4 +246,5 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
     return [KrylovResult(x[i], count, float(res[i]), bool(res[i] <= 10.0 * rtol)) for i in range(k)]
 
 
-__all__ = ["KrylovResult", "gmres", "gmres_batch", "single_blas_thread"]
+__all__ = ["KrylovResult", "carried_modes", "domain_ratio", "gmres", "gmres_batch", "remember",
+           "single_blas_thread", "start_from_history"]

@@ -37,7 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.krylov import gmres_batch
+from ..numerics.krylov import (carried_modes, domain_ratio, gmres_batch, remember,
+                               start_from_history)
 from .loads import ContactLoads
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
                         eigenstress_response_block, layer_strain_at_nodes, seam_window, z_nodes)
@@ -60,14 +61,6 @@ class ModulusCorrection:
 # the part of the full-model field beyond first order is smooth: it is solved on the grid with
 # 1/MODULUS_COARSENING of the points (same domain, so the same wavenumbers up to its Nyquist)
 MODULUS_COARSENING = 4
-
-
-def _resized(f, kk):
-    """Node transforms (k, nz) to kk modes: truncated, or zero-padded (same domain)."""
-    out = np.zeros((kk, f.shape[1]), dtype=complex)
-    m = min(kk, f.shape[0])
-    out[:m] = f[:m]
-    return out
 
 
 class _Packing:
@@ -175,9 +168,16 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
         return block - np.stack([pack.pack(ezz[i], exz[i]) for i in range(nl)])
 
     x0 = None
-    if warm is not None and warm.get("nodes") == (nzn, nodes.delta) and warm.get("nl") == nl:
+    r_lines = float(loads_list[0].half_width)
+    family = ("history", kk, nzn, nodes.delta, nl)      # this grid's solutions, by R
+    if warm is not None:
+        x0 = start_from_history(warm.get(family, []), r_lines, ds)
+    widen = domain_ratio(warm.get("ds"), ds) if warm is not None else None
+    if (x0 is None and warm is not None and warm.get("nodes") == (nzn, nodes.delta) and warm.get("nl") == nl
+            and widen is not None):
         old = _Packing(warm["kk"], nzn)
-        x0 = np.stack([pack.pack(*(_resized(f, kk) for f in old.unpack(v))) for v in warm["d"]])
+        x0 = np.stack([pack.pack(*(carried_modes(f, kk, widen) for f in old.unpack(v)))
+                       for v in warm["d"]])
     sols = gmres_batch(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
     if not all(r.converged for r in sols):
         worst = max(r.residual for r in sols)
@@ -185,7 +185,8 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
                            f"({sols[0].iterations} iterations, residual {worst:.2e})")
     block = np.stack([r.x for r in sols])
     if warm is not None:
-        warm.update(nodes=(nzn, nodes.delta), nl=nl, kk=kk, d=block)
+        warm.update(nodes=(nzn, nodes.delta), nl=nl, kk=kk, d=block, ds=ds)
+        remember(warm.setdefault(family, []), r_lines, block, ds)
     dz, dxz = zip(*(pack.unpack(v) for v in block))
     tzz, txz = forcing(np.stack(dz), np.stack(dxz))
     u1, w1 = eigenstress_response_block(s[:kk], txz, tzz, nodes, sigma, kappa, sweeps,

@@ -40,7 +40,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..numerics.krylov import gmres_batch
+from ..numerics.krylov import (carried_modes, domain_ratio, gmres_batch, remember,
+                               start_from_history)
 from . import layer
 from .loads import ContactLoads, box_moment_transforms, line_phases
 from .surface import SingularParts, box_kink_fields
@@ -251,18 +252,37 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
         return block - pack.pack_block(np.stack([ru, rw], axis=1))
 
     x0 = None
-    if any(w is not None and w.get("size") == pack.size for w in warms):
-        x0 = np.stack([w["rem"] if w is not None and w.get("size") == pack.size
-                       else np.zeros(pack.size) for w in warms])
+    family = ("history", pack.size)       # this grid's solutions by R (a basis's searches)
+
+    ds = float(s[1])
+
+    def start(w, loads):
+        """The remainder's initial guess: from this grid's solutions at nearby R, else the
+        previous solution, carried mode by mode from another grid of the domain (or spread
+        onto a domain twice as wide); the kink functions are the same on every grid."""
+        if w is None:
+            return None
+        guess = start_from_history(w.get(family, []), float(loads.half_width), ds)
+        widen = domain_ratio(w.get("ds"), ds)
+        if guess is None and "rem" in w and widen is not None:
+            old_nk = w["nk"]
+            old = np.stack(_Packing(old_nk).unpack(w["rem"], old_nk))     # (2, old_nk)
+            guess = pack.pack(*carried_modes(old.T, nk, widen).T)
+        return guess
+
+    starts = [start(w, ld) for w, ld in zip(warms, loads_list)]
+    if any(g is not None for g in starts):
+        x0 = np.stack([g if g is not None else np.zeros(pack.size) for g in starts])
     results = gmres_batch(apply, np.stack(rhs), x0, rtol=tol, max_iter=max_iter)
     out = []
-    for res, (parts, pt, pn), warm in zip(results, setups, warms):
+    for res, (parts, pt, pn), warm, loads in zip(results, setups, warms, loads_list):
         if not res.converged:
             raise RuntimeError(f"GMRES for the graded surface tension did not converge "
                                f"({res.iterations} iterations, residual {res.residual:.2e})")
         sol = res.x
         if warm is not None:
-            warm["size"], warm["rem"] = pack.size, sol
+            warm.update(size=pack.size, rem=sol, nk=nk, ds=ds)
+            remember(warm.setdefault(family, []), float(loads.half_width), sol, ds)
         ru, rw = pack.unpack(sol, nk)
         # P[v] of the solution (per unit a): the kinks' product and the remainder's
         prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk

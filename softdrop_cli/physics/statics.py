@@ -358,13 +358,13 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
     edge = problem.edge_amplitude
 
     def domain_error(f_value, name, node=None):
-        """The periodic images' share: measured where the caller has the coarse grid's state
-        on a domain twice as wide (``wide``), else bounded by the edge amplitude."""
+        """The periodic images' share: measured where the caller has the coarsest grid's
+        state on a domain twice as wide (``wide``), else bounded by the edge amplitude."""
         if wide is None:
             return edge * abs(f_value)
         if node is None:
-            return abs(getattr(wide, name) - getattr(coarse, name))
-        return abs(wide.w[wide.line_nodes[node]] - coarse.w[coarse.line_nodes[node]])
+            return abs(getattr(wide, name) - getattr(coarser, name))
+        return abs(wide.w[wide.line_nodes[node]] - coarser.w[coarser.line_nodes[node]])
 
     def err(name):
         values = [getattr(f, name) for f in (fine, coarse, coarser)]
@@ -711,7 +711,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     The minimum is found on the grids with 1/4, 1/2 and all the points in turn, each starting
     from the coarser one's (so the fine grid needs few bases); the three minima give the
     discretisation error of the angles by Richardson extrapolation (observed order), the same
-    curve on a domain twice as wide (half the points' spacing) the periodic-image error."""
+    curve on a domain twice as wide (the coarsest grid's, same spacing) the periodic-image error."""
     nd = problem.nd
     symmetric = problem.substrate.amplitude == 0.0
     tl0, tr0 = initial
@@ -765,12 +765,15 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     rich = richardson_error(angles[0], angles[1], angles[2])[0]
     dts = [st.theta_right - st.theta_left for st in states]
     dt_rich = float(richardson_error(dts[0], dts[1], dts[2])[0])
-    # periodic images: grid1's curve at its minimum on a domain twice as wide
-    g1, r1, t1 = levels[1][0], levels[1][1], levels[1][2]
-    bw = problem.basis(r1, Grid(2 * g1.n, g1.m))
-    tw = _minimise_on_curve(problem, bw, t1, symmetric)[0]
-    domain = abs(tw - t1)
-    wide = _basis_fields(problem, bw, t1)        # grid1's state on the wide domain: energies
+    # periodic images: the coarsest grid's curve at its minimum on a domain twice as wide
+    # (the images are a far-field effect, resolved alike on every grid: measured on the full
+    # modulus at 90 %, the same difference as grid1's to 1e-3 of the estimate, at a quarter
+    # of the cost; docs/method.md 5)
+    g2, r2, t2 = levels[0][0], levels[0][1], levels[0][2]
+    bw = problem.basis(r2, Grid(2 * g2.n, g2.m))
+    tw = _minimise_on_curve(problem, bw, t2, symmetric)[0]
+    domain = abs(tw - t2)
+    wide = _basis_fields(problem, bw, t2)        # grid2's state on the wide domain: energies
     _, _, _, samples, r_step, t_step = levels[-1]
     r, t = levels[-1][1], levels[-1][2]
     dmean = abs(0.5 * sum(angles_at(r * (1 + 1e-7), t, nd.area)) -

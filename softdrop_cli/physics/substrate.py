@@ -232,6 +232,13 @@ class GradedTension(Substrate):
     # measured peaks: 5.7 KB per point (first order, 131072 points), 5.1 KB (full)
     memory_per_point_bytes = 8 * 1024
 
+    def solver_tolerance(self, tolerance):
+        # as the modulus (GradedModulus.solver_tolerance), measured against solves 100x
+        # tighter: at 60 % of 40 mN/m (tolerance 1e-5) a residual of 1e-5 x tolerance moves
+        # Delta theta by 1e-4 of its error estimate, 1e-4 x tolerance by 5e-3, 1e-3 x by 6e-2
+        # (docs/method.md 11); was 1e-12 at every tolerance
+        return max(1e-13, min(1e-8, 1e-5 * tolerance))
+
     @property
     def uses_load_bases(self) -> bool:
         return self.model == "full"
@@ -327,7 +334,7 @@ class GradedTension(Substrate):
         sols = solve_full_tension_many(
             g.x, g.dx, g.s, list(loads), nd.sigma, nd.k2, gx, g_lr, a, g.p_normal,
             g.p_tangential, g.fft, tol=tol, cache=g.cache,
-            warms=[warm.setdefault(("tension", g.n, j), {}) for j in range(len(loads))])
+            warms=[warm.setdefault(("tension", j), {}) for j in range(len(loads))])
         for ld, sol in zip(loads, sols):
             iterations += sol.iterations        # products with the operator, per system
             k_u, k_w = sol.parts.spectra(g.s)
@@ -368,9 +375,12 @@ class GradedModulus(Substrate):
 
     def solver_tolerance(self, tolerance):
         # the bases' energies enter the R model through differences over 1e-3 R, so the
-        # solver's error in them must stay far below what that model resolves; the modulus
-        # solves are dearer per digit than the surface-energy ones
-        return max(1e-12, min(1e-8, 1e-5 * tolerance))
+        # solver's error in them must stay far below what that model resolves.  Measured
+        # against solves 100x tighter (docs/method.md 11): at 1e-3 tolerance of the residual
+        # Delta theta moves by 5e-5 of its error estimate at 90 % of 10 kPa (tolerance 1e-3)
+        # and 3e-3 at 50 % of 5 kPa (1e-4); 1e-2 of it moved Delta theta by 0.1-0.15 of the
+        # estimate.  (Was 1e-5 x tolerance: ~8 more GMRES iterations per basis at 90 %.)
+        return max(1e-12, min(1e-6, 1e-3 * tolerance))
 
     def respond(self, g, nd, loads, *, rheology=None, shift=0.0, volume=False, work_check=True,
                 warm=None, solver_tol=1e-13):
