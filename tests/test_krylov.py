@@ -104,3 +104,29 @@ def test_a_start_ignores_other_domains_far_parameters_and_wild_extrapolation():
     for k in range(5):
         remember(two, 0.70 + 1e-3 * k, _family(0.70 + 1e-3 * k), 1.0)
     assert len(two) == HISTORY_LENGTH
+
+
+def test_a_start_across_grids_takes_the_coarser_grids_slope():
+    """One solution on this grid and two on a coarser one (the same family up to a small,
+    smooth discretisation difference): the start x1 + (r - r1) x the coarse secant slope is
+    off by O(dR x difference + dR^2), far less than x1 alone (O(dR))."""
+    from softdrop_cli.numerics.krylov import remember, start_across_grids
+
+    def fine(r):
+        return _family(r) + 1e-2 * np.cos(5.0 * r) * np.linspace(0.0, 1.0, 50)
+
+    ds, r1, d = 1.0, 0.7, 1e-3
+    coarse: list = []
+    for r in (r1 - 0.3 * d, r1 + 0.6 * d, r1 + 1.1 * d):
+        remember(coarse, r, _family(r), ds)
+    own: list = []
+    remember(own, r1, fine(r1), ds)
+    target = r1 + d
+    start = start_across_grids(own, coarse, target, ds, lambda v: v)
+    err = np.max(np.abs(start - fine(target)))
+    err_one = np.max(np.abs(fine(r1) - fine(target)))
+    assert err < 5e-2 * err_one
+    # with a second solution on this grid its own polynomial is used (no coarse slope)
+    remember(own, r1 + 0.5 * d, fine(r1 + 0.5 * d), ds)
+    both = start_across_grids(own, coarse, target, ds, lambda v: v + np.nan)
+    assert np.all(np.isfinite(both)) and np.max(np.abs(both - fine(target))) < 5e-2 * err_one

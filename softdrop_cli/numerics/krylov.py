@@ -102,20 +102,48 @@ def start_from_history(history, r: float, ds: float) -> np.ndarray | None:
     three-point stencil in R starts with a residual O(dR^2) and the stencil's minimum one
     O(dR^3), instead of O(dR) from the nearest solution alone (docs/method.md 11).  Points
     whose extrapolation would need a weight above ``MAX_WEIGHT`` are dropped, farthest
-    first.  Only solutions on the same domain (wavenumber spacing within 10 % of ``ds``: a
-    domain twice as wide has the same number of modes) take part.  None when the history has
+    first.  Only solutions on the same domain family (``domain_ratio`` 1: a domain twice as
+    wide has the same number of modes) take part.  None when the history has
     no solution near r."""
-    near = sorted(((abs(ri - r), ri, xi) for ri, xi, dsi in history
-                   if abs(ri - r) <= HISTORY_WINDOW * abs(r) and domain_ratio(dsi, ds) == 1),
-                  key=lambda e: e[:2])
-    pts = [(ri, xi) for _, ri, xi in near[:HISTORY_LENGTH]]
+    pts = _near(history, r, ds)
     while pts:
-        rs = [p[0] for p in pts]
-        weights = [math.prod((r - rj) / (ri - rj) for rj in rs if rj != ri) for ri in rs]
+        weights = _lagrange([p[0] for p in pts], r)
         if max(abs(w) for w in weights) <= MAX_WEIGHT:
             return sum(w * p[1] for w, p in zip(weights, pts))
         pts = pts[:-1]
     return None
+
+
+def start_across_grids(history, coarse, r: float, ds: float, carry) -> np.ndarray | None:
+    """``start_from_history`` when this grid holds a single solution (r1, x1) near r: then
+    x1 + (r - r1) carry(S), S the secant slope dx/dR through the two most distant solutions
+    of a coarser grid of the same domain near r (``coarse``, its history) and ``carry`` the
+    linear map of its vectors onto this grid's (modes zero-padded).  The coarser grid's change
+    with R stands for this grid's (they differ by its discretisation error), so the second
+    basis of a grid's stencil starts O(dR x that error) off instead of O(dR)
+    (docs/method.md 11)."""
+    own = _near(history, r, ds)
+    if len(own) == 1 and own[0][0] != r and coarse:
+        r1, x1 = own[0]
+        pts = sorted(_near(coarse, r, ds))
+        if len(pts) >= 2 and pts[-1][0] - pts[0][0] >= abs(r - r1) / MAX_WEIGHT:
+            (ra, xa), (rb, xb) = pts[0], pts[-1]
+            return x1 + carry((xb - xa) * ((r - r1) / (rb - ra)))
+    return start_from_history(history, r, ds)
+
+
+def _near(history, r, ds):
+    """The (r_i, x_i) of ``history`` nearest to r (at most ``HISTORY_LENGTH``, within the
+    window, on the same domain family), nearest first."""
+    near = sorted(((abs(ri - r), ri, xi) for ri, xi, dsi in history
+                   if abs(ri - r) <= HISTORY_WINDOW * abs(r) and domain_ratio(dsi, ds) == 1),
+                  key=lambda e: e[:2])
+    return [(ri, xi) for _, ri, xi in near[:HISTORY_LENGTH]]
+
+
+def _lagrange(rs, r):
+    """The Lagrange weights of the nodes ``rs`` (distinct) at r."""
+    return [math.prod((r - rj) / (ri - rj) for rj in rs if rj != ri) for ri in rs]
 
 
 def remember(history: list, r: float, x: np.ndarray, ds: float) -> None:
@@ -128,13 +156,14 @@ def remember(history: list, r: float, x: np.ndarray, ds: float) -> None:
 
 def domain_ratio(ds_old: float | None, ds: float) -> int | None:
     """How a stored solution's wavenumber spacing ``ds_old`` maps onto this grid's ``ds``:
-    1 (about the same domain: mode by mode; the load bases at nearby R have domains within a
-    few per cent, the grids of one equilibrium the same one), 2 (this domain is twice as wide:
-    the periodic-image check), else None (no warm start from it)."""
+    1 (about the same domain: mode by mode; the domain scales with R, and the load bases of a
+    search lie within a few tens of per cent, the grids of one equilibrium on the same one),
+    2 (this domain is twice as wide: the periodic-image check), else None (no warm start
+    from it)."""
     if ds_old is None:
         return 1
     ratio = ds_old / ds
-    if abs(ratio - 1.0) < 0.1:
+    if abs(ratio - 1.0) < 0.3:
         return 1
     if abs(ratio - 2.0) < 0.02:
         return 2
@@ -247,4 +276,4 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
 
 
 __all__ = ["KrylovResult", "carried_modes", "domain_ratio", "gmres", "gmres_batch", "remember",
-           "single_blas_thread", "start_from_history"]
+           "single_blas_thread", "start_across_grids", "start_from_history"]

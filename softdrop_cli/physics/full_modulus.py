@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numerics.krylov import (carried_modes, domain_ratio, gmres_batch, remember,
-                               start_from_history)
+                               start_across_grids)
 from .loads import ContactLoads
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
                         eigenstress_response_block, layer_strain_at_nodes, seam_window, z_nodes)
@@ -171,7 +171,15 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     r_lines = float(loads_list[0].half_width)
     family = ("history", kk, nzn, nodes.delta, nl)      # this grid's solutions, by R
     if warm is not None:
-        x0 = start_from_history(warm.get(family, []), r_lines, ds)
+        # the next coarser grid's solutions (same z nodes and loads, fewer modes)
+        coarser = max((k for k in warm if isinstance(k, tuple) and k[0] == "history"
+                       and k[2:] == family[2:] and k[1] < kk), default=None)
+
+        def carry(block, kc=coarser[1] if coarser else 0):
+            old = _Packing(kc, nzn)
+            return np.stack([pack.pack(*(carried_modes(f, kk) for f in old.unpack(v)))
+                             for v in block])
+        x0 = start_across_grids(warm.get(family, []), warm.get(coarser, []), r_lines, ds, carry)
     widen = domain_ratio(warm.get("ds"), ds) if warm is not None else None
     if (x0 is None and warm is not None and warm.get("nodes") == (nzn, nodes.delta) and warm.get("nl") == nl
             and widen is not None):

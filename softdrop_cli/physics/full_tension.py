@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from ..numerics.krylov import (carried_modes, domain_ratio, gmres_batch, remember,
-                               start_from_history)
+                               start_across_grids)
 from . import layer
 from .loads import ContactLoads, box_moment_transforms, line_phases
 from .surface import SingularParts, box_kink_fields
@@ -262,7 +262,15 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
         onto a domain twice as wide); the kink functions are the same on every grid."""
         if w is None:
             return None
-        guess = start_from_history(w.get(family, []), float(loads.half_width), ds)
+        # the next coarser grid's solutions (fewer modes, same domain)
+        coarser = max((k for k in w if isinstance(k, tuple) and k[0] == "history"
+                       and k[1] < pack.size), default=None)
+
+        def carry(v, size=coarser[1] if coarser else 0):
+            nk_c = (size // 2 + 1) // 2 + 1            # size = 2 (2 (nk - 1) - 1)
+            return pack.pack(*carried_modes(np.stack(_Packing(nk_c).unpack(v, nk_c)).T, nk).T)
+        guess = start_across_grids(w.get(family, []), w.get(coarser, []),
+                                   float(loads.half_width), ds, carry)
         widen = domain_ratio(w.get("ds"), ds)
         if guess is None and "rem" in w and widen is not None:
             old_nk = w["nk"]

@@ -765,10 +765,12 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     rich = richardson_error(angles[0], angles[1], angles[2])[0]
     dts = [st.theta_right - st.theta_left for st in states]
     dt_rich = float(richardson_error(dts[0], dts[1], dts[2])[0])
-    # periodic images: the coarsest grid's curve at its minimum on a domain twice as wide
-    # (the images are a far-field effect, resolved alike on every grid: measured on the full
-    # modulus at 90 %, the same difference as grid1's to 1e-3 of the estimate, at a quarter
-    # of the cost; docs/method.md 5)
+    # periodic images: the coarsest grid's curve at its minimum on a domain twice as wide, at
+    # a quarter of the fine grid's cost (was grid1's, half of it).  Its difference also holds
+    # the change of the wavenumber quadrature (ds halves), so it bounds the images' share from
+    # above: measured 5-20x grid1's, and still <= 1 % of the Delta theta estimates at 90 % of
+    # 10 kPa and 60 % of 40 mN/m, 6 % of the uniform energy's at tolerance 1e-6
+    # (docs/method.md 5)
     g2, r2, t2 = levels[0][0], levels[0][1], levels[0][2]
     bw = problem.basis(r2, Grid(2 * g2.n, g2.m))
     tw = _minimise_on_curve(problem, bw, t2, symmetric)[0]
