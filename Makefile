@@ -60,23 +60,41 @@ $(OUT)/.solver-stamp: $(SOLVER_SRC) | $(STAMP)
 $(OUT)/bench.h5: $(OUT)/.solver-stamp softdrop_cli/bench.py
 	$(PY) -m softdrop_cli.bench --quick --only static --only graded --only velocity --out $@
 
+# every sweep and scene of the reproduction, one make target each; make figures runs them
+# FIGURE_JOBS at a time with one worker each (the sweeps' tails and the few-point sweeps
+# overlap instead of leaving a core idle; measured: docs/method.md "Costs"). They always run
+# (FORCE): --resume makes a rerun cheap and --retry-failed retries points recorded as failed.
+# exit 1 = some points failed or not available (recorded, shown as such); 2 = bad input: stop
+FIGURE_JOBS ?= 2
+SWEEP_ARGS  := --resume --retry-failed --checkpoint-every 30 --workers 1
+GRID_H5     := $(patsubst configs/%.toml,$(OUT)/%.h5,$(GRIDS))
+RIDGE_H5    := $(patsubst configs/%.toml,$(OUT)/%.h5,$(RIDGES))
+FUNCTIONAL_H5 := $(foreach e,$(FUNCTIONALS),$(patsubst configs/%.toml,$(OUT)/%_$(e).h5,$(FUNCTIONAL_GRIDS)))
+
+.PHONY: FORCE figure-results
+FORCE:
+
+$(GRID_H5): $(OUT)/%.h5: configs/%.toml FORCE | $(OUT)/.solver-stamp
+	@rc=0; $(SOFTDROP) sweep $< --out $@ $(SWEEP_ARGS) || rc=$$?; [ $$rc -le 1 ]
+
+$(RIDGE_H5): $(OUT)/%.h5: configs/%.toml FORCE | $(OUT)/.solver-stamp
+	@rc=0; $(SOFTDROP) scene $< --out $@ --force > /dev/null || rc=$$?; [ $$rc -le 1 ]
+
+# the functional is the file name's last part: out/fig_functionals_<grid>_<functional>.h5
+define functional_rule
+$(patsubst configs/%.toml,$(OUT)/%_$(1).h5,$(FUNCTIONAL_GRIDS)): $(OUT)/%_$(1).h5: configs/%.toml FORCE | $(OUT)/.solver-stamp
+	@rc=0; $$(SOFTDROP) sweep $$< --energy $(1) --out $$@ $$(SWEEP_ARGS) || rc=$$$$?; [ $$$$rc -le 1 ]
+endef
+$(foreach e,$(FUNCTIONALS),$(eval $(call functional_rule,$(e))))
+
+# longest first (make -j starts prerequisites in this order): the velocity, threshold and
+# asymmetry grids, then the rest
+LONG_H5 := $(foreach k,velplots threshold dalpha,$(filter $(OUT)/fig_$(k)%,$(GRID_H5)))
+figure-results: $(LONG_H5) $(filter-out $(LONG_H5),$(GRID_H5)) $(FUNCTIONAL_H5) $(RIDGE_H5)
+
 figures: venv $(OUT)/.solver-stamp $(OUT)/bench.h5
 	mkdir -p $(FIGDIR)
-	@# exit 1 = some points failed or not available (recorded, shown as such); 2 = bad input: stop
-	@set -e; for g in $(GRIDS); do \
-	  rc=0; $(SOFTDROP) sweep $$g --out $(OUT)/$$(basename $$g .toml).h5 --resume --retry-failed \
-	    --checkpoint-every 30 || rc=$$?; \
-	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
-	done
-	@set -e; for g in $(FUNCTIONAL_GRIDS); do for e in $(FUNCTIONALS); do \
-	  rc=0; $(SOFTDROP) sweep $$g --energy $$e --out $(OUT)/$$(basename $$g .toml)_$$e.h5 --resume \
-	    --retry-failed --checkpoint-every 30 || rc=$$?; \
-	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
-	done; done
-	@set -e; for r in $(RIDGES); do \
-	  rc=0; $(SOFTDROP) scene $$r --out $(OUT)/$$(basename $$r .toml).h5 --force > /dev/null || rc=$$?; \
-	  if [ $$rc -gt 1 ]; then exit $$rc; fi; \
-	done
+	$(MAKE) -j$(FIGURE_JOBS) --output-sync=target --no-print-directory figure-results
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 --energy deformed_arc --only dalpha --only velplots --out $(FIGDIR)
 	$(SOFTDROP) report $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)/REPORT.md
