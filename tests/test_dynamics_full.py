@@ -292,3 +292,41 @@ def test_stiffness_velocity_hard_case_95_percent():
     assert res.status in ("moving", "no_root"), res.message
     if res.status == "moving":
         assert 0 < res.error_estimate["velocity_m_s"] < 0.1 * res.velocity_m_s
+
+
+@pytest.mark.parametrize("rel", [0.2, pytest.param(0.6, marks=pytest.mark.slow)])
+def test_driving_force_from_the_static_solves_krylov_solutions_is_the_same_force(rel):
+    """``driving_force(problem=...)`` starts its shifted solves from the static equilibrium's
+    Krylov solutions (and -X from 2 x(0) - x(+X)): the same force as from a fresh problem, to
+    far below its error estimate (the starts change only the Krylov part; measured 6e-3 and
+    3e-3 of the estimate at 20 % and 60 %), and cheaper (GMRES products 52 -> 30 and
+    77 -> 45)."""
+    from softdrop_cli.physics import full_tension
+    from softdrop_cli.physics.statics import driving_force, solve_equilibrium
+
+    counts, on = [], [False]
+    real = full_tension.gmres_batch
+
+    def counting(*args, **kwargs):
+        out = real(*args, **kwargs)
+        if on[0]:                            # the force's products only
+            counts[-1] += out[0].iterations
+        return out
+
+    sc = se_scene(rel)
+    full_tension.gmres_batch = counting
+    try:
+        forces = []
+        for reuse in (False, True):
+            kept = {} if reuse else None
+            st = solve_equilibrium(sc, tolerance=1e-5, gradient_model="full", keep=kept)
+            counts.append(0)
+            on[0] = True
+            forces.append(driving_force(sc, st, tolerance=1e-5,
+                                        problem=(kept or {}).get("problem")))
+            on[0] = False
+    finally:
+        full_tension.gmres_batch = real
+    (fresh, err), (reused, _) = forces
+    assert abs(reused - fresh) < 2e-2 * err
+    assert counts[1] < 0.8 * counts[0]

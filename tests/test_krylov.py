@@ -130,3 +130,37 @@ def test_a_start_across_grids_takes_the_coarser_grids_slope():
     remember(own, r1 + 0.5 * d, fine(r1 + 0.5 * d), ds)
     both = start_across_grids(own, coarse, target, ds, lambda v: v + np.nan)
     assert np.all(np.isfinite(both)) and np.max(np.abs(both - fine(target))) < 5e-2 * err_one
+
+
+def test_reflected_starts_are_second_order_in_the_shift():
+    """After the solve at +X, the stored solution at r becomes 2 x(0) - x(+X): the start of
+    the solve at -X, O(X^2) from x(-X) (halving X cuts its error 4x), where x(+X) alone is
+    O(X) off; with no x(0) at r the interpolated start from the neighbours stands for it."""
+    from softdrop_cli.numerics.krylov import reflect_starts, remember, solutions_at
+
+    def x(r, shift):
+        return _family(r) + np.sin(shift + r) * np.linspace(1.0, 2.0, 50)
+
+    r, ds = 0.7, 1.0
+    errs = []
+    for shift in (1e-2, 5e-3):
+        warm = {"a": {"history": []}}
+        h = warm["a"]["history"]
+        for rr in (r - 1e-3, r, r + 1e-3):
+            remember(h, rr, x(rr, 0.0), ds)
+        before = solutions_at(warm, r)
+        remember(h, r, x(r, shift), ds)              # the solve at +X
+        reflect_starts(warm, r, before)
+        start = [e[1] for e in h if e[0] == r][0]
+        errs.append(np.max(np.abs(start - x(r, -shift))))
+        assert errs[-1] < 0.1 * np.max(np.abs(x(r, shift) - x(r, -shift)))
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.1)
+    # no unmoved solution at r itself: the neighbours' interpolation stands for x(0)
+    warm = {"history": []}
+    for rr in (r - 1e-3, r + 1e-3, r + 2e-3):
+        remember(warm["history"], rr, x(rr, 0.0), ds)
+    before = solutions_at(warm, r)
+    remember(warm["history"], r, x(r, 5e-3), ds)
+    reflect_starts(warm, r, before)
+    start = [e[1] for e in warm["history"] if e[0] == r][0]
+    assert np.max(np.abs(start - x(r, -5e-3))) < 0.1 * np.max(np.abs(x(r, 5e-3) - x(r, -5e-3)))

@@ -132,6 +132,37 @@ def start_across_grids(history, coarse, r: float, ds: float, carry) -> np.ndarra
     return start_from_history(history, r, ds)
 
 
+def _histories(warm):
+    """Every history list (``remember``) held in the nested dict ``warm``."""
+    for value in warm.values():
+        if isinstance(value, dict):
+            yield from _histories(value)
+        elif (isinstance(value, list) and value and isinstance(value[0], tuple)
+              and len(value[0]) == 3):
+            yield value
+
+
+def solutions_at(warm, r: float) -> list:
+    """The histories of ``warm`` as they are before a solve at parameter r, for
+    ``reflect_starts``: [(history, copy of it), ...]."""
+    return [(h, list(h)) for h in _histories(warm)]
+
+
+def reflect_starts(warm, r: float, before: list) -> None:
+    """After a solve at r with another parameter moved by +X (``before``: ``solutions_at``
+    taken before it), store 2 x(0) - x(+X) as the solution at r, x(0) the unmoved solution
+    at r (or, where there was none, the start the solve at +X took from its neighbours): the
+    start of the solve at -X is then O(X^2) off instead of O(X) (the central differences of
+    ``statics.driving_force``)."""
+    for h, old in before:
+        for i, (ri, xi, dsi) in enumerate(h):
+            if abs(ri - r) > 1e-12 * abs(r) or any(e[1] is xi for e in old):
+                continue                          # not the new solution at r
+            x0 = start_from_history(old, ri, dsi)
+            if x0 is not None and x0.shape == xi.shape:
+                h[i] = (ri, 2.0 * x0 - xi, dsi)
+
+
 def _near(history, r, ds):
     """The (r_i, x_i) of ``history`` nearest to r (at most ``HISTORY_LENGTH``, within the
     window, on the same domain family), nearest first."""
@@ -276,4 +307,5 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
 
 
 __all__ = ["KrylovResult", "carried_modes", "domain_ratio", "gmres", "gmres_batch", "remember",
-           "single_blas_thread", "start_across_grids", "start_from_history"]
+           "reflect_starts", "single_blas_thread", "solutions_at", "start_across_grids",
+           "start_from_history"]

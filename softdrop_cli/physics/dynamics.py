@@ -230,13 +230,15 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     if not (math.isfinite(exponent) and 0.0 < exponent < 1.0):
         return out("failed", f"exponent = {exponent!r}: must lie in (0, 1)")
     # the static equilibrium and the moving droplet are the same model
+    kept: dict = {}          # the static solve's problem: its Krylov solutions start the force's
     st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options,
-                                     gradient_model=model, model_error=False)
+                                     gradient_model=model, model_error=False, keep=kept)
     if st.status == "unstable":       # the functional has no resting state to start from
         return out("unstable", f"no static equilibrium to move from: {st.message}", st=st)
     if st.status != "ok":
         return out("failed", f"static equilibrium failed: {st.message}", st=st)
-    at_rest[:] = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options)
+    at_rest[:] = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options,
+                               problem=kept.pop("problem", None))
     dth = st.delta_theta_rad
     if abs(dth) < math.radians(threshold_deg):
         return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..numerics.fft import real_fft
-from ..numerics.krylov import single_blas_thread
+from ..numerics.krylov import reflect_starts, single_blas_thread, solutions_at
 from ..numerics.memory import memory_problem
 from ..numerics.resolution import choose_resolution, richardson_error
 from scipy.optimize import brentq
@@ -825,7 +825,8 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                              angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
                              fft_options: dict | None = None, max_iterations: int = 30,
                              initial: tuple | None = None, hessian: np.ndarray | None = None,
-                             gradient_model: str = "first_order") -> StaticState:
+                             gradient_model: str = "first_order",
+                             problem: "_Problem | None" = None) -> StaticState:
     """Contact angles minimising E_total(theta_l, theta_r) [Edef], uniform or graded substrate.
 
     Quasi-Newton iteration from theta_l = theta_r = 90 deg (or ``initial``, with the Hessian of a
@@ -834,10 +835,11 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
     "failed"; no convergence within ``max_iterations`` gives "not_converged".
     """
     t0 = time.perf_counter()
-    try:
-        problem = _Problem(scene, tolerance, fft_options, gradient_model)
-    except ValueError as exc:
-        return _failed(str(exc))
+    if problem is None:
+        try:
+            problem = _Problem(scene, tolerance, fft_options, gradient_model)
+        except ValueError as exc:
+            return _failed(str(exc))
     if problem.uses_bases:
         start = initial if initial is not None else (math.pi / 2, math.pi / 2)
         state = _equilibrium_on_bases(problem, start, angle_tolerance_rad)
@@ -968,7 +970,8 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
                       angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
                       fft_options: dict | None = None, max_iterations: int = 30,
                       initial: tuple | None = None, hessian: np.ndarray | None = None,
-                      gradient_model: str = "auto", model_error: bool = True) -> StaticState:
+                      gradient_model: str = "auto", model_error: bool = True,
+                      keep: dict | None = None) -> StaticState:
     """Contact angles minimising E_total(theta_l, theta_r) [Edef], uniform or graded substrate.
 
     ``gradient_model``: "auto" (default: ``resolve_gradient_model``), "first_order" (the
@@ -981,6 +984,8 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     the expansion through the quasi-Newton iteration on states.  ``initial``: angles to start
     from (warm start); ``hessian``: the expansion's previous Hessian.  Non-finite or
     non-positive parameters give status "failed"; no convergence "not_converged".
+    ``keep``: a dict that receives the solve's problem as ``keep["problem"]`` (its load bases
+    and Krylov solutions), for ``driving_force`` of the same state to start from.
     """
     try:
         used = resolve_gradient_model(scene, gradient_model, tolerance)
@@ -989,8 +994,14 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     kwargs = dict(tolerance=tolerance, angle_tolerance_rad=angle_tolerance_rad,
                   fft_options=fft_options, max_iterations=max_iterations, initial=initial,
                   hessian=hessian)
-    state = _solve_equilibrium_model(scene, gradient_model="full" if used == "full" else "first_order",
-                                     **kwargs)
+    model = "full" if used == "full" else "first_order"
+    problem = None
+    if keep is not None:
+        try:
+            problem = keep["problem"] = _Problem(scene, tolerance, fft_options, model)
+        except ValueError as exc:
+            return _failed(str(exc))
+    state = _solve_equilibrium_model(scene, gradient_model=model, problem=problem, **kwargs)
     reference = None
     if used == "first_order" and gradient_model == "first_order" and model_error and state.status == "ok":
         kwargs.update(initial=(state.theta_left_rad, state.theta_right_rad), hessian=None)
@@ -1054,7 +1065,8 @@ def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: floa
 
 @single_blas_thread
 def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 1e-8,
-                  fft_options: dict | None = None) -> tuple[float, float]:
+                  fft_options: dict | None = None,
+                  problem: "_Problem | None" = None) -> tuple[float, float]:
     """The force along +x on the resting droplet, -dE/dX [N/m] with E the scene's functional
     (E_total [Edef], the free energy E_total - W or the deformed-arc energy:
     ``scene.energy_functional``), at the static
@@ -1064,16 +1076,25 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     Central difference over X = +-1e-3 h with the shift on the smooth profile; the error is the
     Richardson extrapolation over the grids with 1/2 and 1/4 of the points plus the periodic-
     image bound.  This is the force the asymmetry stands for, and the slow limit of the moving
-    droplet's release rate per unit speed.  A uniform layer has F = 0 exactly.
+    droplet's release rate per unit speed.  A uniform layer has F = 0 exactly.  ``problem``:
+    the state's own (``solve_equilibrium(keep=...)``: same scene, tolerance and model), whose
+    Krylov solutions at the state's R start the shifted solves (O(X) off; the solve at -X
+    from 2 x(0) - x(+X), O(X^2) off: ``krylov.reflect_starts``); measured at 90 % of 10 kPa,
+    tolerance 1e-3: 87 GMRES products -> 42, 8.1 s -> 4.1 s.
     """
     used = state.gradient_model_used
     if used == "uniform" or state.status != "ok":
         return (0.0, 0.0) if used == "uniform" else (float("nan"), float("nan"))
-    problem = _Problem(scene, tolerance, fft_options, used)
+    if problem is None:
+        problem = _Problem(scene, tolerance, fft_options, used)
     tl, tr = state.theta_left_rad, state.theta_right_rad
     values = []
+    r = droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma).half_width
     for grid in (problem.grid, problem.grid.coarsened(), problem.grid.coarsened().coarsened()):
-        ep, em = (_energy_shifted(problem, grid, tl, tr, sgn * DRIVING_SHIFT) for sgn in (1, -1))
+        unmoved = solutions_at(problem.warm, r)
+        ep = _energy_shifted(problem, grid, tl, tr, DRIVING_SHIFT)
+        reflect_starts(problem.warm, r, unmoved)        # -X starts from 2 x(0) - x(+X)
+        em = _energy_shifted(problem, grid, tl, tr, -DRIVING_SHIFT)
         values.append(-(ep - em) / (2.0 * DRIVING_SHIFT))
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
     err = float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
