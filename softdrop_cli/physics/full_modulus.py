@@ -37,8 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.krylov import (carried_modes, domain_ratio, gmres_batch, remember,
-                               start_across_grids)
+from ..numerics.krylov import gmres_batch
+from ..numerics.starts import carried_modes, domain_ratio, remember, start_across_grids
 from .loads import ContactLoads
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
                         eigenstress_response_block, layer_strain_at_nodes, seam_window, z_nodes)
@@ -115,9 +115,12 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     the eigenstress products and responses of all sets in one block per GMRES step
     (``numerics.krylov.gmres_batch``; 1.8x cheaper per set than one at a time).  ``warm``:
     dict with the previous block's solution (same sizes), used as the initial guess and
-    updated; a solution on another grid of the same domain (fewer or more modes, same z nodes:
-    pass ``nz`` and the absolute ``delta``) is carried over mode by mode, so the grids of an
-    equilibrium search warm-start each other."""
+    updated.  The start (``numerics.starts``): the Lagrange polynomial in R of this grid's
+    earlier solutions (``start_across_grids``: with the coarser grid's slope when there is one
+    only); else the latest solution on another grid of the same domain (fewer or more modes,
+    same z nodes: pass ``nz`` and the absolute ``delta``), carried over mode by mode (spread
+    onto a domain twice as wide), so the grids of an equilibrium search warm-start each
+    other."""
     a = amplitude
     kappa = k2 * sigma
     n, nk = x.size, s.size

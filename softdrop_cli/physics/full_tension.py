@@ -40,8 +40,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..numerics.krylov import (carried_modes, domain_ratio, gmres_batch, remember,
-                               start_across_grids)
+from ..numerics.krylov import gmres_batch
+from ..numerics.starts import carried_modes, domain_ratio, remember, start_across_grids
 from . import layer
 from .loads import ContactLoads, box_moment_transforms, line_phases
 from .surface import SingularParts, box_kink_fields

@@ -45,7 +45,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..numerics.fft import real_fft
-from ..numerics.krylov import reflect_starts, single_blas_thread, solutions_at
+from ..numerics.krylov import single_blas_thread
+from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
 from ..numerics.resolution import choose_resolution, richardson_error
 from scipy.optimize import brentq
@@ -1079,7 +1080,7 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     droplet's release rate per unit speed.  A uniform layer has F = 0 exactly.  ``problem``:
     the state's own (``solve_equilibrium(keep=...)``: same scene, tolerance and model), whose
     Krylov solutions at the state's R start the shifted solves (O(X) off; the solve at -X
-    from 2 x(0) - x(+X), O(X^2) off: ``krylov.reflect_starts``); measured at 90 % of 10 kPa,
+    from 2 x(0) - x(+X), O(X^2) off: ``starts.reflect_starts``); measured at 90 % of 10 kPa,
     tolerance 1e-3: 87 GMRES products -> 42, 8.1 s -> 4.1 s.
     """
     used = state.gradient_model_used
@@ -1091,7 +1092,7 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     values = []
     r = droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma).half_width
     for grid in (problem.grid, problem.grid.coarsened(), problem.grid.coarsened().coarsened()):
-        unmoved = solutions_at(problem.warm, r)
+        unmoved = snapshot(problem.warm)
         ep = _energy_shifted(problem, grid, tl, tr, DRIVING_SHIFT)
         reflect_starts(problem.warm, r, unmoved)        # -X starts from 2 x(0) - x(+X)
         em = _energy_shifted(problem, grid, tl, tr, -DRIVING_SHIFT)
