@@ -177,8 +177,9 @@ def test_the_krylov_tolerance_costs_delta_theta_far_less_than_its_estimate(
     Lagrange polynomial of the nearby ones (``starts.start_from_history``).  Against the same
     equilibrium solved 100x tighter, a converged reference for the Krylov part: Delta theta
     moves by less than 1e-2 of its error estimate (measured 1e-4 at 60 % of 40 mN/m, 5e-5 at
-    90 % of 10 kPa; 100x looser residuals moved it by 0.06-0.15 of the estimate), theta_l by
-    less than 3e-2 of its own (measured 1.2e-2 at 90 % of 10 kPa)."""
+    90 % of 10 kPa; residuals 10x looser moved it by 5e-3 and 9e-2 of the estimate, 100x
+    looser by 6e-2 and 1.3), theta_l by less than 3e-2 of its own (measured 1.2e-2 at 90 %
+    of 10 kPa)."""
     from softdrop_cli.physics import substrate
 
     sc = scene(g_pa, prop, rel)
