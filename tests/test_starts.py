@@ -112,3 +112,13 @@ def test_reflected_starts_are_second_order_in_the_shift():
     reflect_starts(warm, r, before)
     start = [e[1] for e in warm["history"] if e[0] == r][0]
     assert np.max(np.abs(start - x(r, -5e-3))) < 0.1 * np.max(np.abs(x(r, 5e-3) - x(r, -5e-3)))
+
+
+def test_the_coarser_family_is_the_next_grid_down_of_the_same_problem():
+    from softdrop_cli.numerics.starts import coarser_family
+
+    warm = {("history", 100, 7): [], ("history", 200, 7): [], ("history", 150, 9): [],
+            ("history", 400, 7): [], "d": None}
+    assert coarser_family(warm, ("history", 400, 7)) == ("history", 200, 7)
+    assert coarser_family(warm, ("history", 100, 7)) is None
+    assert coarser_family({("history", 50): []}, ("history", 100)) == ("history", 50)

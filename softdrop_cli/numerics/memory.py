@@ -17,7 +17,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["SOLVES_ENV", "memory_available_bytes", "concurrent_solves", "memory_problem"]
+__all__ = ["SOLVES_ENV", "memory_available_bytes", "concurrent_solves", "human_bytes",
+           "memory_problem"]
 
 #: environment variable: the number of solves running at once on this machine
 SOLVES_ENV = "SOFTDROP_CONCURRENT_SOLVES"
@@ -61,7 +62,8 @@ def concurrent_solves() -> int:
         return 1
 
 
-def _gb(n: float) -> str:
+def human_bytes(n: float) -> str:
+    """``n`` bytes as GB (from 1 GB) or MB, three digits."""
     return f"{n / 2**30:.3g} GB" if n >= 2**30 else f"{n / 2**20:.3g} MB"
 
 
@@ -77,7 +79,8 @@ def memory_problem(points: int, bytes_per_point: float, what: str) -> str | None
     if need <= share:
         return None
     shared = f" shared by {solves} concurrent solves" if solves > 1 else ""
-    return (f"{what} needs {points} grid points, about {_gb(need)} of memory "
-            f"(~{bytes_per_point / 1024:.3g} KB per point), more than the {_gb(share)} this "
-            f"solve may use ({_gb(available)} available{shared}); loosen numerics.tolerance"
+    return (f"{what} needs {points} grid points, about {human_bytes(need)} of memory "
+            f"(~{bytes_per_point / 1024:.3g} KB per point), more than the {human_bytes(share)} "
+            f"this solve may use ({human_bytes(available)} available{shared}); loosen "
+            "numerics.tolerance"
             + (" or run fewer workers" if solves > 1 else ""))

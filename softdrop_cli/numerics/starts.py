@@ -56,6 +56,15 @@ def start_across_grids(history, coarse, r: float, ds: float, carry) -> np.ndarra
     return start_from_history(history, r, ds)
 
 
+def coarser_family(warm, family: tuple):
+    """The key in ``warm`` of the history of the next coarser grid of ``family`` =
+    ("history", size, *rest): the largest size below ``family``'s with the same rest (z nodes,
+    loads); None if there is none."""
+    return max((k for k in warm if isinstance(k, tuple) and len(k) == len(family)
+                and k[0] == family[0] and k[2:] == family[2:] and k[1] < family[1]),
+               default=None)
+
+
 def _histories(warm):
     """Every history list (``remember``) held in the nested dict ``warm``."""
     for value in warm.values():
@@ -140,5 +149,6 @@ def carried_modes(f: np.ndarray, kk: int, widen: int = 1) -> np.ndarray:
     return out
 
 
-__all__ = ["HISTORY_LENGTH", "HISTORY_WINDOW", "MAX_WEIGHT", "carried_modes", "domain_ratio",
-           "reflect_starts", "remember", "snapshot", "start_across_grids", "start_from_history"]
+__all__ = ["HISTORY_LENGTH", "HISTORY_WINDOW", "MAX_WEIGHT", "carried_modes", "coarser_family",
+           "domain_ratio", "reflect_starts", "remember", "snapshot", "start_across_grids",
+           "start_from_history"]

@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numerics.krylov import gmres_batch
-from ..numerics.starts import carried_modes, domain_ratio, remember, start_across_grids
+from ..numerics.starts import (carried_modes, coarser_family, domain_ratio, remember,
+                               start_across_grids)
 from .loads import ContactLoads
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
                         eigenstress_response_block, layer_strain_at_nodes, seam_window, z_nodes)
@@ -175,8 +176,7 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     family = ("history", kk, nzn, nodes.delta, nl)      # this grid's solutions, by R
     if warm is not None:
         # the next coarser grid's solutions (same z nodes and loads, fewer modes)
-        coarser = max((k for k in warm if isinstance(k, tuple) and k[0] == "history"
-                       and k[2:] == family[2:] and k[1] < kk), default=None)
+        coarser = coarser_family(warm, family)
 
         def carry(block, kc=coarser[1] if coarser else 0):
             old = _Packing(kc, nzn)

@@ -41,7 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from ..numerics.krylov import gmres_batch
-from ..numerics.starts import carried_modes, domain_ratio, remember, start_across_grids
+from ..numerics.starts import (carried_modes, coarser_family, domain_ratio, remember,
+                               start_across_grids)
 from . import layer
 from .loads import ContactLoads, box_moment_transforms, line_phases
 from .surface import SingularParts, box_kink_fields
@@ -263,8 +264,7 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
         if w is None:
             return None
         # the next coarser grid's solutions (fewer modes, same domain)
-        coarser = max((k for k in w if isinstance(k, tuple) and k[0] == "history"
-                       and k[1] < pack.size), default=None)
+        coarser = coarser_family(w, family)
 
         def carry(v, size=coarser[1] if coarser else 0):
             nk_c = (size // 2 + 1) // 2 + 1            # size = 2 (2 (nk - 1) - 1)

@@ -51,7 +51,7 @@ from softdrop_cli.config import (
     Scene,
     scene_from_data,
 )
-from softdrop_cli.numerics.memory import memory_available_bytes
+from softdrop_cli.numerics.memory import human_bytes, memory_available_bytes
 from softdrop_cli.sweep.kinds import KINDS, kind_problem
 
 __all__ = ["Axis", "SweepGrid", "load_grid", "parse_grid", "check_energy_option", "canonical_json", "DEFAULT_MAX_POINTS",
@@ -431,10 +431,6 @@ def _planned_lengths(data: dict[str, Any]) -> list[int]:
     return lengths
 
 
-def _gb(n: float) -> str:
-    return f"{n / 2**30:.3g} GB" if n >= 2**30 else f"{n / 2**20:.3g} MB"
-
-
 def _memory_problem(size: int, lengths: list[int]) -> str | None:
     """Why a grid of ``size`` points cannot be held by the writer process, or None."""
     available = memory_available_bytes()
@@ -442,9 +438,10 @@ def _memory_problem(size: int, lengths: list[int]) -> str | None:
     if available is None or need <= available:
         return None
     dims = " x ".join(map(str, lengths)) or "1"
-    return (f"the grid has {size} points ({dims}): holding its results needs about {_gb(need)} "
-            f"in the writer process (~{MEMORY_PER_POINT_BYTES // 1024} KB per point), more than "
-            f"the {_gb(available)} of memory available; split the grid into smaller sweeps")
+    return (f"the grid has {size} points ({dims}): holding its results needs about "
+            f"{human_bytes(need)} in the writer process (~{MEMORY_PER_POINT_BYTES // 1024} KB "
+            f"per point), more than the {human_bytes(available)} of memory available; split the "
+            "grid into smaller sweeps")
 
 
 def check_energy_option(energy: Any, option: str = "--energy") -> str:
