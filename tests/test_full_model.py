@@ -192,3 +192,29 @@ def test_the_krylov_tolerance_costs_delta_theta_far_less_than_its_estimate(
     est = st.error_estimate["delta_theta_rad"]
     assert abs(st.delta_theta_rad - tight.delta_theta_rad) < 1e-2 * est
     assert abs(st.theta_left_rad - tight.theta_left_rad) < 3e-2 * st.error_estimate["theta_left_rad"]
+
+
+@pytest.mark.parametrize("rel, tol", [(0.0, 1e-6), (0.3, 1e-4)])
+def test_refined_grids_two_bases_give_the_four_basis_stencils_minimum(monkeypatch, rel, tol):
+    """The second and third grids fit a line to two bases on top of the coarser grid's
+    stencil quadratic (``statics._solve_on_bases``, docs/method.md 12) instead of a stencil of
+    three of their own: against the classic four-basis stencil (a second discretisation of the
+    same minimum) the angles and Delta theta move by less than 1e-2 of their error estimates
+    (measured: 5e-5 of the uniform angle's at tolerance 1e-6, 2e-3 of Delta theta's at 20 %
+    and 1e-5), with two bases fewer."""
+    from softdrop_cli.physics import statics
+
+    sc = scene(rel=rel) if rel else dataclasses.replace(scene(), gradient=None)
+    two = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    classic = statics._solve_on_bases
+    monkeypatch.setattr(statics, "_solve_on_bases",
+                        lambda *a, coarser_stencil=None, **k: classic(*a, **k))
+    four = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    assert two.status == four.status == "ok"
+    count = lambda st: int(st.message.split("converged with ")[1].split()[0])   # noqa: E731
+    assert count(two) == count(four) - 2
+    for key in ("theta_left_rad", "theta_right_rad"):
+        assert abs(getattr(two, key) - getattr(four, key)) < 1e-2 * two.error_estimate[key]
+    if rel:
+        assert (abs(two.delta_theta_rad - four.delta_theta_rad)
+                < 1e-2 * two.error_estimate["delta_theta_rad"])

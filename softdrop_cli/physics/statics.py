@@ -626,7 +626,17 @@ def _model_minimum(nd: Nondim, pts):
 _STENCIL = 1e-3              # relative half-spacing of the final three bases in R
 
 
-def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20):
+def _coarse_quadratic(stencil):
+    """D(R) of the quadratic through a coarser grid's three stencil samples (R, D, t, step)."""
+    rs = np.array([p[0] for p in stencil])
+    ds_ = np.array([p[1] for p in stencil])
+    r0 = rs[1]
+    coef = np.polyfit(rs / r0 - 1.0, ds_, 2)
+    return lambda r: float(np.polyval(coef, r / r0 - 1.0))
+
+
+def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20,
+                    coarser_stencil=None):
     """Equilibrium on ``grid`` through load bases.
 
     Per basis the minimum along its curve R = const is exact (``_minimise_on_curve``); between
@@ -634,8 +644,13 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
     interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-3 R;
     then three bases at R -+ 1e-3 R and R give a quadratic D whose minimum R* gets the final
     basis (the same quadratic with its middle point replaced by R*'s sample estimates how far R*
-    may still be off).  Returns
-    (R*, t*, samples, status, message, R* error, t* Newton step)."""
+    may still be off).  ``coarser_stencil``: on a refined grid started at the coarser grid's R*,
+    the coarser grid's three stencil samples: D on this grid is the coarser quadratic plus a
+    line (the discretisation's change of D, smooth in R, whose curvature is the discretisation
+    error of D'' and moves R* by that fraction of the step only), fitted to two bases at
+    R -+ 1e-3 R: two bases and the final one instead of four (the classic stencil when the
+    minimum lands further than two half-spacings away).  Returns
+    (R*, t*, samples, status, message, R* error, t* Newton step, stencil)."""
     nd = problem.nd
     symmetric = problem.substrate.amplitude == 0.0
     samples = []
@@ -663,32 +678,44 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
             r_new = _model_minimum(nd, samples[-3:])
             if r_new is None:
                 return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
-                        "half-widths", np.inf, 0.0)
+                        "half-widths", np.inf, 0.0, None)
             done = abs(r_new - r_next) < _STENCIL * r_next
             r_next = r_new
             if done:
                 break
         else:
             return (r_next, samples[-1][2], samples, "not_converged",
-                    f"no convergence with {max_outer} load bases", np.inf, 0.0)
+                    f"no convergence with {max_outer} load bases", np.inf, 0.0, None)
         r = r_next
-    for _ in range(4):
+    r_star = None
+    if coarser_stencil is not None and not search:
         d = _STENCIL * r
-        stencil = [sample(rr) for rr in (r - d, r, r + d)]
+        lo, hi = sample(r - d), sample(r + d)
+        coarse = _coarse_quadratic(coarser_stencil)
+        shift = 0.5 * ((lo[1] - coarse(lo[0])) + (hi[1] - coarse(hi[0])))
+        middle = (r, coarse(r) + shift, 0.5 * (lo[2] + hi[2]), 0.0)
+        stencil = [lo, middle, hi]
         r_star = _model_minimum(nd, stencil)
-        if r_star is None:
-            return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
-                    "half-widths", np.inf, 0.0)
-        if abs(r_star - r) <= d:
-            break
-        r = r_star
+        if r_star is not None and abs(r_star - r) > 2.0 * d:
+            r, r_star = r_star, None          # far off: the classic stencil from there
+    if r_star is None:
+        for _ in range(4):
+            d = _STENCIL * r
+            stencil = [sample(rr) for rr in (r - d, r, r + d)]
+            r_star = _model_minimum(nd, stencil)
+            if r_star is None:
+                return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
+                        "half-widths", np.inf, 0.0, None)
+            if abs(r_star - r) <= d:
+                break
+            r = r_star
     final = sample(r_star)
-    # the same quadratic with the middle point replaced by R*: their difference measures the
-    # interpolation error of R* (both are near-exact when D is quadratic on the stencil)
+    # the quadratic through the stencil's ends and R*'s own sample: its minimum's distance to
+    # R* measures the interpolation error of R* (near zero when D is quadratic on the stencil)
     other = _model_minimum(nd, [stencil[0], final, stencil[2]])
     r_err = abs(other - r_star) if other is not None else d
     return (r_star, final[2], samples, "ok", f"converged with {len(samples)} load bases",
-            r_err, final[3])
+            r_err, final[3], stencil)
 
 
 def _basis_fields(problem: _Problem, b: LoadBasis, t: float) -> StateFields:
@@ -723,8 +750,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     levels = []
     for grid in (grid2, grid1, fine):
         try:
-            r, t, samples, status, message, r_step, t_step = _solve_on_bases(
-                problem, grid, start, search=not levels)
+            r, t, samples, status, message, r_step, t_step, stencil = _solve_on_bases(
+                problem, grid, start, search=not levels,
+                coarser_stencil=levels[-1][6] if levels else None)
         except _Unstable as exc:
             # no minimum along the asymmetry on some curve: the functional's fault only if the
             # symmetric state there is a saddle; else the minimiser's (a clear failure)
@@ -746,7 +774,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             out.status = status
             out.n_evaluations = problem.n_evaluations
             return out
-        levels.append((grid, r, t, samples, r_step, t_step))
+        levels.append((grid, r, t, samples, r_step, t_step, stencil))
         start = (r, t)
     # a minimum, not a saddle: the curvature along the asymmetry at the fine grid's state (on a
     # uniform layer the search is along R only, t = 0 by symmetry, so this is its one check);
@@ -754,7 +782,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     g_f, r_f, t_f = levels[-1][0], levels[-1][1], levels[-1][2]
     curv, floor = _antisymmetric_curvature(problem, problem.basis(r_f, g_f), t_f)
     if not symmetric and curv >= floor:
-        beyond = _beyond_a_saddle(problem, r_f, t_f, grid2)
+        # on the coarsest grid at its own minimum (its final basis, no new solve): the check is
+        # a sign of the curvature at the symmetric state, far above the grids' differences
+        beyond = _beyond_a_saddle(problem, levels[0][1], t_f, grid2)
         if beyond is not None:
             out = _failed(beyond)
             out.status = "unstable"
@@ -777,7 +807,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     tw = _minimise_on_curve(problem, bw, t2, symmetric)[0]
     domain = abs(tw - t2)
     wide = _basis_fields(problem, bw, t2)        # grid2's state on the wide domain: energies
-    _, _, _, samples, r_step, t_step = levels[-1]
+    _, _, _, samples, r_step, t_step, _ = levels[-1]
     r, t = levels[-1][1], levels[-1][2]
     dmean = abs(0.5 * sum(angles_at(r * (1 + 1e-7), t, nd.area)) -
                 0.5 * sum(angles_at(r * (1 - 1e-7), t, nd.area))) / (2e-7 * r)
