@@ -464,7 +464,9 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
         sys.path.remove(str(tests))
     for level in ([-1] if quick else [-1, 0]):
         t0 = time.perf_counter()
-        fe = fr.fe_equilibrium(scene, level=level)
+        # second-order differences in R: on this scene they move Delta theta by 2e-8 deg
+        # (fe_reference), far below the accuracy compared, and cost fewer inner minima
+        fe = fr.fe_equilibrium(scene, level=level, order=2)
         t_fe = time.perf_counter() - t0
         rows.append({"what": f"stiffness 50 % FE level {level} ({fe.n_dof} dof)", "time_s": t_fe,
                      "evaluations": fe.n_fe_solves,

@@ -129,6 +129,16 @@ monotonically, else the finest level with the last difference as error bar):
     70 %     0.94919228   0.94907982   0.94917037       0.949170 +- 9e-5
     95 %     0.15852647   0.15788895   0.15791964       0.157920 +- 3e-5
 
+    (These with the outer Newton's second-order differences in R; the fourth-order ones of
+    ``equilibrium`` move the paper's scenes by <= 7e-7 deg at level -1: se 20/40/60 %
+    +3.1e-7, -1.5e-7, -7.0e-7; stiffness 30/50 % +8e-8, +2e-8; uniform theta 9e-7.)
+
+    surface energy on a stiffer layer, G = 10 kPa, gamma_s = 20 mN/m, a = 8 mN/m (40 %),
+    L = 50 um (elastocapillary length 2 um = 0.04 h; d Delta*/d ln R = -5.9 rad), fourth-order
+    differences: levels -1, 0 (dof 141047, 532126; 55 s, 298 s): 19.09307894, 19.09309543;
+    best 19.093095 +- 1.7e-5 (the last difference).  With second-order differences: 19.09320148,
+    19.09321827 (level -2 19.09517600): their F''' dr^2/6 moved R by ~4e-7 R.
+
 The stiffness asymmetry is not monotone in a (0.69, 0.97, 0.95, 0.16 deg): at 95 % the far
 left is 20x softer than the far right.
 """
@@ -660,13 +670,18 @@ class FeModel:
         return d, e(d)
 
     def equilibrium(self, start: tuple[float, float] | None = None, dr: float = 2e-4,
-                    r_tol: float = 1e-9) -> FeEquilibrium:
+                    r_tol: float = 1e-9, order: int = 4) -> FeEquilibrium:
         """Minimise E_total over (theta_l, theta_r) in the coordinates (R, Delta).
 
-        Outer: Newton in R on F(R) = min_Delta E(R, Delta), F' and F'' by central differences
-        (step dr in layer units: truncation ~dr^2/6 R, noise ~1e-14/dr); F' is the partial
-        derivative at fixed Delta* by the envelope theorem, but the inner minimum is taken at
-        every R.  The responses at R +- dr borrow the factors of the central R.
+        Outer: Newton in R on F(R) = min_Delta E(R, Delta), F' and F'' by fourth-order
+        central differences on R, R +- dr, R +- 2 dr (step dr in layer units; truncation
+        F^(5) dr^4/30, noise ~1e-14/dr); the inner minimum is taken at every R.  The
+        responses at R +- dr, R +- 2 dr borrow the factors of the central R.  (Second-order
+        differences, F''' dr^2/6 in F', moved R by ~4e-7 R and Delta theta by ~1e-4 deg where
+        F'' is a near-cancellation of the liquid's and the layer's curvatures: 10 kPa,
+        gamma_s = 20 mN/m, 40 % surface energy, where dDelta*/d ln R = -5.9 rad; on the
+        paper's scenes by <= 7e-7 deg.)  ``order`` = 2: those second-order differences (two
+        inner minima fewer per step, for timings where that is accurate enough).
         """
         t0 = time.perf_counter()
         nd = self.nd
@@ -681,8 +696,14 @@ class FeModel:
             d0, e0 = self.inner_minimum(centre, delta)
             dm, em = self.inner_minimum(self.response(r - dr, reuse_factors=True), d0)
             dp, ep = self.inner_minimum(self.response(r + dr, reuse_factors=True), d0)
-            f1 = (ep - em) / (2.0 * dr)
-            f2 = (ep - 2.0 * e0 + em) / (dr * dr)
+            if order == 4:
+                em2 = self.inner_minimum(self.response(r - 2.0 * dr, reuse_factors=True), dm)[1]
+                ep2 = self.inner_minimum(self.response(r + 2.0 * dr, reuse_factors=True), dp)[1]
+                f1 = (em2 - 8.0 * em + 8.0 * ep - ep2) / (12.0 * dr)
+                f2 = (-em2 + 16.0 * em - 30.0 * e0 + 16.0 * ep - ep2) / (12.0 * dr * dr)
+            else:
+                f1 = (ep - em) / (2.0 * dr)
+                f2 = (ep - 2.0 * e0 + em) / (dr * dr)
             if not f2 > 0:
                 raise RuntimeError("F(R) not convex")
             move = max(-0.05, min(0.05, -f1 / f2))
@@ -718,7 +739,7 @@ def fe_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float,
 
 def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),
                    start: tuple[float, float] | None = None,
-                   conservative: bool = False) -> FeEquilibrium:
+                   conservative: bool = False, order: int = 4) -> FeEquilibrium:
     """Contact angles (rad) minimising E_total on mesh ``level``, with energies and cost.
 
     Parameters
@@ -733,6 +754,8 @@ def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSp
         mesh is built for the start's R, and the minimum is found on the mapped mesh.
     conservative : bool
         Diagnostic: the surface terms as d_x(Upsilon d_x .) instead of the paper's Upsilon d_xx.
+    order : {4, 2}
+        Order of the central differences of the outer Newton step in R (``equilibrium``).
 
     Returns
     -------
@@ -744,7 +767,7 @@ def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSp
     start = start or (math.pi / 2, math.pi / 2)
     r = _arc(start[0], start[1], scene.area_m2)[2]
     model = FeModel(scene, level, spec, r_ref=r, conservative=conservative)
-    eq = model.equilibrium(start=start)
+    eq = model.equilibrium(start=start, order=order)
     eq.wall_time_s = time.perf_counter() - t0
     return eq
 

@@ -72,3 +72,21 @@ def test_full_model_against_converged_finite_elements(prop, rel, tol):
     got = math.degrees(full.delta_theta_rad)
     est = math.degrees(full.error_estimate["delta_theta_rad"])
     assert abs(got - ref) <= ref_err + est, (got, ref, ref_err, est)
+
+
+def test_full_model_against_finite_elements_where_the_minimum_is_steep_in_r():
+    """Surface energy on a stiffer layer (10 kPa, gamma_s = 20 mN/m, 40 %): the asymmetry
+    moves fast along the curve of minima (d Delta*/d ln R = -5.9 rad), so the minimiser's
+    error in R shows in Delta theta.  Against the converged FE value (fe_reference docstring,
+    fourth-order differences in R) within the FE error bar plus the full model's estimate.
+    (The quadratic stencil in R of before gave 19.09460 deg, 1.4e-3 deg off, its estimate
+    2e-6; the FE with second-order differences in R 19.09322.)"""
+    ref, ref_err = 19.093095, 1.7e-5
+    from softdrop_cli.physics.params import Gradient, StaticScene
+    scene = StaticScene(50e-6, 10000.0, 0.02, 1.0, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("surface_energy", 0.008, 50e-6))
+    full = solve_equilibrium(scene, tolerance=1e-5, gradient_model="full")
+    assert full.status == "ok", full.message
+    got = math.degrees(full.delta_theta_rad)
+    est = math.degrees(full.error_estimate["delta_theta_rad"])
+    assert abs(got - ref) <= ref_err + est, (got, ref, ref_err, est)

@@ -195,26 +195,49 @@ def test_the_krylov_tolerance_costs_delta_theta_far_less_than_its_estimate(
 
 
 @pytest.mark.parametrize("rel, tol", [(0.0, 1e-6), (0.3, 1e-4)])
-def test_refined_grids_two_bases_give_the_four_basis_stencils_minimum(monkeypatch, rel, tol):
-    """The second and third grids fit a line to two bases on top of the coarser grid's
-    stencil quadratic (``statics._solve_on_bases``, docs/method.md 12) instead of a stencil of
-    three of their own: against the classic four-basis stencil (a second discretisation of the
-    same minimum) the angles and Delta theta move by less than 1e-2 of their error estimates
-    (measured: 5e-5 of the uniform angle's at tolerance 1e-6, 2e-3 of Delta theta's at 20 %
-    and 1e-5), with two bases fewer."""
+def test_refined_grids_two_bases_give_the_own_stencils_minimum(monkeypatch, rel, tol):
+    """The second and third grids fit a line to two bases on top of the coarser grid's D model
+    (``statics._solve_on_bases``, docs/method.md 12) instead of a stencil of their own.
+    Against every grid's own four-basis cubic stencil (a second discretisation of the same
+    minimum) the angles and Delta theta move by less than 1e-2 of their error estimates,
+    with fewer bases."""
     from softdrop_cli.physics import statics
 
     sc = scene(rel=rel) if rel else dataclasses.replace(scene(), gradient=None)
     two = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
-    classic = statics._solve_on_bases
+    shared = statics._solve_on_bases
     monkeypatch.setattr(statics, "_solve_on_bases",
-                        lambda *a, coarser_stencil=None, **k: classic(*a, **k))
-    four = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
-    assert two.status == four.status == "ok"
+                        lambda *a, coarser_model=None, **k: shared(*a, **k))
+    own = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    assert two.status == own.status == "ok"
     count = lambda st: int(st.message.split("converged with ")[1].split()[0])   # noqa: E731
-    assert count(two) == count(four) - 2
+    assert count(two) == count(own) - 4
     for key in ("theta_left_rad", "theta_right_rad"):
-        assert abs(getattr(two, key) - getattr(four, key)) < 1e-2 * two.error_estimate[key]
+        assert abs(getattr(two, key) - getattr(own, key)) < 1e-2 * two.error_estimate[key]
     if rel:
-        assert (abs(two.delta_theta_rad - four.delta_theta_rad)
+        assert (abs(two.delta_theta_rad - own.delta_theta_rad)
                 < 1e-2 * two.error_estimate["delta_theta_rad"])
+
+
+@pytest.mark.parametrize("gs, g_pa, rel, tol", [
+    (0.04, 1000.0, 0.0, 1e-8),        # the paper's uniform scene
+    (0.02, 10000.0, 0.4, 1e-4),       # a graded scene where d Delta*/d ln R = -5.9 rad
+])
+def test_the_equilibrium_does_not_depend_on_the_stencil_spacing(monkeypatch, gs, g_pa, rel, tol):
+    """The minimum over R from a stencil 3.3x narrower (a second discretisation of the
+    minimiser) agrees within the error estimates.  With the quadratic stencil of before, whose
+    error in D' at its centre (D''' d^2/6) did not fall with the tolerance, theta moved by
+    5.8e-6 deg on the uniform scene (70x its estimate at tolerance 1e-8) and Delta theta by
+    1.4e-3 deg on the graded one (where finite elements agree with the narrow stencil)."""
+    from softdrop_cli.physics import statics
+
+    sc = scene(g_pa, "surface_energy", rel, gs=gs)
+    if rel == 0.0:
+        sc = dataclasses.replace(sc, gradient=None)
+    wide = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    monkeypatch.setattr(statics, "_STENCIL", 3e-4)
+    narrow = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    assert wide.status == narrow.status == "ok"
+    for key in ("theta_left_rad", "delta_theta_rad"):
+        est = wide.error_estimate[key] + narrow.error_estimate[key]
+        assert abs(getattr(wide, key) - getattr(narrow, key)) <= est + 1e-15

@@ -229,8 +229,10 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     fields = np.empty((5, 4, n))
     spectra = np.empty((5, 2, nk), dtype=complex)
     specs = []
+    kink_w = []                       # the kinks' w^, again in the work's box integral
     for j, (_, _, _, u_hat, w_hat, parts) in enumerate(items):
         k_u, k_w = parts.spectra(s)
+        kink_w.append(k_w)
         ru, rw = u_hat - k_u, w_hat - k_w
         specs.append(np.stack([ru, rw, 1j * s * ru, 1j * s * rw]) * phase)
         spectra[j] = (u_hat, w_hat)
@@ -241,7 +243,7 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     work = np.empty((5, 5))
     for j, (_, _, _, _, _, parts) in enumerate(items):
         fields[j] = rem[j] + np.stack(parts.fields(x, cache))
-        box = box_integral(parts, spectra[j, 1] - parts.spectra(s)[1], s, big_x)
+        box = box_integral(parts, spectra[j, 1] - kink_w[j], s, big_x)
         work[:, j] = load_functionals(fields[j, 0], fields[j, 1], line_nodes, box)
     return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
                      tension, iterations, work=work, fourth_order=unit.fourth_order)

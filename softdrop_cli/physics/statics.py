@@ -579,16 +579,18 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
     return t, _state_on_basis(problem, b, t)[0], abs(step)
 
 
-def _model_minimum(nd: Nondim, pts):
+def _model_minimum(nd: Nondim, pts, degree: int = 3, window=None):
     """Minimise L(R) + P(R), P the polynomial through the points' D = E* - L (degree
-    len(pts) - 1 <= 3): the liquid part exactly, the layer's part interpolated.  None when the
-    model has no minimum near the points."""
+    min(len(pts) - 1, ``degree``); least squares when there are more points): the liquid part
+    exactly, the layer's part interpolated.  None when the model has no minimum near the
+    points.  ``window`` = (lo, hi): where the model is trusted (default: within a factor 1.3
+    of the points)."""
     rs = np.array([p[0] for p in pts])
     ds_ = np.array([p[1] for p in pts])
     r0 = rs[-1]
     with warnings.catch_warnings():          # near-coincident samples (a search closing in)
         warnings.simplefilter("ignore", np.exceptions.RankWarning)
-        coef = np.polyfit(rs / r0 - 1.0, ds_, len(pts) - 1)
+        coef = np.polyfit(rs / r0 - 1.0, ds_, min(len(pts) - 1, degree))
     dcoef = np.polyder(coef)
 
     def slope(r):
@@ -597,7 +599,7 @@ def _model_minimum(nd: Nondim, pts):
 
     # the model is trusted within a factor 1.3 of the samples: a minimum beyond is approached
     # in steps of that size (a scene far from the 90-degree start, e.g. a huge gamma/G)
-    lo, hi = rs.min() / 1.3, 1.3 * rs.max()
+    lo, hi = (rs.min() / 1.3, 1.3 * rs.max()) if window is None else window
     s_lo, s_hi = slope(lo), slope(hi)
     if not (np.isfinite(s_lo) and np.isfinite(s_hi)):
         return None
@@ -624,33 +626,74 @@ def _model_minimum(nd: Nondim, pts):
 
 
 _STENCIL = 1e-3              # relative half-spacing of the final three bases in R
+_GOLDEN = 0.381966011250105  # (3 - sqrt 5)/2
 
 
-def _coarse_quadratic(stencil):
-    """D(R) of the quadratic through a coarser grid's three stencil samples (R, D, t, step)."""
-    rs = np.array([p[0] for p in stencil])
-    ds_ = np.array([p[1] for p in stencil])
-    r0 = rs[1]
-    coef = np.polyfit(rs / r0 - 1.0, ds_, 2)
-    return lambda r: float(np.polyval(coef, r / r0 - 1.0))
+def _safeguarded(nd: Nondim, samples, r_new: float) -> float:
+    """The search's next R: the model's ``r_new``, unless the samples already bracket the
+    minimum of E* (a best sample with samples on both sides) and the model steps outside the
+    bracket or back onto an earlier sample: then a golden-section step into the larger side
+    of the bracket (so the search cannot cycle; measured on 1 MPa, 30 % surface energy: the
+    model's fallback steps cycled between three half-widths for ten bases)."""
+    pts = [(p[0], p[1] + _liquid(nd, p[0])[0]) for p in samples]
+    r_best = min(pts, key=lambda p: p[1])[0]
+    left = [r for r, _ in pts if r < r_best]
+    right = [r for r, _ in pts if r > r_best]
+    if not (left and right):
+        return r_new
+    lo, hi = max(left), min(right)
+    earlier = [p[0] for p in samples[:-1]]
+    revisit = any(abs(r_new - r) < _STENCIL * r for r in earlier)
+    if lo < r_new < hi and not revisit:
+        return r_new
+    if hi - r_best > r_best - lo:
+        return r_best + _GOLDEN * (hi - r_best)
+    return r_best - _GOLDEN * (r_best - lo)
+
+
+def _poly_model(pts, base=None, degree: int = 3):
+    """D(R) through the samples ``pts`` (R, D, ...): ``base``(R) (a coarser grid's model, or
+    none) plus the least-squares polynomial of ``degree`` (at most len - 1) through the rest."""
+    rs = np.array([p[0] for p in pts])
+    r0 = float(rs.mean())
+    rest = np.array([p[1] - (base(p[0]) if base is not None else 0.0) for p in pts])
+    coef = np.polyfit(rs / r0 - 1.0, rest, min(degree, len(pts) - 1))
+    if base is None:
+        return lambda rr: float(np.polyval(coef, rr / r0 - 1.0))
+    return lambda rr: base(rr) + float(np.polyval(coef, rr / r0 - 1.0))
+
+
+def _model_points(model, r: float, d: float):
+    """Four points of a cubic ``model`` around r: the cubic through them is the model."""
+    return [(rr, model(rr), 0.0, 0.0) for rr in (r - d, r, r + d, r + 2.0 * d)]
+
+
+def _stencil_minimum(nd: Nondim, model, r: float, d: float):
+    """The minimum of L + ``model`` near a stencil at r (half-spacing d): the model is a cubic,
+    trusted within 4 d of r only (beyond, its cubic term is extrapolation: the search returns
+    the window's end towards the minimum and a new stencil is laid there)."""
+    return _model_minimum(nd, _model_points(model, r, d), window=(r - 4.0 * d, r + 4.0 * d))
 
 
 def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20,
-                    coarser_stencil=None):
+                    coarser_model=None):
     """Equilibrium on ``grid`` through load bases.
 
     Per basis the minimum along its curve R = const is exact (``_minimise_on_curve``); between
     bases E*(R) = L(R) + D(R) with the liquid part L in closed form and the layer's part D
     interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-3 R;
-    then three bases at R -+ 1e-3 R and R give a quadratic D whose minimum R* gets the final
-    basis (the same quadratic with its middle point replaced by R*'s sample estimates how far R*
-    may still be off).  ``coarser_stencil``: on a refined grid started at the coarser grid's R*,
-    the coarser grid's three stencil samples: D on this grid is the coarser quadratic plus a
-    line (the discretisation's change of D, smooth in R, whose curvature is the discretisation
-    error of D'' and moves R* by that fraction of the step only), fitted to two bases at
-    R -+ 1e-3 R: two bases and the final one instead of four (the classic stencil when the
-    minimum lands further than two half-spacings away).  Returns
-    (R*, t*, samples, status, message, R* error, t* Newton step, stencil)."""
+    then four bases at R - d, R, R + d, R + 2d (d = 1e-3 R) give a cubic D whose minimum R*
+    gets the final basis.  A cubic, not a quadratic: where E*'' is a near-cancellation of L''
+    and D'' the quadratic's D' error at the stencil's centre, D''' d^2/6, moved R* by 4.4e-6 R
+    and Delta theta by 1.4e-3 deg (10 kPa, gamma_s = 20 mN/m, 40 %: against finite elements
+    and against E*(R) sampled on the fine grid).  ``coarser_model``: on a refined grid
+    started at the coarser grid's R*, the coarser grid's D model: D on this grid is that model
+    plus a line (the discretisation's change of D, smooth in R, whose curvature is the
+    discretisation error of D'' and moves R* by that fraction of the step only), fitted to two
+    bases at R -+ d: two bases and the final one (the classic stencil, with the coarser
+    cubic term and a quadratic of its own, when the minimum lands further than 2 d away).
+    The model refitted with the final basis estimates how far R* may still be off.  Returns
+    (R*, t*, samples, status, message, R* error, t* Newton step, the D model)."""
     nd = problem.nd
     symmetric = problem.substrate.amplitude == 0.0
     samples = []
@@ -679,6 +722,7 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
             if r_new is None:
                 return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
                         "half-widths", np.inf, 0.0, None)
+            r_new = _safeguarded(nd, samples, r_new)
             done = abs(r_new - r_next) < _STENCIL * r_next
             r_next = r_new
             if done:
@@ -688,21 +732,28 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
                     f"no convergence with {max_outer} load bases", np.inf, 0.0, None)
         r = r_next
     r_star = None
-    if coarser_stencil is not None and not search:
+    # the degree of this grid's own part of the model: a cubic on the first grid, a line
+    # (two bases) or a quadratic (a stencil) on top of the coarser grid's model
+    own_degree = 3 if coarser_model is None else 2
+    if coarser_model is not None and not search:
         d = _STENCIL * r
-        lo, hi = sample(r - d), sample(r + d)
-        coarse = _coarse_quadratic(coarser_stencil)
-        shift = 0.5 * ((lo[1] - coarse(lo[0])) + (hi[1] - coarse(hi[0])))
-        middle = (r, coarse(r) + shift, 0.5 * (lo[2] + hi[2]), 0.0)
-        stencil = [lo, middle, hi]
-        r_star = _model_minimum(nd, stencil)
+        own = [sample(r - d), sample(r + d)]
+        model = _poly_model(own, coarser_model, degree=1)
+        r_star = _stencil_minimum(nd, model, r, d)
         if r_star is not None and abs(r_star - r) > 2.0 * d:
             r, r_star = r_star, None          # far off: the classic stencil from there
     if r_star is None:
+        own = []
         for _ in range(4):
             d = _STENCIL * r
-            stencil = [sample(rr) for rr in (r - d, r, r + d)]
-            r_star = _model_minimum(nd, stencil)
+            nodes = (r - d, r, r + d, r + 2.0 * d) if coarser_model is None else (r - d, r, r + d)
+            own += [sample(rr) for rr in nodes]
+            # every stencil of this loop: a stencil whose minimum left it (a stiff layer, where
+            # E* = L + D is a near-cancellation of L'' and D'': the quadratic D overshot to the
+            # far side of the minimum and back, 2 d each way, measured on 1 MPa) is fitted
+            # together with the next one
+            model = _poly_model(own, coarser_model, degree=own_degree)
+            r_star = _stencil_minimum(nd, model, r, d)
             if r_star is None:
                 return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
                         "half-widths", np.inf, 0.0, None)
@@ -710,12 +761,13 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
                 break
             r = r_star
     final = sample(r_star)
-    # the quadratic through the stencil's ends and R*'s own sample: its minimum's distance to
-    # R* measures the interpolation error of R* (near zero when D is quadratic on the stencil)
-    other = _model_minimum(nd, [stencil[0], final, stencil[2]])
+    # the model refitted with R*'s own sample (one degree more of this grid's part on a refined
+    # grid): its minimum's distance to R* measures the model error of R*
+    check = _poly_model(own + [final], coarser_model, degree=own_degree)
+    other = _stencil_minimum(nd, check, r_star, d)
     r_err = abs(other - r_star) if other is not None else d
     return (r_star, final[2], samples, "ok", f"converged with {len(samples)} load bases",
-            r_err, final[3], stencil)
+            r_err, final[3], check)
 
 
 def _basis_fields(problem: _Problem, b: LoadBasis, t: float) -> StateFields:
@@ -750,9 +802,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     levels = []
     for grid in (grid2, grid1, fine):
         try:
-            r, t, samples, status, message, r_step, t_step, stencil = _solve_on_bases(
+            r, t, samples, status, message, r_step, t_step, model = _solve_on_bases(
                 problem, grid, start, search=not levels,
-                coarser_stencil=levels[-1][6] if levels else None)
+                coarser_model=levels[-1][6] if levels else None)
         except _Unstable as exc:
             # no minimum along the asymmetry on some curve: the functional's fault only if the
             # symmetric state there is a saddle; else the minimiser's (a clear failure)
@@ -774,7 +826,7 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             out.status = status
             out.n_evaluations = problem.n_evaluations
             return out
-        levels.append((grid, r, t, samples, r_step, t_step, stencil))
+        levels.append((grid, r, t, samples, r_step, t_step, model))
         start = (r, t)
     # a minimum, not a saddle: the curvature along the asymmetry at the fine grid's state (on a
     # uniform layer the search is along R only, t = 0 by symmetry, so this is its one check);
@@ -811,13 +863,18 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     r, t = levels[-1][1], levels[-1][2]
     dmean = abs(0.5 * sum(angles_at(r * (1 + 1e-7), t, nd.area)) -
                 0.5 * sum(angles_at(r * (1 - 1e-7), t, nd.area))) / (2e-7 * r)
-    minimiser = dmean * r_step + 0.5 * t_step
+    # an error of R* moves the asymmetry along the curve of minima too: t*(R) from the fine
+    # grid's samples next to R* (on a stiff graded layer dt*/d ln R reaches -6 rad)
+    near = sorted(samples, key=lambda p: abs(p[0] - r))[:2]
+    dtdr = (abs(near[1][2] - near[0][2]) / abs(near[1][0] - near[0][0])
+            if len(near) == 2 and near[1][0] != near[0][0] else 0.0)
+    minimiser = (dmean + 0.5 * dtdr) * r_step + 0.5 * t_step
     noise = 0.0
     if not symmetric:
         e_f = fine_state.energy_total
         noise = np.finfo(float).eps * abs(e_f) / _T_STEP / max(
             abs(_curve_curvature(problem, problem.basis(r), t)), 1e-300)
-    dtheta_err = dt_rich + domain + t_step + 2.0 * noise
+    dtheta_err = dt_rich + domain + t_step + dtdr * r_step + 2.0 * noise
     angle_err = tuple(float(v) + domain + minimiser + noise for v in rich)
     status = "ok"
     message = f"converged with {sum(len(lv[3]) for lv in levels)} load bases on 3 grids"
