@@ -330,3 +330,25 @@ def test_driving_force_from_the_static_solves_krylov_solutions_is_the_same_force
     (fresh, err), (reused, _) = forces
     assert abs(reused - fresh) < 2e-2 * err
     assert counts[1] < 0.8 * counts[0]
+
+
+def test_driving_force_error_covers_the_central_differences_own_error():
+    """On a short profile (L = 5 um = 0.1 h) the central difference over X = +-1e-3 h has an
+    X^2 error of 4.6e-6 of the force, which no grid refinement sees (2.4x the grids' own
+    estimate).  Against the same grid's difference over X/4 (its X^2 error 16x smaller, a
+    second discretisation of -dE/dX): within the reported error."""
+    from softdrop_cli.physics import statics
+
+    sc = StaticScene(H, G, UPS, 1.0, AREA, GAMMA, Gradient("surface_energy", 0.3 * UPS, 5e-6))
+    keep = {}
+    st = statics.solve_equilibrium(sc, tolerance=1e-5, gradient_model="full", keep=keep)
+    assert st.status == "ok", st.message
+    problem = keep["problem"]
+    force, err = statics.driving_force(sc, st, tolerance=1e-5, problem=problem)
+    x = statics.DRIVING_SHIFT / 4.0
+    tl, tr = st.theta_left_rad, st.theta_right_rad
+    ref = -(_energy_shifted(problem, problem.grid, tl, tr, x)
+            - _energy_shifted(problem, problem.grid, tl, tr, -x)) / (2.0 * x)
+    ref *= sc.shear_modulus_Pa * sc.thickness_m
+    assert 0.0 < err < 1e-4 * abs(force)
+    assert abs(force - ref) <= err, (force, ref, err)

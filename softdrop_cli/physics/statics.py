@@ -1162,8 +1162,8 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     with the same model as the state (``state.gradient_model_used``), and its error estimate.
 
     Central difference over X = +-1e-3 h with the shift on the smooth profile; the error is the
-    Richardson extrapolation over the grids with 1/2 and 1/4 of the points plus the periodic-
-    image bound.  This is the force the asymmetry stands for, and the slow limit of the moving
+    Richardson extrapolation over the grids with 1/2 and 1/4 of the points, the periodic-image
+    bound and the difference's own X^2 error (from the coarsest grid's difference over 2X).  This is the force the asymmetry stands for, and the slow limit of the moving
     droplet's release rate per unit speed.  A uniform layer has F = 0 exactly.  ``problem``:
     the state's own (``solve_equilibrium(keep=...)``: same scene, tolerance and model), whose
     Krylov solutions at the state's R start the shifted solves (O(X) off; the solve at -X
@@ -1184,8 +1184,17 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
         reflect_starts(problem.warm, r, unmoved)        # -X starts from 2 x(0) - x(+X)
         em = _energy_shifted(problem, grid, tl, tr, -DRIVING_SHIFT)
         values.append(-(ep - em) / (2.0 * DRIVING_SHIFT))
+    # the central difference's own error, F^(3) X^2/6, does not fall with the grid: measured
+    # on the coarsest grid from the difference over 2X (a third of F(2X) - F(X)); with a
+    # profile of L = 5 um it was 4.6e-6 of F, 2.4x the grids' estimate
+    coarsest = problem.grid.coarsened().coarsened()
+    wide_step = -(_energy_shifted(problem, coarsest, tl, tr, 2.0 * DRIVING_SHIFT)
+                  - _energy_shifted(problem, coarsest, tl, tr, -2.0 * DRIVING_SHIFT)) / (
+        4.0 * DRIVING_SHIFT)
+    step_err = abs(wide_step - values[2]) / 3.0
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
-    err = float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
+    err = (float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
+           + step_err)
     return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
 
 
