@@ -65,12 +65,19 @@ class Resolution:
         return Resolution(self.n // 2, self.m // 2, self.smallest_scale, self.domain_half_width)
 
 
+SAFETY = 1.25        # Roache's factor for a three-grid estimate (``richardson_error``)
+
+
 def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
     """Error estimate of ``fine`` from three grids with spacing ratio 2 (elementwise).
 
     With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
-    the asymptotic regime (same sign, |d2| > 2 |d1|) the error of ``fine`` is |d1|/(2^p - 1), with
-    p clipped to ``order_bounds``.  Outside it (round-off level, or a sign change) the estimate is
+    the asymptotic regime (same sign, |d2| > 2 |d1|) the error of ``fine`` is
+    ``SAFETY`` |d1|/(2^p - 1), with p clipped to ``order_bounds`` (the factor 1.25 of Roache's
+    grid convergence index for three grids: the order seen between the coarser grids can be
+    above the one of the last step; measured on the paper's uniform scene at tolerance 1e-3,
+    p = 3.82 from the grids against 3.67 on the last step, and |d1|/(2^p - 1) fell 11 % short
+    of the true error of theta).  Outside it (round-off level, or a sign change) the estimate is
     |d1| + |d2|/8: the first-order bound (p = 1) plus what a third-order tail of the coarser
     difference may still hold (with a sign change |d1| alone fell short: 4e-8 against a true
     6.8e-8 rad on a graded surface energy).  Returns (error, observed_order or nan).
@@ -81,7 +88,8 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
         ratio = d2 / d1
         asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
-    err = np.where(asymptotic, np.abs(d1) / (2.0**p - 1.0), np.abs(d1) + np.abs(d2) / 8.0)
+    err = np.where(asymptotic, SAFETY * np.abs(d1) / (2.0**p - 1.0),
+                   np.abs(d1) + np.abs(d2) / 8.0)
     return err, np.where(asymptotic, p, np.nan)
 
 
