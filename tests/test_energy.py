@@ -112,3 +112,20 @@ def test_arc_length_excess_is_exact_square_root():
     np.testing.assert_allclose(energy.arc_length_excess(ux, wx),
                                np.sqrt((1 + ux) ** 2 + wx**2) - 1, rtol=1e-7)
     assert energy.arc_length_excess(np.array([0.0]), np.array([1e-9]))[0] == pytest.approx(5e-19, rel=1e-12)
+
+
+@pytest.mark.parametrize("r, s_last, ds, sigma, kappa", [
+    (0.64, 500.0, 0.07, 0.8, 0.8), (0.7, 3000.0, 0.02, 0.04, 0.4), (0.3, 80.0, 0.3, 8.0, 0.08)])
+def test_discrete_tail_matrix_is_the_tail_as_a_quadratic_form(r, s_last, ds, sigma, kappa):
+    """The load basis's tail matrix (one pass) against ``discrete_tail`` evaluated on the
+    loads themselves: c^T T c equals the tail of the load c to round-off, for any c."""
+    from softdrop_cli.physics.energy import discrete_tail, discrete_tail_matrix
+    from softdrop_cli.physics.loads import ContactLoads
+
+    t = discrete_tail_matrix(r, s_last, ds, sigma, kappa)
+    rng = np.random.default_rng(7)
+    for c in rng.normal(size=(4, 5)):
+        loads = ContactLoads(*c, half_width=r)
+        want = discrete_tail(loads, s_last, ds, sigma, kappa)
+        assert c @ t @ c == pytest.approx(want, rel=1e-13, abs=1e-300)
+    assert np.allclose(t, t.T, rtol=0, atol=0)

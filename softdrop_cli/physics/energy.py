@@ -95,6 +95,47 @@ def discrete_tail(loads: ContactLoads, s_last: float, ds: float, sigma: float, k
     return elastic_tail(loads, s0, sigma, kappa) + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps)
 
 
+def discrete_tail_matrix(half_width: float, s_last: float, ds: float, sigma: float,
+                         kappa: float) -> np.ndarray:
+    """The 5 x 5 matrix T of ``discrete_tail`` in the loads c = (f_l, f_r, n_l, n_r, Pi) at
+    +-``half_width`` (no box slope): discrete_tail = c^T T c, from the same closed forms in one
+    pass (a load basis needed nine evaluations of ``discrete_tail`` for it)."""
+    r = half_width
+    s0 = s_last + 0.5 * ds
+    om = 2.0 * r
+    t = np.zeros((5, 5))
+    i1, _ = _tail_rational(kappa, s0)
+    g = 1.0 / (s0 * (2.0 + kappa * s0) ** 2)
+    dg = -g * (1.0 / s0 + 2.0 * kappa / (2.0 + kappa * s0))
+    t[0, 0] = t[1, 1] = i1
+    t[0, 1] = t[1, 0] = -_osc_tail(g, dg, s0, om, "cos")
+    i1, i3 = _tail_rational(sigma, s0)
+    g = 1.0 / (s0 * (2.0 + sigma * s0) ** 2)
+    dg = -g * (1.0 / s0 + 2.0 * sigma / (2.0 + sigma * s0))
+    g1, dg1 = g / s0, dg / s0 - g / s0**2
+    g2, dg2 = g / s0**2, dg / s0**2 - 2.0 * g / s0**3
+    t[2, 2] = t[3, 3] = i1
+    t[2, 3] = t[3, 2] = _osc_tail(g, dg, s0, om, "cos")
+    t[2, 4] = t[4, 2] = t[3, 4] = t[4, 3] = -_osc_tail(g1, dg1, s0, om, "sin")
+    t[4, 4] = 2.0 * i3 - 2.0 * _osc_tail(g2, dg2, s0, om, "cos")
+    t /= np.pi
+    # the Euler-Maclaurin end term: (ds^2/24) d/ds of the density, a quadratic form too
+    eps = 1e-3 * s0
+    sv = np.array([s0 - eps, s0 + eps])
+    zero = dict(f_left=0.0, f_right=0.0, n_left=0.0, n_right=0.0, pressure=0.0)
+    units = [ContactLoads(**{**zero, k: 1.0}, half_width=r) for k in zero]
+    spectra = [u.transforms(sv) for u in units]
+    tt = np.array([sp[0] for sp in spectra])            # (5, 2)
+    nn = np.array([sp[1] for sp in spectra])
+    dens = []
+    for j in range(2):
+        wt = 1.0 / (sv[j] * (2.0 + kappa * sv[j]) ** 2)
+        wn = 1.0 / (sv[j] * (2.0 + sigma * sv[j]) ** 2)
+        dens.append((np.real(np.outer(np.conj(tt[:, j]), tt[:, j])) * wt
+                     + np.real(np.outer(np.conj(nn[:, j]), nn[:, j])) * wn) / np.pi)
+    return t + ds * ds / 24.0 * (dens[1] - dens[0]) / (2.0 * eps)
+
+
 def trapezoid_weights(nk: int) -> np.ndarray:
     """Weights of ∫_0^{s_K + ds/2} f ds ~ ds (f_0/2 + f_1 + ... + f_K) (times ds)."""
     w = np.ones(nk)

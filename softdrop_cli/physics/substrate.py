@@ -189,12 +189,10 @@ class Substrate:
             w2 = np.concatenate([wts, wts])
             body = np.real((lv * w2) @ np.conj(v).T)
             body = 0.5 * (body + body.T)
-            s_last = g.s[g.nk - 1]
-            # |T^|^2 and |N^|^2 do not mix (f_l, f_r) with (n_l, n_r, Pi): two blocks
-            from .basis import polarised
-            tails = polarised(
-                lambda ld: energy.discrete_tail(ld, s_last, g.ds, nd.sigma, nd.kappa),
-                [it[0] for it in items], add=lambda a, b: a + b, blocks=[(0, 1), (2, 3, 4)])
+            # the analytic tails beyond the last mode: their 5 x 5 matrix in one pass (equal to
+            # the polarisation of ``discrete_tail`` to round-off, tests/test_energy)
+            tails = energy.discrete_tail_matrix(items[0][0].half_width, g.s[g.nk - 1], g.ds,
+                                                nd.sigma, nd.kappa)
             return body + tails
         return UnitResponses(items, energy_of, None, nd.sigma, 0, quadratic)
 
