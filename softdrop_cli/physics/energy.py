@@ -21,6 +21,8 @@ Nondimensional: energies per length in units of G h^2 (multiply by G h^2 for J/m
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .loads import ContactLoads
@@ -181,11 +183,15 @@ _DDZETA_M2 = -0.06576351618742518
 _FIT_POINTS = 4
 
 
+@functools.lru_cache(maxsize=64)
 def _fit_matrix(h: float) -> np.ndarray:
-    """Inverse of the fit g(jh) = f1 xi + c_L xi^2 log xi + f2 xi^2 + f3 xi^3, j = 1..4."""
+    """Inverse of the fit g(jh) = f1 xi + c_L xi^2 log xi + f2 xi^2 + f3 xi^3, j = 1..4 (one
+    per grid spacing: a load basis evaluates its solid energy dozens of times; read-only)."""
     xi = h * np.arange(1, _FIT_POINTS + 1)
     basis = np.stack([xi, xi * xi * np.log(xi), xi * xi, xi**3], axis=1)
-    return np.linalg.inv(basis)
+    out = np.linalg.inv(basis)
+    out.setflags(write=False)
+    return out
 
 
 def _endpoint_correction(f_side, f0, a, h, c_ll=0.0):
