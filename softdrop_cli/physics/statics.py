@@ -625,7 +625,7 @@ def _model_minimum(nd: Nondim, pts, degree: int = 3, window=None):
     return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
 
 
-_STENCIL = 1e-3              # relative half-spacing of the final three bases in R
+_STENCIL = 1e-3              # the final stencil's spacing d in R, relative to R
 _GOLDEN = 0.381966011250105  # (3 - sqrt 5)/2
 
 
@@ -1163,8 +1163,9 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
 
     Central difference over X = +-1e-3 h with the shift on the smooth profile; the error is the
     Richardson extrapolation over the grids with 1/2 and 1/4 of the points, the periodic-image
-    bound and the difference's own X^2 error (from the coarsest grid's difference over 2X).  This is the force the asymmetry stands for, and the slow limit of the moving
-    droplet's release rate per unit speed.  A uniform layer has F = 0 exactly.  ``problem``:
+    bound and the difference's own X^2 error (from the coarsest grid's difference over 2X).
+    This is the force the asymmetry stands for, and the slow limit of the moving droplet's
+    release rate per unit speed.  A uniform layer has F = 0 exactly.  ``problem``:
     the state's own (``solve_equilibrium(keep=...)``: same scene, tolerance and model), whose
     Krylov solutions at the state's R start the shifted solves (O(X) off; the solve at -X
     from 2 x(0) - x(+X), O(X^2) off: ``starts.reflect_starts``); measured at 90 % of 10 kPa,
