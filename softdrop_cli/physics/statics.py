@@ -286,7 +286,7 @@ class _Problem:
 
         The cache keeps the ``BASES_PER_GRID`` most recently used bases of each grid (a basis
         holds about 260 bytes per grid point: an equilibrium builds a dozen per grid, and the
-        searches only come back to the last few: the stencil of three and its minimum)."""
+        searches only come back to the last few: the final basis of each grid)."""
         grid = grid or self.grid
         key = (grid.n, grid.m, float(half_width))
         if key in self.bases:
