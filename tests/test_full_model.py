@@ -241,3 +241,30 @@ def test_the_equilibrium_does_not_depend_on_the_stencil_spacing(monkeypatch, gs,
     for key in ("theta_left_rad", "delta_theta_rad"):
         est = wide.error_estimate[key] + narrow.error_estimate[key]
         assert abs(getattr(wide, key) - getattr(narrow, key)) <= est + 1e-15
+
+
+def test_the_search_in_r_steps_inside_its_bracket_and_never_back_onto_a_sample():
+    """``statics._safeguarded``: once the samples bracket the minimum of E* = L + D (a best
+    sample with samples on both sides), a model step outside the bracket or back onto an
+    earlier sample becomes a golden-section step into the larger side of the bracket; a step
+    inside the bracket to a new R is kept, and without a bracket the model's step stands
+    (on 1 MPa the unguarded search had cycled between three half-widths for ten bases)."""
+    from softdrop_cli.physics import statics
+
+    nd = nondim(1000.0)
+    liquid = lambda r: statics._liquid(nd, r)[0]                   # noqa: E731
+    r_min = 0.66
+    e_star = lambda r: 1e-3 * (r - r_min) ** 2                     # noqa: E731
+    samples = [(r, e_star(r) - liquid(r), 0.0, 0.0) for r in (0.69, 0.62, 0.67)]
+    lo, best, hi = 0.62, 0.67, 0.69
+    # outside the bracket: golden step into the larger side [0.62, 0.67]
+    step = statics._safeguarded(nd, samples, 0.80)
+    assert lo < step < best
+    assert step == pytest.approx(best - statics._GOLDEN * (best - lo))
+    # inside the bracket but back onto an earlier sample (0.62): the same golden step
+    assert statics._safeguarded(nd, samples, 0.62 * (1 + 1e-4)) == pytest.approx(step)
+    # a new R inside the bracket is the model's
+    assert statics._safeguarded(nd, samples, 0.655) == 0.655
+    # no bracket yet (every sample on one side of the best): the model's step stands
+    one_sided = [(r, e_star(r) - liquid(r), 0.0, 0.0) for r in (0.70, 0.69, 0.68)]
+    assert statics._safeguarded(nd, one_sided, 0.80) == 0.80
