@@ -677,9 +677,9 @@ class FeModel:
         central differences on R, R +- dr, R +- 2 dr (step dr in layer units; truncation
         F^(5) dr^4/30, noise ~1e-14/dr); the inner minimum is taken at every R.  The
         responses at R +- dr, R +- 2 dr borrow the factors of the central R.  (Second-order
-        differences, F''' dr^2/6 in F', moved R by ~4e-7 R and Delta theta by ~1e-4 deg where
-        F'' is a near-cancellation of the liquid's and the layer's curvatures: 10 kPa,
-        gamma_s = 20 mN/m, 40 % surface energy, where dDelta*/d ln R = -5.9 rad; on the
+        differences, F''' dr^2/6 in F', moved R by ~4e-7 R and Delta theta by ~1e-4 deg
+        where F'' changes by 2.6 % per 1e-3 R and dDelta*/d ln R = -5.9 rad: 10 kPa,
+        gamma_s = 20 mN/m, 40 % surface energy; on the
         paper's scenes by <= 7e-7 deg.)  ``order`` = 2: those second-order differences (two
         inner minima fewer per step, for timings where that is accurate enough).
         """

@@ -683,9 +683,10 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
     bases E*(R) = L(R) + D(R) with the liquid part L in closed form and the layer's part D
     interpolated.  ``search``: first a Newton-like search from ``start`` = (R, t) to 1e-3 R;
     then four bases at R - d, R, R + d, R + 2d (d = 1e-3 R) give a cubic D whose minimum R*
-    gets the final basis.  A cubic, not a quadratic: where E*'' is a near-cancellation of L''
-    and D'' the quadratic's D' error at the stencil's centre, D''' d^2/6, moved R* by 4.4e-6 R
-    and Delta theta by 1.4e-3 deg (10 kPa, gamma_s = 20 mN/m, 40 %: against finite elements
+    gets the final basis.  A cubic, not a quadratic: the quadratic's D' error at the
+    stencil's centre, D''' d^2/6, does not fall with the tolerance; at 10 kPa, gamma_s =
+    20 mN/m, 40 % (D'' of the size of E*'' and changing by 2.5 % per d, d Delta*/d ln R =
+    -5.9 rad) it moved R* by 4.4e-6 R and Delta theta by 1.4e-3 deg (against finite elements
     and against E*(R) sampled on the fine grid).  ``coarser_model``: on a refined grid
     started at the coarser grid's R*, the coarser grid's D model: D on this grid is that model
     plus a line (the discretisation's change of D, smooth in R, whose curvature is the
