@@ -139,6 +139,12 @@ monotonically, else the finest level with the last difference as error bar):
     best 19.093095 +- 1.7e-5 (the last difference).  With second-order differences: 19.09320148,
     19.09321827 (level -2 19.09517600): their F''' dr^2/6 moved R by ~4e-7 R.
 
+    Two more scenes off the paper's axes (fourth-order differences), levels -1, 0, 1:
+    stiffness -40 % of 2 kPa, tanh profile, L = 30 um, h = 30 um (dof 12036 / 28443 / 110005):
+    -0.8596359, -0.8598540, -0.8598980 deg (ratio 5.0): best -0.859909 +- 4.4e-5 (the last
+    difference); surface energy 50 % of 60 mN/m on 500 Pa, A = 300 pi um^2 (dof 10133 / 17155 /
+    53638): 61.5282285, 61.5313839, 61.5317540 deg (ratio 8.5): Richardson 61.531803 +- 1e-4.
+
 The stiffness asymmetry is not monotone in a (0.69, 0.97, 0.95, 0.16 deg): at 95 % the far
 left is 20x softer than the far right.
 """

@@ -90,3 +90,27 @@ def test_full_model_against_finite_elements_where_the_minimum_is_steep_in_r():
     got = math.degrees(full.delta_theta_rad)
     est = math.degrees(full.error_estimate["delta_theta_rad"])
     assert abs(got - ref) <= ref_err + est, (got, ref, ref_err, est)
+
+
+@pytest.mark.parametrize("kind", ["stiffness_tanh", "surface_energy_small_drop"])
+def test_full_model_against_finite_elements_off_the_papers_axes(kind):
+    """Other means, signs, profiles, thicknesses and droplet sizes than the paper's: a
+    stiffness gradient of -40 % on 2 kPa with a tanh profile (L = 30 um) on a 30 um layer, and
+    a surface-energy gradient of 50 % of 60 mN/m on 500 Pa under a droplet of half the area.
+    Against the FE values (fe_reference docstring, levels -1..1) within the FE error bar plus
+    the full model's own estimate."""
+    from softdrop_cli.physics.params import Gradient, StaticScene
+    if kind == "stiffness_tanh":
+        scene = StaticScene(30e-6, 2000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                            Gradient("shear_modulus", -800.0, 30e-6, "tanh"))
+        ref, ref_err, tol = -0.859909, 4.4e-5, 1e-4
+    else:
+        scene = StaticScene(50e-6, 500.0, 0.06, 1.0, 300 * math.pi * 1e-12, 0.064,
+                            Gradient("surface_energy", 0.030, 50e-6))
+        ref, ref_err, tol = 61.531803, 1e-4, 1e-6
+    full = solve_equilibrium(scene, tolerance=tol)
+    assert full.status == "ok", full.message
+    assert full.gradient_model_used == "full"
+    got = math.degrees(full.delta_theta_rad)
+    est = math.degrees(full.error_estimate["delta_theta_rad"])
+    assert abs(got - ref) <= ref_err + est, (got, ref, ref_err, est)
