@@ -52,28 +52,38 @@ def _osc_tail(g, dg, s0: float, omega: float, kind: str):
     return c * g / omega - s_ * dg / omega**2
 
 
-def elastic_tail(loads: ContactLoads, s0: float, sigma: float, kappa: float) -> float:
-    """∫_{s0}^inf of the half-space elastic-energy density (valid for s0 >~ 20, s0 sigma > 4)."""
-    fl, fr, nl, nr = loads.f_left, loads.f_right, loads.n_left, loads.n_right
-    pi_, r = loads.pressure, loads.half_width
-    om = 2.0 * r
-    total = 0.0
-    # tangential: |T^|^2 = fl^2 + fr^2 - 2 fl fr cos(2 s R)
+def elastic_tail_matrix(half_width: float, s0: float, sigma: float, kappa: float) -> np.ndarray:
+    """M with ``elastic_tail`` = c^T M c for the loads c = (f_l, f_r, n_l, n_r, Pi) at
+    +-``half_width``: |T^|^2 = fl^2 + fr^2 - 2 fl fr cos(2 s R) on the tangential block,
+    |N^|^2 = nl^2 + nr^2 + 2 Pi^2/s^2 + 2 nl nr cos - (2 Pi/s)(nl + nr) sin - (2 Pi^2/s^2) cos
+    on the normal one; no cross terms between them."""
+    om = 2.0 * half_width
+    m = np.zeros((5, 5))
     i1, _ = _tail_rational(kappa, s0)
     g = 1.0 / (s0 * (2.0 + kappa * s0) ** 2)
     dg = -g * (1.0 / s0 + 2.0 * kappa / (2.0 + kappa * s0))
-    total += (fl * fl + fr * fr) * i1 - 2.0 * fl * fr * _osc_tail(g, dg, s0, om, "cos")
-    # normal: |N^|^2 = nl^2 + nr^2 + 2 Pi^2/s^2 + 2 nl nr cos - (2Pi/s)(nl+nr) sin - (2Pi^2/s^2) cos
+    m[0, 0] = m[1, 1] = i1
+    m[0, 1] = m[1, 0] = -_osc_tail(g, dg, s0, om, "cos")
     i1, i3 = _tail_rational(sigma, s0)
     g = 1.0 / (s0 * (2.0 + sigma * s0) ** 2)
     dg = -g * (1.0 / s0 + 2.0 * sigma / (2.0 + sigma * s0))
     g1, dg1 = g / s0, dg / s0 - g / s0**2
     g2, dg2 = g / s0**2, dg / s0**2 - 2.0 * g / s0**3
-    total += (nl * nl + nr * nr) * i1 + 2.0 * pi_**2 * i3
-    total += 2.0 * nl * nr * _osc_tail(g, dg, s0, om, "cos")
-    total -= 2.0 * pi_ * (nl + nr) * _osc_tail(g1, dg1, s0, om, "sin")
-    total -= 2.0 * pi_**2 * _osc_tail(g2, dg2, s0, om, "cos")
-    return total / np.pi
+    m[2, 2] = m[3, 3] = i1
+    m[2, 3] = m[3, 2] = _osc_tail(g, dg, s0, om, "cos")
+    m[2, 4] = m[4, 2] = m[3, 4] = m[4, 3] = -_osc_tail(g1, dg1, s0, om, "sin")
+    m[4, 4] = 2.0 * i3 - 2.0 * _osc_tail(g2, dg2, s0, om, "cos")
+    return m / np.pi
+
+
+def _load_vector(loads: ContactLoads) -> np.ndarray:
+    return np.array([loads.f_left, loads.f_right, loads.n_left, loads.n_right, loads.pressure])
+
+
+def elastic_tail(loads: ContactLoads, s0: float, sigma: float, kappa: float) -> float:
+    """∫_{s0}^inf of the half-space elastic-energy density (valid for s0 >~ 20, s0 sigma > 4)."""
+    c = _load_vector(loads)
+    return float(c @ elastic_tail_matrix(loads.half_width, s0, sigma, kappa) @ c)
 
 
 def half_space_density(s, loads: ContactLoads, sigma: float, kappa: float):
@@ -100,27 +110,11 @@ def discrete_tail(loads: ContactLoads, s_last: float, ds: float, sigma: float, k
 def discrete_tail_matrix(half_width: float, s_last: float, ds: float, sigma: float,
                          kappa: float) -> np.ndarray:
     """The 5 x 5 matrix T of ``discrete_tail`` in the loads c = (f_l, f_r, n_l, n_r, Pi) at
-    +-``half_width`` (no box slope): discrete_tail = c^T T c, from the same closed forms in one
-    pass (a load basis needed nine evaluations of ``discrete_tail`` for it)."""
+    +-``half_width`` (no box slope): discrete_tail = c^T T c in one pass (a load basis needed
+    nine evaluations of ``discrete_tail`` for it)."""
     r = half_width
     s0 = s_last + 0.5 * ds
-    om = 2.0 * r
-    t = np.zeros((5, 5))
-    i1, _ = _tail_rational(kappa, s0)
-    g = 1.0 / (s0 * (2.0 + kappa * s0) ** 2)
-    dg = -g * (1.0 / s0 + 2.0 * kappa / (2.0 + kappa * s0))
-    t[0, 0] = t[1, 1] = i1
-    t[0, 1] = t[1, 0] = -_osc_tail(g, dg, s0, om, "cos")
-    i1, i3 = _tail_rational(sigma, s0)
-    g = 1.0 / (s0 * (2.0 + sigma * s0) ** 2)
-    dg = -g * (1.0 / s0 + 2.0 * sigma / (2.0 + sigma * s0))
-    g1, dg1 = g / s0, dg / s0 - g / s0**2
-    g2, dg2 = g / s0**2, dg / s0**2 - 2.0 * g / s0**3
-    t[2, 2] = t[3, 3] = i1
-    t[2, 3] = t[3, 2] = _osc_tail(g, dg, s0, om, "cos")
-    t[2, 4] = t[4, 2] = t[3, 4] = t[4, 3] = -_osc_tail(g1, dg1, s0, om, "sin")
-    t[4, 4] = 2.0 * i3 - 2.0 * _osc_tail(g2, dg2, s0, om, "cos")
-    t /= np.pi
+    t = elastic_tail_matrix(r, s0, sigma, kappa)
     # the Euler-Maclaurin end term: (ds^2/24) d/ds of the density, a quadratic form too
     eps = 1e-3 * s0
     sv = np.array([s0 - eps, s0 + eps])

@@ -579,10 +579,9 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
     return t, _state_on_basis(problem, b, t)[0], abs(step)
 
 
-def _model_minimum(nd: Nondim, pts, degree: int = 3, window=None):
+def _model_minimum(nd: Nondim, pts, window=None):
     """Minimise L(R) + P(R), P the polynomial through the points' D = E* - L (degree
-    min(len(pts) - 1, ``degree``); least squares when there are more points): the liquid part
-    exactly, the layer's part interpolated.  None when the model has no minimum near the
+    len(pts) - 1 <= 3): the liquid part exactly, the layer's part interpolated.  None when the model has no minimum near the
     points.  ``window`` = (lo, hi): where the model is trusted (default: within a factor 1.3
     of the points)."""
     rs = np.array([p[0] for p in pts])
@@ -590,7 +589,7 @@ def _model_minimum(nd: Nondim, pts, degree: int = 3, window=None):
     r0 = rs[-1]
     with warnings.catch_warnings():          # near-coincident samples (a search closing in)
         warnings.simplefilter("ignore", np.exceptions.RankWarning)
-        coef = np.polyfit(rs / r0 - 1.0, ds_, min(len(pts) - 1, degree))
+        coef = np.polyfit(rs / r0 - 1.0, ds_, len(pts) - 1)
     dcoef = np.polyder(coef)
 
     def slope(r):
