@@ -38,6 +38,10 @@ def arctan(x):
     return profile_values("arctan", x, 1.0)[0]
 
 
+def arctan_slope(x):
+    return profile_values("arctan", x, 1.0)[1]
+
+
 def tension_state(rel, model, tau, shift=0.0, theta=THETA, grid=GRID, sign=1.0):
     graded = GradedTension(sign * rel * ND.sigma, arctan, model)
     return evaluate(ND, *theta, grid, real_fft, rheology=Rheology(tau, N), graded=graded,
@@ -69,9 +73,11 @@ def test_full_moving_tension_tends_to_full_static():
     energy (``elastic_energy_local``: the same body sum, but the kink functions' tail instead
     of the local half-spaces'; the two differ at O(dx^4): 2.5e-6, 1.6e-7, 7.9e-9, 6.8e-10 on
     2^11..2^14 points at tau = 1e-14), and the release rate to the static driving force through
-    the load bases (another code path)."""
+    the load bases (another code path).  With the fourth-order contact-line numerics (the
+    profile's slope given) the force's tail difference is 1.7e-6, 6.9e-7, 6.4e-8 relative on
+    the grids of tolerance 1e-4, 1e-5, 1e-6 (m = 16, 20, 36: fourth order)."""
     rel = 0.4
-    gr = GradedTension(rel * ND.sigma, arctan, "full")
+    gr = GradedTension(rel * ND.sigma, arctan, "full", arctan_slope)
     static = evaluate(ND, *THETA, GRID, real_fft, graded=gr, solver_tol=1e-13)
     slow = evaluate(ND, *THETA, GRID, real_fft, graded=gr, solver_tol=1e-13,
                     rheology=Rheology(1e-14, N))
@@ -84,8 +90,9 @@ def test_full_moving_tension_tends_to_full_static():
     f_moving = drop.balance(1e-14)[0]
     e_p, e_m = (_energy_shifted(problem, grid, *THETA, sgn * SHIFT) for sgn in (1, -1))
     f_static = -(e_p - e_m) / (2 * SHIFT)
-    # measured 3.7e-7 on this tolerance-1e-4 grid: the same O(dx^4) tail difference
-    assert f_moving == pytest.approx(f_static, rel=1e-6)
+    # measured 1.7e-6 on this tolerance-1e-4 grid (3.7e-7 with the third-order numerics):
+    # the O(dx^4) tail difference
+    assert f_moving == pytest.approx(f_static, rel=3e-6)
     # and the travelling excess grows like v^n
     excess = [problem.fields(*THETA, rheology=Rheology(t, N)).energy_elastic - slow.energy_elastic
               for t in (1e-10, 1e-8)]

@@ -116,11 +116,13 @@ def test_clapeyron_first_order_modulus_fails_at_second_order():
 def test_generalised_clapeyron_full_tension_model():
     """30 % surface-energy gradient, full model: the paper's Upsilon(x) d_xx adds the boundary
     term ∫ Upsilon' (k^2 u u_x + w w_x) (5e-4 of W); with it the identity holds.  Measured at
-    tolerance 1e-6: 4.6e-7 (fine), 3.2e-6 (half the points)."""
+    tolerance 1e-8: 9.6e-9 (fine), 4.9e-8 (half the points).  (At tolerance 1e-6, on the
+    fourth-order rule's 6x coarser grid, 9.9e-8 and -5.1e-8: the floor of this check's own
+    trapezoid for X, whose u u_x holds xi log xi terms it does not correct.)"""
     scene = dataclasses.replace(PAPER, gradient=Gradient("surface_energy", 0.012, 50e-6))
-    fine = clapeyron_defect(scene, "full", 1e-6)
-    coarse = clapeyron_defect(scene, "full", 1e-6, grid_level=1)
-    assert abs(fine) < 1e-6
+    fine = clapeyron_defect(scene, "full", 1e-8)
+    coarse = clapeyron_defect(scene, "full", 1e-8, grid_level=1)
+    assert abs(fine) < 1e-7
     assert abs(coarse) / abs(fine) > 4.0
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 import textwrap
@@ -21,7 +22,8 @@ AREA = 600 * math.pi * 1e-12
 
 
 def near_rigid():
-    """G = 1 MPa with a 30 % surface-energy gradient: 1.6 million points at tolerance 1e-3."""
+    """G = 1 MPa with a 30 % surface-energy gradient: 524288 points at tolerance 1e-3 (1.6
+    million before the full model's fourth-order contact-line numerics)."""
     return StaticScene(50e-6, 1e6, 0.04, 1.0, AREA, 0.064,
                        Gradient("surface_energy", 0.3 * 0.04, 50e-6))
 
@@ -31,7 +33,12 @@ def test_a_scene_too_large_for_memory_fails_at_once_with_its_need(monkeypatch):
     monkeypatch.delenv(memory.SOLVES_ENV, raising=False)
     st = solve_equilibrium(near_rigid(), tolerance=1e-3)
     assert st.status == "failed" and st.n_evaluations == 0
-    assert "needs 1572864 grid points" in st.message
+    found = re.search(r"needs (\d+) grid points, about ([\d.]+) GB of memory \(~8 KB per "
+                      r"point\)", st.message)
+    assert found, st.message
+    points, need_gb = int(found.group(1)), float(found.group(2))
+    assert points > 2**30 / 8192                   # beyond 1 GB at 8 KB per point
+    assert need_gb == pytest.approx((points * 8192 + 200 * 2**20) / 2**30, abs=0.06)
     assert "more than the 1 GB this solve may use" in st.message
     assert "loosen numerics.tolerance" in st.message
 

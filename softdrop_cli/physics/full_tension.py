@@ -97,7 +97,7 @@ class TensionProduct:
 
 
 def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g_lr, k2,
-                    forward, cache: dict | None = None) -> TensionProduct:
+                    forward, cache: dict | None = None, slope_lr=None) -> TensionProduct:
     """F[g~ (k^2 u_xx, w_xx)] for u, w = the kink functions of ``parts`` + remainders.
 
     ``curv_*_rem``: d_xx of the remainders on the grid x (continuous; None for none); ``g``:
@@ -106,6 +106,16 @@ def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g
     values of g~, g~ f = l f + (g~ - l) f; l times the kinks' regular curvatures and times the box
     steps are transformed in closed form, (g~ - l) f vanishes at both lines and is sampled, and
     so are g~ times the smooth curvatures (box kink, remainder).
+
+    ``slope_lr`` = (g~'(-R), g~'(+R)): then the sampled (g~ - l) f loses its leading singular
+    parts at the lines before it is sampled.  Next to a line (g~ - l) = mu xi + O(xi^2), mu =
+    g~'(x_l) - l', and f holds -b log|xi| (the kink's regular curvature) and the box step, so
+    the product holds -mu b xi log|xi| and a slope jump mu c_l xi H: spectra ~ s^-2, whose
+    sampling aliases at O(dx^2) (measured: the energy at 60 % converged like dx^1.3 with the
+    s^-4 kink term; like dx^4 with the product sampled 4x finer).  They are replaced by
+    mu b xi K_0(p|xi|) and -+mu c_l e^{-p|xi|}/(2p), which have the same singularities and closed
+    transforms, -i pi s/(s^2+p^2)^{3/2} and 1/(s^2+p^2) (times e^{-isx_l}): what is sampled
+    is then O(xi^2 log xi) there (aliasing O(dx^3)), and the transform is unchanged.
     """
     r = parts.half_width
     g_l, g_r = g_lr
@@ -128,6 +138,10 @@ def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g
         sampled_w = sampled_w + g * curv_w_rem
     if curv_u_rem is not None:
         sampled_u = sampled_u + k2 * g * curv_u_rem
+    if slope_lr is not None:
+        t_sing, n_sing = _subtract_product_singularities(x, s, parts, sampled_u, sampled_w,
+                                                         slope_lr, beta, k2, cache)
+        t_an, n_an = t_an + t_sing, n_an + n_sing
     phase = (-1.0) ** np.arange(s.size) * dx        # f^(s_k) = dx e^{-i s_k x_0} X_k, x_0 = -X/2
     spec = forward(np.stack([sampled_u, sampled_w])) * phase
     du = tuple(-gv * k2 * k.jump for gv, k in zip(g_lr, parts.u_lines))
@@ -135,6 +149,41 @@ def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g
     lu = tuple(gv * k2 * k.log for gv, k in zip(g_lr, parts.u_lines))
     lw = tuple(gv * k.log for gv, k in zip(g_lr, parts.w_lines))
     return TensionProduct(du, dw, t_an + spec[0], n_an + spec[1], lu, lw)
+
+
+def _subtract_product_singularities(x, s, parts: SingularParts, sampled_u, sampled_w, slope_lr,
+                                    beta: float, k2: float, cache):
+    """Take the leading singular parts of the sampled (g~ - l) f out of ``sampled_u``,
+    ``sampled_w`` (in place) and return their transforms (T^, N^) (``tension_product``)."""
+    from .surface import _shapes
+
+    r = parts.half_width
+    box, c = (parts.box0, parts.box1), []
+    t_hat = np.zeros(s.size, dtype=complex)
+    n_hat = np.zeros(s.size, dtype=complex)
+    for side, (x0, mu_slope, ku, kw) in enumerate(zip((-r, r), slope_lr, parts.u_lines,
+                                                      parts.w_lines)):
+        mu = float(mu_slope) - beta
+        if mu == 0.0:
+            continue
+        sign = 1.0 if side == 0 else -1.0            # the wetted side: xi > 0 at -R, < 0 at +R
+        corner = box[0] + box[1] * x0
+        phase = line_phases(s, x0)[0]
+        for k, p, target, scale in ((kw, parts.p_normal, sampled_w, 1.0),
+                                    (ku, parts.p_tangential, sampled_u, k2)):
+            lin = mu * k.log * scale                      # coefficient of xi K_0(p|xi|)
+            jump = sign * mu * corner if target is sampled_w else 0.0   # of e^{-p|xi|}/(2p)
+            if lin == 0.0 and jump == 0.0:
+                continue
+            sh = _shapes(x, x0, p, cache)
+            target[sh[0]] -= lin * sh[4] + jump * sh[1]
+            r2 = s * s + p * p
+            spec = phase * (lin * (-1j * np.pi) * s / (r2 * np.sqrt(r2)) + jump / r2)
+            if target is sampled_w:
+                n_hat += spec
+            else:
+                t_hat += spec
+    return t_hat, n_hat
 
 
 @dataclass
@@ -190,7 +239,7 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
                        amplitude: float, p_n: float, p_t: float, fft, *,
                        tol: float = 1e-12, cache: dict | None = None,
                        warm: dict | None = None, max_iter: int = 400,
-                       modulus=1.0) -> FullTensionField:
+                       modulus=1.0, slope_lr=None) -> FullTensionField:
     """Solve (1)-(2) for Upsilon(x) = sigma + a g~(x) on the grid (nondimensional).
 
     ``g``: g~ on the grid x; ``g_lr``: g~(-R), g~(+R); ``fft``: the grid's ``RealFFT``;
@@ -207,14 +256,14 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     """
     return solve_full_tension_many(x, dx, s, [loads], sigma, k2, g, g_lr, amplitude, p_n, p_t,
                                    fft, tol=tol, cache=cache, warms=[warm],
-                                   max_iter=max_iter, modulus=modulus)[0]
+                                   max_iter=max_iter, modulus=modulus, slope_lr=slope_lr)[0]
 
 
 def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_lr,
                             amplitude: float, p_n: float, p_t: float, fft, *,
                             tol: float = 1e-12, cache: dict | None = None,
                             warms=None, max_iter: int = 400,
-                            modulus=1.0) -> list[FullTensionField]:
+                            modulus=1.0, slope_lr=None) -> list[FullTensionField]:
     """``solve_full_tension`` for several loads on one layer at once: one operator, the
     systems solved in lockstep (``krylov.gmres_batch``: one batched pair of transforms per
     iteration for all of them), each with its own residual test and warm start
@@ -230,12 +279,15 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
     pack = _Packing(nk)
     setups, rhs = [], []
     for loads in loads_list:
-        # without the s^-4 kink term: with it the remainder's slower O(dx^1.6) part (the
-        # Upsilon' terms at the lines) is what the three grids see, and their Richardson
-        # estimate of Delta theta fell 75x short at 20 % (docs/method.md 2)
-        parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t, fourth=False)
+        # with the s^-4 kink term of the local half-space only when the product's sampled
+        # singularities are taken out (``slope_lr``): without that its O(dx^2) aliasing was
+        # all that the three grids saw, and their Richardson estimate of Delta theta fell
+        # 75x short at 20 % (docs/method.md 2)
+        parts = SingularParts.from_local_tensions(loads, tensions, k2, p_n, p_t,
+                                                  fourth=slope_lr is not None)
         t_hat, n_hat = loads.transforms(s)
-        prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache)
+        prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache,
+                               slope_lr=slope_lr)
         pt, pn = prod.spectra(s, loads.half_width)
         ub, wb = response(t_hat + a * pt, n_hat + a * pn)
         k_u, k_w = parts.spectra(s)

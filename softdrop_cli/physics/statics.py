@@ -674,6 +674,16 @@ def _stencil_minimum(nd: Nondim, model, r: float, d: float):
     return _model_minimum(nd, _model_points(model, r, d), window=(r - 4.0 * d, r + 4.0 * d))
 
 
+def _reusable(samples, taken, node: float, d: float):
+    """A sample of this grid within d/2 of a stencil ``node`` and at least d/2 from the
+    stencil's points so far (``taken``), or None: the search's last bases land next to the
+    stencil's nodes (it stops when its step falls below d), and a cubic through points within
+    d/2 of the nodes, none closer than d/2, is as good as one through the nodes."""
+    free = [p for p in samples if abs(p[0] - node) <= 0.5 * d and
+            all(abs(p[0] - q[0]) >= 0.5 * d for q in taken)]
+    return min(free, key=lambda p: abs(p[0] - node)) if free else None
+
+
 def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20,
                     coarser_model=None):
     """Equilibrium on ``grid`` through load bases.
@@ -747,7 +757,9 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
         for _ in range(4):
             d = _STENCIL * r
             nodes = (r - d, r, r + d, r + 2.0 * d) if coarser_model is None else (r - d, r, r + d)
-            own += [sample(rr) for rr in nodes]
+            for rr in nodes:
+                near = _reusable(samples, own, rr, d)
+                own.append(sample(rr) if near is None else near)
             # every stencil of this loop: a stencil whose minimum left it (a stiff layer, where
             # E* = L + D is a near-cancellation of L'' and D'': the quadratic D overshot to the
             # far side of the minimum and back, 2 d each way, measured on 1 MPa) is fitted
@@ -1135,8 +1147,10 @@ def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: floa
     if not problem.uses_bases:
         return problem.fields(theta_l, theta_r, grid, shift=shift).functional(problem.functional)
     nd = problem.nd
-    base = problem.graded.profile
-    graded = dataclasses.replace(problem.graded, profile=lambda x: base(np.asarray(x) + shift))
+    base, base_slope = problem.graded.profile, problem.graded.slope
+    graded = dataclasses.replace(
+        problem.graded, profile=lambda x: base(np.asarray(x) + shift),
+        slope=None if base_slope is None else (lambda x: base_slope(np.asarray(x) + shift)))
     arc = droplet_arc(theta_l, theta_r, nd.area, nd.gamma)
     settings = BasisSettings(grid.n, grid.m, problem.kink_tension, problem.solver_tol,
                              problem.modulus_nodes())

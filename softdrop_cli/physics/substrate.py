@@ -230,12 +230,36 @@ class GradedTension(Substrate):
     # measured peaks: 5.7 KB per point (first order, 131072 points), 5.1 KB (full)
     memory_per_point_bytes = 8 * 1024
 
+    @property
+    def full_fourth_order(self) -> bool:
+        """The full model's contact-line numerics are fourth order (the s^-4 kink term, the
+        xi^2 log^2 xi end terms, the product's singularities taken out: ``full_tension``)
+        when the profile's slope is known."""
+        return self.slope is not None
+
+    def _line_slopes(self, r: float, shift: float = 0.0):
+        """(g~'(-R), g~'(+R)) of the shifted profile, or None when the slope is unknown."""
+        if self.slope is None:
+            return None
+        return tuple(float(v) for v in self.slope(np.array([-r, r]) + shift))
+
+    @property
+    def convergence(self):
+        """The fourth-order rule for the full model (``full_fourth_order``), the third-order
+        rule for the first-order expansion (docs/method.md 2, 5)."""
+        from ..numerics.resolution import CONVERGENCE_ORDER, ERROR_CONSTANT, THIRD_ORDER
+        if self.model == "full" and self.full_fourth_order:
+            return (CONVERGENCE_ORDER, ERROR_CONSTANT)
+        return THIRD_ORDER
+
     def solver_tolerance(self, tolerance):
         # as the modulus (GradedModulus.solver_tolerance), measured against solves 100x
         # tighter: at 60 % of 40 mN/m (tolerance 1e-5) a residual of 1e-5 x tolerance moves
         # Delta theta by 1e-4 of its error estimate, 1e-4 x tolerance by 5e-3, 1e-3 x by 6e-2
-        # (docs/method.md 11); was 1e-12 at every tolerance
-        return max(1e-13, min(1e-8, 1e-5 * tolerance))
+        # (docs/method.md 11); was 1e-12 at every tolerance.  With the fourth-order numerics
+        # the estimate fell 6x (fewer points) and 1e-5 x tolerance moved Delta theta by
+        # 3.6e-2 of it: now 1e-6 x tolerance
+        return max(1e-14, min(1e-9, 1e-6 * tolerance))
 
     @property
     def uses_load_bases(self) -> bool:
@@ -272,7 +296,8 @@ class GradedTension(Substrate):
             t_hat, n_hat = loads.transforms(g.s)
             full = solve_full_tension(g.x, g.dx, g.s, loads, nd.sigma, nd.k2, gx, g_lr, a,
                                       g.p_normal, g.p_tangential, g.fft, tol=solver_tol,
-                                      cache=g.cache, warm=warm, modulus=modulus)
+                                      cache=g.cache, warm=warm, modulus=modulus,
+                                      slope_lr=self._line_slopes(g.r, shift))
             k_u, k_w = full.parts.spectra(g.s)
             u_hat, w_hat = k_u + full.rem_u, k_w + full.rem_w
             out = LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, full.parts, nd.sigma + a * gx,
@@ -288,7 +313,7 @@ class GradedTension(Substrate):
                 out.energy_elastic = elastic_energy_local(g.ds, g.s, u_hat, w_hat, full.parts,
                                                           g.nk - 1)
             out.energy_elastic_volume = out.energy_elastic_boundary = out.energy_elastic
-            out.fourth_order = False
+            out.fourth_order = self.full_fourth_order
             return out
         # first order ([stressBCstatic] expanded in a): the O(1) response's curvatures load the
         # layer at O(a) (``perturbation``)
@@ -332,7 +357,8 @@ class GradedTension(Substrate):
         sols = solve_full_tension_many(
             g.x, g.dx, g.s, list(loads), nd.sigma, nd.k2, gx, g_lr, a, g.p_normal,
             g.p_tangential, g.fft, tol=tol, cache=g.cache,
-            warms=[warm.setdefault(("tension", j), {}) for j in range(len(loads))])
+            warms=[warm.setdefault(("tension", j), {}) for j in range(len(loads))],
+            slope_lr=self._line_slopes(g.r))
         for ld, sol in zip(loads, sols):
             iterations += sol.iterations        # products with the operator, per system
             k_u, k_w = sol.parts.spectra(g.s)
@@ -346,7 +372,7 @@ class GradedTension(Substrate):
                                              [c[4] for c in combos], [c[5] for c in combos],
                                              g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations,
-                             fourth_order=False)
+                             fourth_order=self.full_fourth_order)
 
 
 @dataclass(frozen=True)
