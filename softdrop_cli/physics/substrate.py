@@ -223,9 +223,10 @@ class GradedTension(Substrate):
     model: str = "first_order"
     slope: object = None
     kind = "surface_energy"
-    # third-order numerics: with the s^-4 kink term the full model's remainder keeps a slower
-    # O(dx^1.6) part (the Upsilon' terms at the lines) that fooled the three-grid estimate of
-    # Delta theta (75x short at 20 %), and first order must match it (docs/method.md 2)
+    # the first-order expansion keeps the third-order numerics (two-term kinks, third-order
+    # end terms and grid rule); the full model is fourth order when the profile's slope is
+    # known (``full_fourth_order``: the sampled products' singularities are taken out,
+    # docs/method.md 2, 9)
     fourth_order = False
     # measured peaks: 5.7 KB per point (first order, 131072 points), 5.1 KB (full)
     memory_per_point_bytes = 8 * 1024
