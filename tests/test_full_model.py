@@ -268,3 +268,61 @@ def test_the_search_in_r_steps_inside_its_bracket_and_never_back_onto_a_sample()
     # no bracket yet (every sample on one side of the best): the model's step stands
     one_sided = [(r, e_star(r) - liquid(r), 0.0, 0.0) for r in (0.70, 0.69, 0.68)]
     assert statics._safeguarded(nd, one_sided, 0.80) == 0.80
+
+
+# --- the full surface-energy model's contact-line numerics (docs/method.md 9) ------------------
+
+@pytest.mark.parametrize("rel", [0.2, 0.6])
+def test_full_surface_energy_converges_at_fourth_order(rel):
+    """E_total at fixed angles on one domain, the grid spacing halved three times (n = 1536 ..
+    12288, the profile's slope known: the fourth-order numerics).  Measured ratios of
+    successive differences 14.0, 16.9 (20 %) and 14.8, 15.2 (60 %): order > 3.6.  With the
+    third-order numerics they were 5-6.5, and with the s^-4 kink term but the products'
+    singularities sampled (their O(dx^2) aliasing) the differences changed sign at 60 %."""
+    from softdrop_cli.physics.statics import _Problem
+
+    sc = dataclasses.replace(scene(rel=rel))
+    problem = _Problem(sc, 1e-3, None, "full")
+    assert problem.graded.full_fourth_order
+    tl, tr = math.radians(62.0), math.radians(62.0 + 55.0 * rel / 0.6)
+    e = [problem.fields(tl, tr, Grid(1536 * 2**j, 6 * 2**j)).energy_total for j in range(4)]
+    d = np.diff(e)
+    ratios = d[:-1] / d[1:]
+    assert np.all(ratios > 12.0), ratios
+
+
+def test_product_singularities_are_taken_out_exactly():
+    """``tension_product`` with the profile's slope (its xi log xi and slope-jump parts at the
+    lines replaced by closed transforms) converges at third order in dx, without it at second
+    (their sampling aliases at O(dx^2)): low modes against the same product on a grid 8x finer
+    than the finest compared.  Measured errors on 1024, 2048, 4096 points: 2.9e-5, 7.3e-6,
+    1.8e-6 plain (ratios 4.0, 4.0), 2.3e-6, 2.4e-7, 3.0e-8 with the closed forms (9.4, 8.2).
+    A wrong sign or coefficient of either closed form would leave the O(dx^2) part."""
+    from softdrop_cli.physics.full_tension import tension_product
+    from softdrop_cli.physics.loads import ContactLoads
+    from softdrop_cli.physics.surface import SingularParts
+
+    nd = nondim(1000.0)
+    slope = lambda x: profile_values("arctan", x, 1.0)[1]      # noqa: E731
+    r = 0.66
+    loads = ContactLoads(0.3, -0.2, 1.1, 0.9, 0.7, r)
+    tens = (nd.sigma * 0.8, nd.sigma * 1.3)
+    parts = SingularParts.from_local_tensions(loads, tens, 1.0, 4.0, 4.0)
+    lr = ARCTAN(np.array([-r, r]))
+
+    def product(n, with_slope):              # the domain n dx = 64 R on every grid
+        dx = r / (n // 64)
+        x = dx * (np.arange(n) - n // 2)
+        s = 2.0 * np.pi / (n * dx) * np.arange(n // 2 + 1)
+        out = tension_product(x, dx, s, parts, None, None, ARCTAN(x), lr, 1.0,
+                              real_fft(n).forward, None,
+                              slope_lr=tuple(slope(np.array([-r, r]))) if with_slope else None)
+        return out.spectra(s, r)
+
+    ref = product(32768, True)
+    k = slice(1, 60)
+    for with_slope, lo, hi in ((False, 3.6, 4.4), (True, 7.0, 16.0)):
+        err = [max(np.max(np.abs(p[k] - q[k])) for p, q in zip(product(n, with_slope), ref))
+               for n in (1024, 2048, 4096)]
+        ratios = np.array(err[:-1]) / np.array(err[1:])
+        assert np.all((lo < ratios) & (ratios < hi)), (with_slope, err)
