@@ -90,9 +90,10 @@ $(foreach e,$(FUNCTIONALS),$(eval $(call functional_rule,$(e))))
 # longest first (make -j starts prerequisites in this order): the velocity, threshold and
 # asymmetry grids, then the rest
 LONG_H5 := $(foreach k,velplots threshold dalpha,$(filter $(OUT)/fig_$(k)%,$(GRID_H5)))
-figure-results: $(LONG_H5) $(filter-out $(LONG_H5),$(GRID_H5)) $(FUNCTIONAL_H5) $(RIDGE_H5)
+# the benchmarks (one core, ~1 min) run in the same pool, after the longest sweeps have started
+figure-results: $(LONG_H5) $(OUT)/bench.h5 $(filter-out $(LONG_H5),$(GRID_H5)) $(FUNCTIONAL_H5) $(RIDGE_H5)
 
-figures: venv $(OUT)/.solver-stamp $(OUT)/bench.h5
+figures: venv $(OUT)/.solver-stamp
 	mkdir -p $(FIGDIR)
 	$(MAKE) -j$(FIGURE_JOBS) --output-sync=target --no-print-directory figure-results
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)

@@ -219,6 +219,26 @@ def test_refined_grids_two_bases_give_the_own_stencils_minimum(monkeypatch, rel,
                 < 1e-2 * two.error_estimate["delta_theta_rad"])
 
 
+@pytest.mark.parametrize("rel, tol", [(0.0, 1e-6), (0.6, 1e-6)])
+def test_the_stencil_reusing_the_search_bases_finds_the_same_minimum(monkeypatch, rel, tol):
+    """The first grid's cubic stencil takes the search's last bases where they lie within d/2
+    of its nodes (``statics._reusable``): one or two bases fewer.  Against the stencil laid
+    on its own nodes (a second discretisation of the same minimum) the angles and Delta theta
+    move by less than 1e-2 of their error estimates."""
+    from softdrop_cli.physics import statics
+
+    sc = scene(rel=rel) if rel else dataclasses.replace(scene(), gradient=None)
+    reused = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    monkeypatch.setattr(statics, "_reusable", lambda *a: None)
+    own = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    assert reused.status == own.status == "ok"
+    count = lambda st: int(st.message.split("converged with ")[1].split()[0])   # noqa: E731
+    assert count(own) - 2 <= count(reused) < count(own)
+    for key in ("theta_left_rad", "theta_right_rad", "delta_theta_rad"):
+        est = reused.error_estimate[key] if key != "delta_theta_rad" or rel else 1e-12
+        assert abs(getattr(reused, key) - getattr(own, key)) < 1e-2 * est
+
+
 @pytest.mark.parametrize("gs, g_pa, rel, tol", [
     (0.04, 1000.0, 0.0, 1e-8),        # the paper's uniform scene
     (0.02, 10000.0, 0.4, 1e-4),       # a graded scene where d Delta*/d ln R = -5.9 rad
