@@ -158,7 +158,7 @@ def _subtract_product_singularities(x, s, parts: SingularParts, sampled_u, sampl
     from .surface import _shapes
 
     r = parts.half_width
-    box, c = (parts.box0, parts.box1), []
+    box = (parts.box0, parts.box1)
     t_hat = np.zeros(s.size, dtype=complex)
     n_hat = np.zeros(s.size, dtype=complex)
     for side, (x0, mu_slope, ku, kw) in enumerate(zip((-r, r), slope_lr, parts.u_lines,
