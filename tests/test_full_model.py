@@ -173,7 +173,7 @@ def test_the_load_basis_cache_is_bounded_and_changes_no_result(monkeypatch):
 def test_the_krylov_tolerance_costs_delta_theta_far_less_than_its_estimate(
         monkeypatch, prop, g_pa, rel, tol):
     """The full models' GMRES stops at a residual tied to the tolerance (``solver_tolerance``:
-    1e-5 x it for the surface energy, 1e-3 x for the modulus) and starts each basis from the
+    1e-6 x it for the surface energy, 1e-4 x for the modulus) and starts each basis from the
     Lagrange polynomial of the nearby ones (``starts.start_from_history``).  Against the same
     equilibrium solved 100x tighter, a converged reference for the Krylov part: Delta theta
     moves by less than 1e-2 of its error estimate (measured 1e-4 at 60 % of 40 mN/m, 5e-5 at

@@ -31,7 +31,7 @@ from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
                            full_modulus_corrections)
 from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
                            solve_full_tension, solve_full_tension_many)
-from .loads import ContactLoads
+from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
 from .stiffness import stiffness_first_order
 from .stiffness_moving import moving_stiffness_first_order
@@ -405,7 +405,10 @@ class GradedModulus(Substrate):
         # Delta theta moves by 5e-5 of its error estimate at 90 % of 10 kPa (tolerance 1e-3)
         # and 3e-3 at 50 % of 5 kPa (1e-4); 1e-2 of it moved Delta theta by 0.1-0.15 of the
         # estimate.  (Was 1e-5 x tolerance: ~8 more GMRES iterations per basis at 90 %.)
-        return max(1e-12, min(1e-6, 1e-3 * tolerance))
+        # With the O(a^2) s^-4 tail (``_second_order_tail``) the estimate at 90 % of 10 kPa
+        # fell 20x and 1e-3 x tolerance moved Delta theta by 5.4e-2 of it: now 1e-4 x
+        # tolerance (13.6 s against 11.8 s there; 2.9-3.7 s against 2.9-3.5 s at 50 % of 5 kPa)
+        return max(1e-13, min(1e-7, 1e-4 * tolerance))
 
     def respond(self, g, nd, loads, *, rheology=None, shift=0.0, volume=False, work_check=True,
                 warm=None, solver_tol=1e-13):
@@ -460,6 +463,9 @@ class GradedModulus(Substrate):
             u_hat[:kc] += corr.delta_u
             w_hat[:kc] += corr.delta_w
             moduli = tuple(float(1.0 + a * v) for v in shifted(np.array([-g.r, g.r])))
+            tu, tw = _second_order_tail(g, loads, nd, moduli, kc)
+            u_hat += tu
+            w_hat += tw
             parts = SingularParts.from_local_tensions(loads, (nd.sigma, nd.sigma), nd.k2,
                                                       g.p_normal, g.p_tangential, moduli)
             e_el = elastic_energy_modulus(g.ds, g.s, t_hat, n_hat, u_hat, w_hat, nd.sigma,
@@ -506,6 +512,9 @@ class GradedModulus(Substrate):
             kc = corr.delta_u.size
             u_hat[:kc] += corr.delta_u
             w_hat[:kc] += corr.delta_w
+            tu, tw = _second_order_tail(g, ld, nd, moduli, kc)
+            u_hat += tu
+            w_hat += tw
             parts = SingularParts.from_local_tensions(ld, (nd.sigma, nd.sigma), nd.k2,
                                                       g.p_normal, g.p_tangential, moduli)
             items.append((ld, t_hat, n_hat, u_hat, w_hat, parts))
@@ -520,6 +529,34 @@ class GradedModulus(Substrate):
                                                [c[4] for c in combos], nd.sigma, nd.kappa,
                                                [c[5] for c in combos], moduli, g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma, corrs[0].iterations)
+
+
+def _second_order_tail(g: GridSetup, ld: ContactLoads, nd, moduli, kc: int):
+    """The full modulus model's s^-4 term beyond the correction's ``kc`` modes, (u^, w^).
+
+    Next to a line the layer answers as a half-space of the local modulus G_l: the s^-4
+    coefficient of the response is A q_l^2, q_l = 2 G_l / sigma (kappa for u), quadratic in
+    G_l.  The first-order field (every mode of the grid) carries its O(a) part, the correction
+    beyond first order lives on the first ``kc`` modes only (the grid with 1/MODULUS_COARSENING
+    of the points): above them the O(a^2) part A (q_l - q)^2 was missing, an |xi|^3
+    singularity cut at the correction's Nyquist wavenumber (third order in dx with a constant
+    MODULUS_COARSENING^3 = 64 times the full grid's).  Here it is added in the kinks' form,
+    A (q_l - q)^2 / (s^2 + p^2)^2 e^{-isx_l}, so the field's s^-4 term is exact at every mode
+    (measured at 50 % of 5 kPa, fixed angles: energy differences between grids 2.3e-6 ...
+    3.6e-8 on 4096 ... 16384 points before, 5.0e-7 ... 5.5e-9 with it; Delta theta at
+    tolerance 1e-3 2.4e-5 deg off instead of 9.5e-5)."""
+    du = np.zeros(g.s.size, dtype=complex)
+    dw = np.zeros(g.s.size, dtype=complex)
+    s = g.s[kc:]
+    for x0, c_n, c_t, mod in ((-g.r, ld.n_left, ld.f_left, moduli[0]),
+                              (g.r, ld.n_right, -ld.f_right, moduli[1])):
+        phase = line_phases(g.s, x0)[0][kc:]
+        for c, tension, p, out in ((c_n, nd.sigma, g.p_normal, dw),
+                                   (c_t, nd.kappa, g.p_tangential, du)):
+            dq = 2.0 * (mod - 1.0) / tension
+            r2 = s * s + p * p
+            out[kc:] += phase * (c / tension) * dq * dq / (r2 * r2)
+    return du, dw
 
 
 def substrate_of(graded) -> Substrate:
