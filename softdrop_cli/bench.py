@@ -376,16 +376,21 @@ def paper_procedure_equilibrium(scene, n: int = 2**14, domain_h: float = 40.0, n
     return float(res.x[0]), float(res.x[1]), int(res.nfev)
 
 
-def _cold_equilibrium(scene, **kw):
+def _cold_equilibrium(scene, repeats: int = 1, **kw):
     """``solve_equilibrium`` counting everything a call costs in a running process: FFT plans
-    dropped first (they are built again), resolution, the search and the error estimates."""
+    dropped first (they are built again), resolution, the search and the error estimates.
+    With ``repeats`` > 1 the best of that many such calls (the machine's noise only adds: a
+    0.1 s solve measured 0.080 s and 0.131 s in two runs of the same bench)."""
     from .numerics.fft import clear_cache
     from .physics.statics import solve_equilibrium
 
-    clear_cache()
-    t0 = time.perf_counter()
-    st = solve_equilibrium(scene, **kw)
-    return st, time.perf_counter() - t0
+    best = math.inf
+    for _ in range(repeats):
+        clear_cache()
+        t0 = time.perf_counter()
+        st = solve_equilibrium(scene, **kw)
+        best = min(best, time.perf_counter() - t0)
+    return st, best
 
 
 @register("models")
@@ -395,7 +400,8 @@ def bench_models(*, quick: bool = False) -> list[Row]:
     'paper procedure': numpy FFT N = 2^14, z-quadrature energy, Nelder-Mead (written plainly,
     ``paper_procedure_equilibrium``) on the uniform paper scene; 'uniform 1e-6' our uniform
     equilibrium at tolerance 1e-6, everything a call costs (plans rebuilt); 'time x' is the
-    paper procedure's time over ours (target >= 40).  'surface energy 60 %': the full model at
+    paper procedure's time over ours (target >= 40); each the best of three calls (one with
+    ``quick``).  'surface energy 60 %': the full model at
     60 % of 40 mN/m on 1 kPa, tolerance 1e-6 (Delta theta to ~1e-5 deg), 'time x' over the
     uniform equilibrium at the same tolerance (target <= 3).  Errors against tolerance-1e-8
     (uniform: 1e-10) references; est = the solver's own estimate.
@@ -406,11 +412,14 @@ def bench_models(*, quick: bool = False) -> list[Row]:
 
     uniform = StaticScene(50e-6, 1000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064)
     rows = []
+    repeats = 1 if quick else 3          # best of three calls each, the paper's procedure too
     ref_u, _ = _cold_equilibrium(uniform, tolerance=1e-10)
-    t0 = time.perf_counter()
-    tl, tr, nfev = paper_procedure_equilibrium(uniform)
-    t_paper = time.perf_counter() - t0
-    ours, t_ours = _cold_equilibrium(uniform, tolerance=1e-6)
+    t_paper = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        tl, tr, nfev = paper_procedure_equilibrium(uniform)
+        t_paper = min(t_paper, time.perf_counter() - t0)
+    ours, t_ours = _cold_equilibrium(uniform, repeats, tolerance=1e-6)
     rows.append({"what": "paper procedure (uniform)", "time_s": t_paper, "evaluations": nfev,
                  "err_deg": abs(math.degrees(tl - ref_u.theta_left_rad)), "est_deg": "",
                  "time x": 1.0})
@@ -420,7 +429,7 @@ def bench_models(*, quick: bool = False) -> list[Row]:
                  "time x": t_paper / t_ours})
     graded = dataclasses.replace(uniform, gradient=Gradient("surface_energy", 0.024, 50e-6))
     ref_g, _ = _cold_equilibrium(graded, tolerance=1e-8, gradient_model="full")
-    full, t_full = _cold_equilibrium(graded, tolerance=1e-6, gradient_model="full")
+    full, t_full = _cold_equilibrium(graded, repeats, tolerance=1e-6, gradient_model="full")
     rows.append({"what": "surface energy 60 % full 1e-6", "time_s": t_full,
                  "evaluations": full.n_evaluations,
                  "err_deg": abs(math.degrees(full.delta_theta_rad - ref_g.delta_theta_rad)),
