@@ -376,6 +376,18 @@ class GradedTension(Substrate):
                              fourth_order=self.full_fourth_order)
 
 
+#: the full modulus model's grid rule (``numerics.resolution``): third order, with the error
+#: constant 0.125 instead of the third-order rule's 0.5 (dx 1.59x larger).  With the O(a^2)
+#: s^-4 tail (``_second_order_tail``) its errors on the rule's grid were 4x below what the
+#: rule was calibrated for (50 % of 5 kPa, tolerance 1e-3: Delta theta 2.4e-5 deg off on 4096
+#: points).  Measured with 0.125, against finite elements or tolerance-1e-4 solves of the
+#: rule of before: 50 % of 5 kPa 9e-6 deg off (estimate 3.1e-4) on 2048 points in 2.1 s
+#: instead of 3.0 s; 90 % of 10 kPa 7.0e-5 (3.9e-4); 95 % of 5 kPa 1.7e-4 (7.3e-4) at
+#: tolerance 1e-3 and 5e-6 (2.9e-5) at 1e-4; 60 % of 10 kPa on 20 mN/m 7.0e-5 (7.9e-4);
+#: -40 % tanh on 2 kPa 6.9e-5 (2.3e-3) and 3.6e-5 (6.1e-5) at 1e-4 (docs/method.md 10)
+MODULUS_THIRD_ORDER = (3.0, 0.125)
+
+
 @dataclass(frozen=True)
 class GradedModulus(Substrate):
     """G(x) = G (1 + amplitude g~(x)) (nondimensional amplitude, in units of the mean G);
@@ -397,6 +409,14 @@ class GradedModulus(Substrate):
         # the z nodes of the modulus solvers: measured 205 KB per point (first order, 3072
         # points, 38 nodes) and 45 KB (full, 12288 points; its correction on a 4x coarser grid)
         return (64 if self.model == "full" else 300) * 1024
+
+    @property
+    def convergence(self):
+        """The full model: third order in dx with a quarter of the third-order rule's error
+        constant (``MODULUS_THIRD_ORDER``); first order: the fourth-order rule."""
+        if self.model == "full" and self.amplitude != 0.0:
+            return MODULUS_THIRD_ORDER
+        return Substrate.convergence.fget(self)
 
     def solver_tolerance(self, tolerance):
         # the bases' energies enter the R model through differences over 1e-3 R, so the
