@@ -91,13 +91,15 @@ def test_clapeyron_uniform_layer():
 @pytest.mark.slow
 def test_clapeyron_full_modulus_model():
     """30 % modulus gradient on 5 kPa, full model (a symmetric operator: Clapeyron exact).
-    Measured: 1.6e-5 (fine), 1.06e-4 (half the points) at tolerance 1e-4; 2.1e-6 at 1e-5,
-    2.4e-7 at 1e-6."""
+    Measured with the O(a^2) s^-4 tail (method.md 10), fine / half / quarter the points:
+    -9.5e-7, -3.4e-6, 1.1e-4 at tolerance 1e-4 (pre-asymptotic: ratio 3.6); -7.7e-8,
+    -7.9e-7, -3.5e-6 at 1e-5 (ratio 10.3); -4.5e-9, -6.1e-8, -6.4e-7 at 1e-6 (13.6, 10.6:
+    third order).  Asserted at 1e-5: below 5e-7 and falling at least at second order."""
     scene = dataclasses.replace(PAPER, shear_modulus_Pa=5000.0,
                                 gradient=Gradient("shear_modulus", 1500.0, 50e-6))
-    fine = clapeyron_defect(scene, "full", 1e-4)
-    coarse = clapeyron_defect(scene, "full", 1e-4, grid_level=1)
-    assert abs(fine) < 5e-5
+    fine = clapeyron_defect(scene, "full", 1e-5)
+    coarse = clapeyron_defect(scene, "full", 1e-5, grid_level=1)
+    assert abs(fine) < 5e-7
     assert abs(coarse) / abs(fine) > 4.0
 
 
