@@ -406,6 +406,23 @@ def test_free_energy_reports_its_saddle_and_its_missing_minimum():
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_free_energy_on_a_graded_modulus_is_unstable_not_a_failure(sign):
+    """10 % of 5 kPa (the functionals figure's stiffness grid): F has no minimum in the
+    asymmetry, so the R search's curve minima run off with R.  Before the search's steps were
+    held inside its trusted window it walked to R = -0.067 h by ever longer steps and failed
+    in GMRES on a load basis of negative width (residual 6e9); now: status "unstable" with
+    the saddle's negative curvature at the start, and the R where the asymmetry ran away."""
+    sc = dataclasses.replace(PAPER, shear_modulus_Pa=5000.0, energy_functional="free_energy",
+                             gradient=Gradient("shear_modulus", sign * 500.0, 50e-6))
+    st = solve_equilibrium(sc, tolerance=1e-3, gradient_model="full")
+    assert st.status == "unstable", st.message
+    assert "curves down along the asymmetry" in st.message
+    assert "no minimum in the asymmetry at R = " in st.message
+    r_away = float(re.search(r"no minimum in the asymmetry at R = (\S+) h", st.message).group(1))
+    assert 0.0 < r_away < 0.7
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_free_energy_edge_state_on_a_steep_gradient_is_unstable(sign):
     """60 % in gamma_s on 1 kPa (a = 24 mN/m, L = 50 um), full model: before the guard the search
     ran along the asymmetry to the edge of the droplet states (theta = 4.32, 173.81 deg,

@@ -614,13 +614,20 @@ def _model_minimum(nd: Nondim, pts, window=None):
         downhill = -1
     elif rs[best] == rs.max():
         downhill = 1
+    # a step by the spread stays inside the trusted window too: a search whose samples spread
+    # as it walks (the free energy on a graded modulus, which has no minimum in the
+    # asymmetry: its curve minima ran off with R) walked to R < 0 by ever longer steps and
+    # failed in GMRES on a load basis of negative width
+    def by_spread():
+        return float(min(max(rs[best] + downhill * spread, lo), hi))
+
     if s_lo * s_hi > 0:
         go = -1 if s_lo > 0 else 1             # E*(R) still falling towards that end
         if downhill and go != downhill:
-            return rs[best] + downhill * spread
+            return by_spread()
         return lo if go < 0 else hi
     if s_lo > 0 > s_hi:                        # the model's stationary point is a maximum
-        return rs[best] + downhill * spread   # the best sample itself when it is inside
+        return by_spread()                     # the best sample itself when it is inside
     return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
 
 
