@@ -446,7 +446,10 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
     """The full stiffness model at 50 % of 5 kPa against the finite-element solution of the
     same problem (tests/fe_reference.py, a test dependency) at the mesh level that reaches
     ~1e-4 deg: 'time x' is the FE's time over ours (target >= 5).  Errors against the
-    converged FE value."""
+    converged FE value.  Without ``quick`` a last row solves at tolerance 1e-5, the loosest
+    whose own Delta theta *estimate* is below 1e-4 deg (2.5e-4 at 1e-4, 3.1e-4 at 1e-3,
+    measured at a0c0c87): its 'time x' is the finer FE level's time over its own, the
+    comparison at equal certified accuracy."""
     import math
     import sys
     from pathlib import Path
@@ -481,6 +484,13 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
                      "evaluations": fe.n_fe_solves,
                      "err_deg": abs(math.degrees(fe.delta_theta_rad) - FE_STIFFNESS_50),
                      "est_deg": "", "time x": t_fe / t_ours})
+    if not quick:
+        fine, t_fine = _cold_equilibrium(scene, tolerance=1e-5, gradient_model="full")
+        rows.append({"what": "stiffness 50 % full 1e-5", "time_s": t_fine,
+                     "evaluations": fine.n_evaluations,
+                     "err_deg": abs(math.degrees(fine.delta_theta_rad) - FE_STIFFNESS_50),
+                     "est_deg": math.degrees(fine.error_estimate["delta_theta_rad"]),
+                     "time x": t_fe / t_fine})
     return rows
 
 
