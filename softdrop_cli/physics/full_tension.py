@@ -155,7 +155,7 @@ def _subtract_product_singularities(x, s, parts: SingularParts, sampled_u, sampl
                                     beta: float, k2: float, cache):
     """Take the leading singular parts of the sampled (g~ - l) f out of ``sampled_u``,
     ``sampled_w`` (in place) and return their transforms (T^, N^) (``tension_product``)."""
-    from .surface import _shapes
+    from .surface import _kink_denominators, _shapes
 
     r = parts.half_width
     box = (parts.box0, parts.box1)
@@ -177,8 +177,8 @@ def _subtract_product_singularities(x, s, parts: SingularParts, sampled_u, sampl
                 continue
             sh = _shapes(x, x0, p, cache)
             target[sh[0]] -= lin * sh[4] + jump * sh[1]
-            r2 = s * s + p * p
-            spec = phase * (lin * (-1j * np.pi) * s / (r2 * np.sqrt(r2)) + jump / r2)
+            inv1, inv3, _ = _kink_denominators(s, p)     # memoised per grid and width
+            spec = phase * (lin * (-1j * np.pi) * s * inv3 + jump * inv1)
             if target is sampled_w:
                 n_hat += spec
             else:

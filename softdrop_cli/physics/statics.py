@@ -581,8 +581,8 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
 
 def _model_minimum(nd: Nondim, pts, window=None):
     """Minimise L(R) + P(R), P the polynomial through the points' D = E* - L (degree
-    len(pts) - 1 <= 3): the liquid part exactly, the layer's part interpolated.  None when the model has no minimum near the
-    points.  ``window`` = (lo, hi): where the model is trusted (default: within a factor 1.3
+    len(pts) - 1 <= 3): the liquid part exactly, the layer's part interpolated.  None when the
+    model has no minimum near the points.  ``window`` = (lo, hi): where the model is trusted (default: within a factor 1.3
     of the points)."""
     rs = np.array([p[0] for p in pts])
     ds_ = np.array([p[1] for p in pts])
