@@ -224,3 +224,78 @@ def test_the_speed_root_finder_says_when_it_fails():
                     max_evaluations=5)
     with pytest.raises(ValueError, match="does not bracket"):
         secant_root(lambda x: x * x + 1.0, -1.0, 1.0, xtol=1e-10)
+
+
+def test_log_gauss_integral_against_closed_forms():
+    """The tails' quadrature (composite Gauss-Legendre in log s, panels doubled to 1e-12):
+    power laws over five decades, a smooth and a sharp crossover (poles pi/12 off the real
+    log s axis: only the doubled panels resolve it), and an integrand that cancels (no stall)."""
+    from softdrop_cli.physics.energy import log_gauss_integral
+
+    c = 100.0
+
+    def fun(s):
+        return np.stack([s**-2.5, 1.0 / (s * (1.0 + s * s)), 1.0 / (s * (1.0 + (s / c) ** 12)),
+                         np.sin(np.log(s)) / s])
+
+    def sharp(s):
+        return math.log(s) - math.log1p((s / c) ** 12) / 12.0
+
+    a, b = 1.0, math.exp(4 * math.pi)          # four whole periods of sin(log s)
+    got = log_gauss_integral(fun, a, b)
+    want = [(1.0 - b**-1.5) / 1.5, 0.5 * math.log(2.0 * b * b / (1.0 + b * b)),
+            sharp(b) - sharp(a), 0.0]
+    assert got[:3] == pytest.approx(want[:3], rel=1e-12)
+    assert abs(got[3]) < 1e-12
+
+
+@pytest.mark.parametrize("local", [False, True])
+def test_dynamic_tails_match_adaptive_quadrature(local):
+    """The tails beyond the last mode (storage, drag) against scipy's adaptive quad of the same
+    half-space densities to 1e-12 (the method the vectorised rule replaced), on a slow and a
+    fast droplet: agreement to 1e-10 relative."""
+    from scipy.integrate import quad
+
+    from softdrop_cli.physics import energy
+    from softdrop_cli.physics.loads import ContactLoads
+
+    loads = ContactLoads.from_angles(*THETA, ND.gamma, ND.gamma / 5.0, 5.0)
+    loads = dataclasses.replace(loads, box_slope=0.02)
+    sigma, kappa, s_last, ds = ND.sigma, ND.kappa, 400.0, 0.05
+    tensions = (sigma, 1.4 * sigma)
+    for tau in (1e-6, 3.0):
+        if local:
+            got = energy.dynamic_tails_local(loads, s_last, ds, tensions, 1.0, tau, N)
+            dens = lambda s: energy._dynamic_half_space_lines(np.atleast_1d(s), loads, tensions,
+                                                              1.0, tau, N)
+            amp = ((loads.f_left**2 / tensions[0]**2 + loads.f_right**2 / tensions[1]**2)
+                   + (loads.n_left**2 / tensions[0]**2 + loads.n_right**2 / tensions[1]**2))
+        else:
+            got = energy.dynamic_tails(loads, s_last, ds, sigma, kappa, tau, N)
+            dens = lambda s: energy._dynamic_half_space(np.atleast_1d(s), loads, sigma, kappa,
+                                                        tau, N)
+            amp = ((loads.f_left**2 + loads.f_right**2) / kappa**2
+                   + (loads.n_left**2 + loads.n_right**2) / sigma**2)
+        amp *= tau**N / math.pi
+        s0 = s_last + 0.5 * ds
+        far = 1e8 * s0
+        for k, (weight, tail) in enumerate(((lambda s, g: np.real(g), (2.0 - N, math.cos)),
+                                            (lambda s, g: -s * np.imag(g), (1.0 - N, math.sin)))):
+            def smooth(t):
+                sm, _, g = dens(math.exp(t))
+                return float((weight(np.atleast_1d(math.exp(t)), g) * sm)[0]) * math.exp(t)
+
+            ref = quad(smooth, math.log(s0), math.log(far), epsabs=0.0, epsrel=1e-12,
+                       limit=400)[0]
+            ref += amp * tail[1](0.5 * math.pi * N) * far ** (-tail[0]) / tail[0]
+            # the oscillating and end terms are the same closed expressions in both
+            om = 2.0 * loads.half_width
+            x = np.array([s0 + 0.5 * math.pi / om])
+            sm, full, g = dens(x)
+            ref += float((weight(x, g) * (full - sm))[0]) / om
+            eps = 1e-3 * s0
+            x = np.array([s0 - eps, s0 + eps])
+            sm, full, g = dens(x)
+            f = weight(x, g) * full
+            ref += ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps)
+            assert got[k] == pytest.approx(ref, rel=1e-10)

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import functools
 
+import math
+
 import numpy as np
 
 from .loads import ContactLoads
@@ -311,39 +313,64 @@ def dynamic_tails(loads: ContactLoads, s_last: float, ds: float, sigma, kappa, t
     return _integrated_tails(dens, amp, s0, ds, exponent, loads.half_width)
 
 
+def log_gauss_integral(fun, a: float, b: float, *, rtol: float = 1e-12, panels: int = 8,
+                       max_panels: int = 4096):
+    """∫_a^b fun(s) ds (0 < a < b) for integrands smooth in t = log s, several at once:
+    ``fun(s) -> array (m, len(s))`` of m integrands.  Composite Gauss-Legendre (20 nodes a
+    panel, equal panels in log s), the panels doubled until two levels agree to ``rtol`` of
+    each integrand's L1 norm (no stall on an integral that cancels); every level is one vectorised evaluation of ``fun`` (the
+    adaptive scalar quadrature it replaces spent ~60 us a call in Python).  Returns the m
+    integrals of the finer level."""
+    nodes, weights = np.polynomial.legendre.leggauss(20)
+    ta, tb = math.log(a), math.log(b)
+
+    def level(m):
+        edges = np.linspace(ta, tb, m + 1)
+        half = 0.5 * (edges[1] - edges[0])
+        t = (0.5 * (edges[:-1] + edges[1:])[:, None] + half * nodes[None, :]).ravel()
+        s = np.exp(t)
+        vals = (np.atleast_2d(fun(s)) * s).reshape(-1, m, nodes.size)
+        return half * (vals @ weights).sum(axis=1), half * (np.abs(vals) @ weights).sum(axis=1)
+
+    prev, _ = level(panels)
+    while True:
+        panels *= 2
+        cur, norm = level(panels)
+        if np.all(np.abs(cur - prev) <= rtol * norm):
+            return cur
+        if panels >= max_panels:
+            raise RuntimeError(f"log_gauss_integral: no agreement to {rtol:g} with "
+                               f"{panels} panels (differences {np.abs(cur - prev)})")
+        prev = cur
+
+
 def _integrated_tails(dens, amp, s0: float, ds: float, exponent: float, half_width: float):
     """(storage, drag) tails from ``s0`` of a half-space density ``dens(s) -> (non-oscillating
     part, full density, g/G)``: storage weight Re(g/G), drag weight -s Im(g/G).  The
-    non-oscillating parts by adaptive quadrature in log s to 1e8 s0 and in closed form beyond
-    (``amp``: the far-field D s^3 tau^n; the storage integrand -> amp cos(n pi/2) s^(n-3), the
-    drag's -> amp sin(n pi/2) s^(n-2)), the oscillating parts (frequency 2R) by their leading
-    asymptotics, plus the trapezoid end term (ds^2/24) f'."""
-    from scipy.integrate import quad
-
-    weights = (lambda s, g: np.real(g), lambda s, g: -s * np.imag(g))
+    non-oscillating parts by composite Gauss-Legendre in log s to 1e8 s0 (``log_gauss_integral``,
+    to 1e-12 relative) and in closed form beyond (``amp``: the far-field D s^3 tau^n; the
+    storage integrand -> amp cos(n pi/2) s^(n-3), the drag's -> amp sin(n pi/2) s^(n-2)), the
+    oscillating parts (frequency 2R) by their leading asymptotics, plus the trapezoid end
+    term (ds^2/24) f'."""
     s_far = 1e8 * s0
-    far = (amp * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
-           amp * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent))
-    out = []
+    far = np.array([
+        amp * np.cos(0.5 * np.pi * exponent) * s_far ** (exponent - 2.0) / (2.0 - exponent),
+        amp * np.sin(0.5 * np.pi * exponent) * s_far ** (exponent - 1.0) / (1.0 - exponent)])
+
+    def weighted(s):                  # (storage, drag) weights on (smooth, full - smooth)
+        sm, full, g = dens(np.atleast_1d(s))
+        w = np.stack([np.real(g), -s * np.imag(g)])
+        return w * sm, w * (full - sm)
+
+    smooth_part = log_gauss_integral(lambda s: weighted(s)[0], s0, s_far) + far
+    # ∫ A cos(om s + phi) ~ -A sin(om s0 + phi)/om = (value a quarter period later)/om
+    om = 2.0 * half_width
+    osc_part = weighted(np.array([s0 + 0.5 * np.pi / om]))[1][:, 0] / om
     eps = 1e-3 * s0
-    for wfun, far_part in zip(weights, far):
-        def smooth_w(s):
-            sm, _, g = dens(np.atleast_1d(s))
-            return float((wfun(np.atleast_1d(s), g) * sm)[0])
-
-        def osc_w(s):
-            sm, full, g = dens(np.atleast_1d(s))
-            return wfun(np.atleast_1d(s), g) * (full - sm)
-
-        # in t = log s the slowly decaying power laws are smooth and well-behaved for quad
-        smooth_part = quad(lambda t: smooth_w(np.exp(t)) * np.exp(t), np.log(s0), np.log(s_far),
-                           epsabs=0.0, epsrel=1e-12, limit=400)[0] + far_part
-        # ∫ A cos(om s + phi) ~ -A sin(om s0 + phi)/om = (value a quarter period later)/om
-        om = 2.0 * half_width
-        osc_part = osc_w(s0 + 0.5 * np.pi / om)[0] / om
-        f = np.array([smooth_w(s0 - eps) + osc_w(s0 - eps)[0], smooth_w(s0 + eps) + osc_w(s0 + eps)[0]])
-        out.append(smooth_part + osc_part + ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps))
-    return tuple(out)
+    sm, osc = weighted(np.array([s0 - eps, s0 + eps]))
+    f = sm + osc
+    end = ds * ds / 24.0 * (f[:, 1] - f[:, 0]) / (2.0 * eps)
+    return tuple(float(x) for x in smooth_part + osc_part + end)
 
 
 def travelling_energy_and_drag(s, t_hat, n_hat, u_hat, w_hat, modulus, loads: ContactLoads,
