@@ -55,6 +55,7 @@ SOLVER_SRC  := $(wildcard softdrop_cli/physics/*.py softdrop_cli/numerics/*.py)
 $(OUT)/.solver-stamp: $(SOLVER_SRC) | $(STAMP)
 	mkdir -p $(OUT)
 	rm -f $(OUT)/fig_*.h5 $(OUT)/fig_*.h5.journal $(OUT)/bench.h5
+	rm -rf $(STATIC_CACHE)
 	touch $@
 
 $(OUT)/bench.h5: $(OUT)/.solver-stamp softdrop_cli/bench.py
@@ -66,7 +67,10 @@ $(OUT)/bench.h5: $(OUT)/.solver-stamp softdrop_cli/bench.py
 # (FORCE): --resume makes a rerun cheap and --retry-failed retries points recorded as failed.
 # exit 1 = some points failed or not available (recorded, shown as such); 2 = bad input: stop
 FIGURE_JOBS ?= 2
-SWEEP_ARGS  := --resume --retry-failed --checkpoint-every 30 --workers 1
+# the velocity grids share their resting states (static equilibrium + driving force) through
+# STATIC_CACHE: the paper-dissipation grids re-use those of the full-dissipation ones
+STATIC_CACHE := $(OUT)/static-cache
+SWEEP_ARGS  := --resume --retry-failed --checkpoint-every 30 --workers 1 --static-cache $(STATIC_CACHE)
 GRID_H5     := $(patsubst configs/%.toml,$(OUT)/%.h5,$(GRIDS))
 RIDGE_H5    := $(patsubst configs/%.toml,$(OUT)/%.h5,$(RIDGES))
 FUNCTIONAL_H5 := $(foreach e,$(FUNCTIONALS),$(patsubst configs/%.toml,$(OUT)/%_$(e).h5,$(FUNCTIONAL_GRIDS)))
@@ -90,6 +94,10 @@ $(foreach e,$(FUNCTIONALS),$(eval $(call functional_rule,$(e))))
 # longest first (make -j starts prerequisites in this order): the velocity, threshold and
 # asymmetry grids, then the rest
 LONG_H5 := $(foreach k,velplots threshold dalpha,$(filter $(OUT)/fig_$(k)%,$(GRID_H5)))
+# a paper-dissipation velocity grid after its full-dissipation twin: same resting states, read
+# from STATIC_CACHE instead of solved again (its moving solves remain)
+$(OUT)/fig_velplots_stiffness_paper.h5: | $(OUT)/fig_velplots_stiffness.h5
+$(OUT)/fig_velplots_surface_energy_paper.h5: | $(OUT)/fig_velplots_surface_energy.h5
 # the benchmarks (one core, ~1 min) run in the same pool, after the longest sweeps have started
 figure-results: $(LONG_H5) $(OUT)/bench.h5 $(filter-out $(LONG_H5),$(GRID_H5)) $(FUNCTIONAL_H5) $(RIDGE_H5)
 
@@ -102,4 +110,4 @@ figures: venv $(OUT)/.solver-stamp
 
 # discard every computed figure result (the next make figures computes everything again)
 figures-clean:
-	rm -rf $(OUT)/fig_*.h5 $(OUT)/fig_*.h5.journal $(OUT)/bench.h5 $(OUT)/.solver-stamp
+	rm -rf $(OUT)/fig_*.h5 $(OUT)/fig_*.h5.journal $(OUT)/bench.h5 $(OUT)/.solver-stamp $(STATIC_CACHE)

@@ -304,7 +304,8 @@ def threshold(scene: Scene, *, threshold_deg: float | None = None,
 
 
 def velocity(scene: Scene, *, numerics: Numerics | None = None,
-             energy: str | None = None) -> VelocityRecord:
+             energy: str | None = None,
+             static_cache: "str | os.PathLike | Any | None" = None) -> VelocityRecord:
     """The steady droplet speed on the power-law viscoelastic layer.
 
     Parameters
@@ -315,6 +316,10 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None,
     numerics : Numerics, optional
         ``gradient_model`` chooses the model of the moving droplet and its static state
         ("auto" by default); a first-order result carries its ``model_error_estimate``.
+    static_cache : str, path-like or softdrop_cli.io.static_cache.StaticCache, optional
+        A directory of resting states (the static equilibrium and its driving force, which do
+        not depend on t_v, n, the dissipation or the threshold): read when it holds this
+        scene's, written when not (``softdrop velocity/sweep --static-cache``).
 
     Returns
     -------
@@ -329,13 +334,42 @@ def velocity(scene: Scene, *, numerics: Numerics | None = None,
     require_gradient(scene)
     n = scene.numerics
     with _collecting() as found:
-        res = droplet_velocity(scene.static_scene(),
+        static = scene.static_scene()
+        rest, cached = (_cached_resting_state(static_cache, static, n)
+                        if static_cache is not None else (None, False))
+        res = droplet_velocity(static,
                                relaxation_time_s=scene.viscoelastic.relaxation_time_s,
                                exponent=scene.viscoelastic.exponent,
                                threshold_deg=scene.motion.threshold_deg,
                                dissipation=scene.motion.dissipation, tolerance=n.tolerance,
-                               fft_options=n.fft_options(), gradient_model=n.gradient_model)
+                               fft_options=n.fft_options(), gradient_model=n.gradient_model,
+                               rest=rest)
+    if cached:
+        res.message += "; static equilibrium and driving force read from the static cache"
     return VelocityRecord(res, scene, found)
+
+
+def _cached_resting_state(cache: Any, static: Any, n: Numerics) -> Any:
+    """(resting state, read from the cache?): the scene's resting state from ``cache`` (a
+    directory or a StaticCache), computed and stored when missing; (None, False) when the
+    model cannot be resolved (the velocity then reports why)."""
+    from softdrop_cli.io.static_cache import StaticCache
+    from softdrop_cli.physics.dynamics import resting_state
+    from softdrop_cli.physics.statics import resolve_gradient_model
+
+    store = cache if isinstance(cache, StaticCache) else StaticCache(cache)
+    try:
+        model = resolve_gradient_model(static, n.gradient_model, n.tolerance)
+    except ValueError:
+        return None, False
+    key = store.key(static, model=model, tolerance=n.tolerance, fft_options=n.fft_options())
+    rest = store.load(key)
+    if rest is not None and getattr(rest, "model", None) == model:
+        return rest, True
+    rest = resting_state(static, model=model, tolerance=n.tolerance, fft_options=n.fft_options())
+    if rest.state.status in ("ok", "unstable"):   # a failure is retried, never stored
+        store.save(key, rest)
+    return rest, False
 
 
 # --------------------------------------------------------------------------------------------

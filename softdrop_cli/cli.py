@@ -350,17 +350,36 @@ def asymmetry(
         raise typer.Exit(EXIT_FAILURE)
 
 
+_STATIC_CACHE_HELP = ("Directory of resting states (static equilibrium + driving force, which "
+                      "do not depend on t_v, n, the dissipation or the threshold): read when it "
+                      "holds the scene's, written when not; keyed by the scene, tolerance, model "
+                      "and the solver's source.")
+
+
+def _check_static_cache_option(directory: str) -> None:
+    from softdrop_cli.sweep.runner import SweepInputError, _check_static_cache
+
+    try:
+        _check_static_cache(directory)
+    except SweepInputError as exc:
+        _fail(str(exc), EXIT_BAD_INPUT)
+
+
 @app.command()
 def velocity(
     file: str = typer.Argument(..., metavar="FILE", help="Scene file with a [gradient] section."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
     energy: Optional[str] = typer.Option(None, "--energy", metavar="paper|free_energy|deformed_arc",
                                          help=_ENERGY_HELP),
+    static_cache: Optional[str] = typer.Option(None, "--static-cache", metavar="DIR",
+                                               help=_STATIC_CACHE_HELP),
 ) -> None:
     """Steady droplet speed on the viscoelastic layer, or its pinned / no_root status."""
     _json_begin(as_json, config_file=file)
     sc = _graded(file, energy)
-    rec = _call_solver(api.velocity, sc)
+    if static_cache is not None:
+        _check_static_cache_option(static_cache)
+    rec = _call_solver(api.velocity, sc, static_cache=static_cache)
     out = rec.to_dict()
     res = rec.raw
     lines = [f"{file}: droplet velocity ({res.dissipation_convention} dissipation)",
@@ -426,6 +445,9 @@ def sweep(
         None, "--energy", metavar="paper|free_energy|deformed_arc",
         help=_ENERGY_HELP.replace("the scene's", "the grid's") + " Recorded in the output "
              "(attribute energy_functional); a journal of another functional does not resume."),
+    static_cache: Optional[str] = typer.Option(
+        None, "--static-cache", metavar="DIR",
+        help=_STATIC_CACHE_HELP + " Velocity grids only; shared by workers and sweeps."),
 ) -> None:
     """Run a parameter grid (all points validated first) and write the results to HDF5."""
     import signal
@@ -507,7 +529,8 @@ def sweep(
                            resume=resume, force=force, fail_fast=fail_fast,
                            checkpoint_s=checkpoint_every, retry_failed=retry_failed,
                            progress=make_progress(interval_s=progress_every),
-                           scheduler_timeout=scheduler_timeout, journal_from=journal)
+                           scheduler_timeout=scheduler_timeout, journal_from=journal,
+                           static_cache=static_cache)
     except SweepInputError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
     except KeyboardInterrupt:

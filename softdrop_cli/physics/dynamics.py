@@ -73,6 +73,38 @@ class VelocityResult:
     # expansion in a neglects (included in error_estimate); zeros for the full model
 
 
+@dataclass
+class RestingState:
+    """What a velocity computes at rest, before the droplet moves: the static equilibrium of
+    the scene (``model``, the ``gradient_model_used`` of the moving droplet: the two are the
+    same model) and its driving force -dE/dX [N/m] with that force's error estimate.  It does
+    not depend on the rheology (t_v, n), the dissipation convention or the threshold, so
+    velocities that differ only in those share it (``resting_state``;
+    ``softdrop_cli.io.static_cache`` stores it between runs)."""
+
+    model: str                        # "uniform" | "first_order" | "full"
+    state: StaticState
+    driving_force_N_m: float
+    driving_force_error_N_m: float
+
+
+def resting_state(scene: StaticScene, *, model: str, tolerance: float = 1e-8,
+                  fft_options: dict | None = None) -> RestingState:
+    """The static equilibrium (no modelling error: the moving model's own) and its driving
+    force (``statics.driving_force``, whose shifted solves start from the equilibrium's
+    Krylov solutions) of ``scene`` with the model ``model`` ("uniform", "first_order" or
+    "full", as ``statics.resolve_gradient_model`` gives it)."""
+    kept: dict = {}          # the static solve's problem: its Krylov solutions start the force's
+    st = solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options,
+                           gradient_model="full" if model == "full" else "first_order",
+                           model_error=False, keep=kept)
+    force = (math.nan, math.nan)
+    if st.status == "ok":
+        force = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options,
+                              problem=kept.pop("problem", None))
+    return RestingState(model, st, float(force[0]), float(force[1]))
+
+
 def mirrored(scene: StaticScene) -> StaticScene:
     """The mirror image x -> -x: the graded part changes sign (g~ is odd)."""
     grad = scene.gradient
@@ -126,7 +158,8 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
                      threshold_deg: float = 1.8, dissipation: str = "full",
                      tolerance: float = 1e-8, fft_options: dict | None = None,
                      static: StaticState | None = None, gradient_model: str = "auto",
-                     model_error: bool = True) -> VelocityResult:
+                     model_error: bool = True, rest: RestingState | None = None
+                     ) -> VelocityResult:
     """Steady speed of the droplet (docs/model.md 9) or its pinned / no_root status.
 
     Parameters
@@ -148,6 +181,10 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         As ``statics.solve_equilibrium``: "auto" (``statics.resolve_gradient_model``) takes the
         expansion only where its truncation is two orders below the tolerance.  The static
         state is solved with the same model.
+    rest : RestingState, optional
+        The static equilibrium and driving force already computed (``resting_state`` with the
+        same scene, tolerance and the model this call resolves to); a mismatch of the model
+        is status "failed".  Replaces ``static``.
     model_error : bool
         For an explicitly requested first-order result: also solve the full model and report
         |first - full| plus the full result's own error as ``model_error_estimate`` (added to
@@ -160,6 +197,8 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         SI units; ``gradient_model_used`` says which model was solved.
     """
     t0 = time.perf_counter()
+    if rest is not None:
+        static = rest.state
     if static is not None and static.status == "ok":
         used = static.gradient_model_used
         if gradient_model not in ("auto", used):
@@ -172,16 +211,20 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         except ValueError as exc:
             return VelocityResult("failed", str(exc), math.nan, 0, math.nan, math.nan, math.nan,
                                   dissipation, {})
+    if rest is not None and rest.model != used:
+        return VelocityResult("failed", f"the given resting state is {rest.model!r} but this "
+                              f"velocity resolves to {used!r}", math.nan, 0, math.nan, math.nan,
+                              math.nan, dissipation, {}, static=rest.state)
     kwargs = dict(relaxation_time_s=relaxation_time_s, exponent=exponent,
                   threshold_deg=threshold_deg, dissipation=dissipation, tolerance=tolerance,
                   fft_options=fft_options)
-    res = _velocity_model(scene, used=used, static=static, **kwargs)
+    res = _velocity_model(scene, used=used, rest=rest, static=static, **kwargs)
     res.gradient_model_used = used
     rel = relative_variation(scene)
     reference = None
     if (used == "first_order" and gradient_model == "first_order" and model_error
             and res.status in ("moving", "pinned")):
-        reference = _velocity_model(scene, used="full", static=None, **kwargs)
+        reference = _velocity_model(scene, used="full", rest=None, static=None, **kwargs)
         res.wall_time_s = time.perf_counter() - t0
         res.n_evaluations += reference.n_evaluations
     model = {}
@@ -207,9 +250,11 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
 
 def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, exponent: float,
                     threshold_deg: float, dissipation: str, tolerance: float,
-                    fft_options: dict | None, static: StaticState | None) -> VelocityResult:
+                    fft_options: dict | None, static: StaticState | None,
+                    rest: RestingState | None) -> VelocityResult:
     """``droplet_velocity`` with the model ``used`` ("uniform", "first_order" or "full") for
-    both the static state and the moving droplet; no modelling error."""
+    both the static state and the moving droplet; no modelling error.  ``rest``: the resting
+    state already computed (else it is, from ``static`` when given)."""
     t0 = time.perf_counter()
     nan = math.nan
     model = "full" if used == "full" else "first_order"
@@ -230,15 +275,17 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     if not (math.isfinite(exponent) and 0.0 < exponent < 1.0):
         return out("failed", f"exponent = {exponent!r}: must lie in (0, 1)")
     # the static equilibrium and the moving droplet are the same model
-    kept: dict = {}          # the static solve's problem: its Krylov solutions start the force's
-    st = static or solve_equilibrium(scene, tolerance=tolerance, fft_options=fft_options,
-                                     gradient_model=model, model_error=False, keep=kept)
+    if rest is None and static is not None:
+        force = driving_force(scene, static, tolerance=tolerance, fft_options=fft_options)
+        rest = RestingState(used, static, float(force[0]), float(force[1]))
+    elif rest is None:
+        rest = resting_state(scene, model=used, tolerance=tolerance, fft_options=fft_options)
+    st = rest.state
     if st.status == "unstable":       # the functional has no resting state to start from
         return out("unstable", f"no static equilibrium to move from: {st.message}", st=st)
     if st.status != "ok":
         return out("failed", f"static equilibrium failed: {st.message}", st=st)
-    at_rest[:] = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options,
-                               problem=kept.pop("problem", None))
+    at_rest[:] = rest.driving_force_N_m, rest.driving_force_error_N_m
     dth = st.delta_theta_rad
     if abs(dth) < math.radians(threshold_deg):
         return out("pinned", f"|Delta theta| = {math.degrees(abs(dth)):.4g} deg < threshold "

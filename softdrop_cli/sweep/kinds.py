@@ -212,7 +212,8 @@ register_kind(Kind(
 def _run_velocity(point: dict[str, Any]) -> dict[str, Any]:
     from softdrop_cli import api
 
-    return api.velocity(point_scene(point)).sweep_values()
+    return api.velocity(point_scene(point),
+                        static_cache=point.get("static_cache")).sweep_values()
 
 
 register_kind(Kind(

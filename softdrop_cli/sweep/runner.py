@@ -728,14 +728,33 @@ def _check_existing(path: Path, *, resume: bool, force: bool) -> None:
                               f"recorded in {jpath.name}, or --force to start over")
 
 
+def _check_static_cache(directory: str | os.PathLike) -> None:
+    """``--static-cache DIR``: a directory that exists (or can be made) and takes a file."""
+    from softdrop_cli.io.atomic import atomic_write
+
+    where = Path(directory)
+    try:
+        where.mkdir(parents=True, exist_ok=True)
+        atomic_write(where / ".write-check", lambda tmp: tmp.write_bytes(b""), dry_run=True)
+    except OSError as exc:
+        raise SweepInputError(f"--static-cache {directory}: not a writable directory "
+                              f"({exc.strerror or exc})") from None
+
+
 def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, backend: str = "loky",
               scheduler: str | None = None, resume: bool = False, force: bool = False,
               fail_fast: bool = False, checkpoint_s: float = 60.0,
               point_fn: Callable[[dict[str, Any]], dict[str, Any]] = run_point,
               progress: Any = None, retry_failed: bool = False,
               scheduler_timeout: float | None = None,
-              journal_from: str | os.PathLike | None = None) -> SweepReport:
+              journal_from: str | os.PathLike | None = None,
+              static_cache: str | os.PathLike | None = None) -> SweepReport:
     """Run (or resume) a sweep and write its HDF5 file. See the module docstring.
+
+    ``static_cache``: a directory of resting states (``softdrop_cli.io.static_cache``) the
+    velocity points read and fill: points, sweeps and reruns that differ only in t_v, n, the
+    dissipation or the threshold solve each static equilibrium and driving force once.  It is
+    created and checked writable before any work; the other kinds ignore it.
 
     ``retry_failed`` (with ``resume``): points whose newest journal record has a failure status
     (failed, not_converged) are computed again, e.g. once a solver that was not available lands;
@@ -762,6 +781,8 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
         raise SweepInputError("--scheduler needs --backend dask")
     if workers < 1:
         raise SweepInputError(f"--workers {workers}: must be >= 1")
+    if static_cache is not None:
+        _check_static_cache(static_cache)
     events: list[str] = []
     cores = usable_cores()
     if scheduler is None and workers > cores:
@@ -932,7 +953,9 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
         stopped = False
         try:
             if todo:
-                stopped = execute(todo, grid.point, backend=be, on_result=on_result,
+                make_point = grid.point if static_cache is None else (
+                    lambda i: {**grid.point(i), "static_cache": os.fspath(static_cache)})
+                stopped = execute(todo, make_point, backend=be, on_result=on_result,
                                   on_event=lambda msg: (events.append(msg), progress.note(msg)),
                                   point_fn=point_fn)
         except KeyboardInterrupt:
