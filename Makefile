@@ -104,9 +104,18 @@ figure-results: $(LONG_H5) $(OUT)/bench.h5 $(filter-out $(LONG_H5),$(GRID_H5)) $
 figures: venv $(OUT)/.solver-stamp
 	mkdir -p $(FIGDIR)
 	$(MAKE) -j$(FIGURE_JOBS) --output-sync=target --no-print-directory figure-results
-	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)
-	$(SOFTDROP) figures $(OUT)/fig_*.h5 --energy deformed_arc --only dalpha --only velplots --out $(FIGDIR)
+	$(MAKE) -j$(FIGURE_JOBS) --output-sync=target --no-print-directory figure-drawings
 	$(SOFTDROP) report $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)/REPORT.md
+
+# the drawings, FIGURE_JOBS at a time (each reads the HDF5 files only); the report, which
+# links the figures it finds, after them
+DRAWINGS := dalpha velplots ridge work_precision
+.PHONY: figure-drawings $(addprefix draw-,$(DRAWINGS)) draw-deformed_arc
+figure-drawings: $(addprefix draw-,$(DRAWINGS)) draw-deformed_arc
+$(addprefix draw-,$(DRAWINGS)): draw-%:
+	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --only $* --out $(FIGDIR)
+draw-deformed_arc:
+	$(SOFTDROP) figures $(OUT)/fig_*.h5 --energy deformed_arc --only dalpha --only velplots --out $(FIGDIR)
 
 # discard every computed figure result (the next make figures computes everything again)
 figures-clean:

@@ -565,8 +565,12 @@ def bench_velocity_full(*, quick: bool = False) -> list[Row]:
 @register("velocity")
 def bench_velocity(*, quick: bool = False) -> list[Row]:
     """Velocity solve (surface-energy gradient, 5 % of 40 mN/m, t_v = 0.03 s, n = 2/3): time
-    against the achieved error of v (reference tolerance 1e-9) and the estimated error."""
-    return _velocity_rows(_graded_scene(0.05), 1e-9,
+    against the achieved error of v (reference tolerance 1e-9; --quick, whose rows stop at
+    1e-6, 1e-8) and the estimated error."""
+    # the reference only has to lie well below the smallest error measured: at 1e-8 its
+    # estimate is 7.9e-7 relative (5e-7 from the 1e-9 solve), 16x below the 1.3e-5 error of
+    # the 1e-6 row, in 6 s instead of 16 s
+    return _velocity_rows(_graded_scene(0.05), 1e-8 if quick else 1e-9,
                           [1e-4, 1e-6] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8])
 
 
