@@ -104,6 +104,40 @@ def test_no_threshold_in_range_is_a_status_not_a_nan():
     assert math.isnan(res.threshold_amplitude)
 
 
+def _peaked_asymmetry(monkeypatch, peak_deg):
+    """The threshold search on a stand-in solver whose asymmetry rises and falls with a,
+    Delta theta(rho) = 16 peak rho^2 (1 - rho)^2 (rho = a / mean; maximum ``peak_deg`` at
+    rho = 1/2), as the full modulus model's does: the linear guess from 1 % lands beyond the
+    range, where Delta theta is small again."""
+    from softdrop_cli.physics import asymmetry
+    from softdrop_cli.physics.statics import StaticState
+
+    def fake(scene, **kw):
+        rho = scene.gradient.amplitude / GAMMA_S
+        dth = math.radians(16.0 * peak_deg * rho * rho * (1.0 - rho) ** 2)
+        nan = math.nan
+        return StaticState(1.5, 1.5 + dth, 30e-6, nan, nan, nan, nan, nan, nan, nan, nan,
+                           {"delta_theta_rad": 1e-12}, gradient_model_used="full")
+
+    monkeypatch.setattr(asymmetry, "solve_equilibrium", fake)
+    return threshold_gradient(with_amplitude(SCENE, 0.001), 1.8, tolerance=1e-6)
+
+
+def test_threshold_below_a_peak_the_linear_guess_jumps_over(monkeypatch):
+    """A peak of 2.5 deg at 50 %, 0.09 deg at 95 %: the search looks half-way before saying
+    there is no threshold, and finds the crossing rho (1 - rho) = sqrt(1.8/40) exactly."""
+    res = _peaked_asymmetry(monkeypatch, 2.5)
+    assert res.status == "ok", res.message
+    want = 0.5 * (1.0 - math.sqrt(1.0 - 4.0 * math.sqrt(1.8 / 40.0)))
+    assert res.threshold_relative_variation == pytest.approx(want, rel=1e-6)
+
+
+def test_no_threshold_under_a_low_peak_names_the_samples(monkeypatch):
+    res = _peaked_asymmetry(monkeypatch, 1.5)
+    assert res.status == "no_threshold_in_range", res.message
+    assert "largest admissible" in res.message and "deg at a = " in res.message.split(")")[-1]
+
+
 @pytest.mark.parametrize("kw", [
     {"amplitude_rel": 0.95},                              # close to the positivity limit
     {"length_m": 1e-6}, {"length_m": 5e-3},               # L << R, h and L >> R, h

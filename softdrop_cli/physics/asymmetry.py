@@ -168,13 +168,29 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
             slope = (f_lo + target) / a_lo                   # |Delta theta| per unit a
             guess = min(target / slope if slope > 0 else a_max, a_max)
             f_g, st_g = dtheta(guess)
+            looked_between = False
             while f_g < 0:                                   # not yet: march up (secant, capped)
+                a_prev, f_prev = a_lo, f_lo
                 a_lo, f_lo = guess, f_g
+                if guess >= a_max and a_prev < 0.5 * a_max and not looked_between:
+                    # the march jumped to the end of the range: |Delta theta(a)| need not be
+                    # monotone (the full modulus model's peaks near 60 % and falls, 1.27 deg
+                    # at 60 % and 0.01 deg at 95 % of 10 kPa), so look once half-way before
+                    # saying there is no threshold
+                    looked_between = True
+                    mid = 0.5 * (a_prev + a_max)
+                    f_m, st_m = dtheta(mid)
+                    if f_m >= 0:                              # a bracket below the jump
+                        a_lo, f_lo = a_prev, f_prev
+                        guess, f_g, st_g = mid, f_m, st_m
+                        break
                 if guess >= a_max:
+                    between = (f"; {math.degrees(f_m + target):.4g} deg at a = {mid:g}"
+                               if looked_between else "")
                     return result("no_threshold_in_range",
                                   f"|Delta theta| = {math.degrees(f_g + target):.4g} deg < "
                                   f"{threshold_deg:g} deg at the largest admissible |a| = {a_max:g} "
-                                  f"({amplitude_fraction_max:g} of the mean)",
+                                  f"({amplitude_fraction_max:g} of the mean){between}",
                                   st=st_g)
                 slope = (f_g + target) / guess
                 step = -f_g / slope if slope > 0 else guess
