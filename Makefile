@@ -93,7 +93,10 @@ $(foreach e,$(FUNCTIONALS),$(eval $(call functional_rule,$(e))))
 
 # longest first (make -j starts prerequisites in this order): the velocity, threshold and
 # asymmetry grids, then the rest
-LONG_H5 := $(foreach k,velplots threshold dalpha,$(filter $(OUT)/fig_$(k)%,$(GRID_H5)))
+# (the paper-dissipation velocity grids after the others: make -j defers a target whose
+# order-only prerequisite still runs to the very end of the list)
+PAPER_VELOCITY_H5 := $(filter $(OUT)/fig_velplots_%_paper.h5,$(GRID_H5))
+LONG_H5 := $(filter-out $(PAPER_VELOCITY_H5),$(foreach k,velplots threshold dalpha,$(filter $(OUT)/fig_$(k)%,$(GRID_H5)))) $(PAPER_VELOCITY_H5)
 # a paper-dissipation velocity grid after its full-dissipation twin: same resting states, read
 # from STATIC_CACHE instead of solved again (its moving solves remain)
 $(OUT)/fig_velplots_stiffness_paper.h5: | $(OUT)/fig_velplots_stiffness.h5
