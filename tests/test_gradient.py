@@ -104,6 +104,24 @@ def test_no_threshold_in_range_is_a_status_not_a_nan():
     assert math.isnan(res.threshold_amplitude)
 
 
+def test_linear_ramp_estimate_far_above_the_tolerance_is_named():
+    """The linear ramp clip(x/L, -1, 1) has slope jumps at x = +-L that the grids sample but
+    do not resolve: at 30 % of 40 mN/m, L = 20 um, the Delta theta estimate at tolerance 1e-5
+    is ~0.04 deg (a tanh profile: ~1e-4 deg).  The message says so; the estimate still bounds
+    the change to the tolerance-1e-6 solve (the values move erratically, ~dx^2)."""
+    scene = dataclasses.replace(SCENE, gradient=Gradient("surface_energy", 0.3 * GAMMA_S,
+                                                         20e-6, "linear"))
+    coarse = solve_equilibrium(scene, tolerance=1e-5)
+    fine = solve_equilibrium(scene, tolerance=1e-6)
+    assert coarse.status == fine.status == "ok"
+    assert "linear profile's slope jumps" in coarse.message
+    assert abs(coarse.delta_theta_rad - fine.delta_theta_rad) <= coarse.error_estimate[
+        "delta_theta_rad"]
+    smooth = solve_equilibrium(dataclasses.replace(
+        scene, gradient=dataclasses.replace(scene.gradient, profile="tanh")), tolerance=1e-5)
+    assert "note:" not in smooth.message
+
+
 def _peaked_asymmetry(monkeypatch, peak_deg):
     """The threshold search on a stand-in solver whose asymmetry rises and falls with a,
     Delta theta(rho) = 16 peak rho^2 (1 - rho)^2 (rho = a / mean; maximum ``peak_deg`` at

@@ -1115,7 +1115,37 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
         reference = _solve_equilibrium_model(scene, gradient_model="full", **kwargs)
         state.wall_time_s += reference.wall_time_s
         state.n_evaluations += reference.n_evaluations
-    return _with_model_error(state, reference, relative_variation(scene), used)
+    return _note_coarse_estimate(_with_model_error(state, reference, relative_variation(scene),
+                                                   used), scene, tolerance)
+
+
+# a graded equilibrium's Delta theta estimate (discretisation part) beyond this many times the
+# tolerance (in degrees) is named in the message: on smooth profiles it is 1-20 tol (measured
+# from 1e-3 to 1e-8, docs/method.md 17), on the linear ramp up to 3e4 tol
+COARSE_ESTIMATE_FACTOR = 100.0
+
+
+def _note_coarse_estimate(state: StaticState, scene: StaticScene,
+                          tolerance: float) -> StaticState:
+    """Say so in the message (in place; the status stays) when the Delta theta estimate is far
+    above what the tolerance asks for, with the reason where it is known: the linear ramp's
+    slope jumps at x = +-L, which the grids sample but do not resolve (the products with g~
+    have kinks there: the error falls like dx^2 and erratically, with where +-L falls between
+    the nodes)."""
+    if state.status != "ok" or scene.gradient is None or scene.gradient.amplitude == 0.0:
+        return state
+    est = (state.error_estimate.get("delta_theta_rad", 0.0)
+           - state.model_error_estimate.get("delta_theta_rad", 0.0))
+    est_deg = math.degrees(est)
+    if not est_deg > COARSE_ESTIMATE_FACTOR * tolerance:
+        return state
+    why = ("the linear profile's slope jumps at x = +-L are sampled, not resolved (erratic "
+           "O(dx^2) convergence; a smooth profile, arctan or tanh, converges to the tolerance)"
+           if scene.gradient.profile == "linear"
+           else "the grid rule's order of convergence does not hold on this scene's grids")
+    state.message += (f"; note: the Delta theta error estimate {est_deg:.2g} deg is "
+                      f"{est_deg / tolerance:.2g} x the tolerance: {why}")
+    return state
 
 
 @single_blas_thread
