@@ -155,3 +155,26 @@ def test_hard_cases_finite_or_clear_status(h, g):
     assert all(math.isfinite(v) for v in values)
     assert all(math.isfinite(v) for v in st.error_estimate.values())
     assert st.error_estimate["energy_total_J_m"] < 1e-3 * st.energy_total_J_m
+
+
+def test_angles_on_a_curve_of_constant_half_width_match_brentq():
+    """The mean angle at given R and asymmetry t (``basis.angles_at``, safeguarded Newton on the
+    closed-form dR/dtheta) against scipy's brentq on the same R(theta) to 1e-15: 2000 random
+    states over four decades of area and |t| < 2.5 rad agree to a few ulps, and R(theta) hits
+    the target to 1e-14 relative."""
+    import random
+
+    from scipy.optimize import brentq
+
+    from softdrop_cli.physics.basis import angles_at, half_width_of
+
+    rng = random.Random(7)
+    for _ in range(2000):
+        area, t = 10 ** rng.uniform(-2, 2), rng.uniform(-2.5, 2.5)
+        lo, hi = 0.5 * abs(t) + 1e-12, math.pi - 0.5 * abs(t) - 1e-12
+        r = half_width_of(rng.uniform(lo + 1e-6, hi - 1e-6), t, area)
+        tl, tr = angles_at(r, t, area)
+        ref = brentq(lambda th: half_width_of(th, t, area) - r, lo, hi, xtol=1e-15, rtol=1e-15)
+        assert abs(0.5 * (tl + tr) - ref) < 1e-14
+        assert tr - tl == pytest.approx(t, abs=1e-14)
+        assert half_width_of(0.5 * (tl + tr), t, area) == pytest.approx(r, rel=1e-14)

@@ -24,7 +24,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from . import energy
 from .geometry import _theta_minus_sin
@@ -87,8 +86,39 @@ def angles_at(half_width: float, t: float, area: float) -> tuple[float, float]:
     f = lambda th: half_width_of(th, t, area) - half_width    # noqa: E731
     if f(lo) * f(hi) > 0:
         raise ValueError(f"no droplet state with R = {half_width:g} h and asymmetry {t:g} rad")
-    th = brentq(f, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200)
+    th = _mean_angle(half_width, t, area, lo, hi)
     return th - 0.5 * t, th + 0.5 * t
+
+
+def _mean_angle(half_width: float, t: float, area: float, lo: float, hi: float) -> float:
+    """The root of R(theta) = ``half_width`` in the bracket (lo, hi) (R decreasing): Newton
+    steps on the closed-form dR/dtheta, a bisection whenever a step leaves the bracket or is
+    longer than half of it, to 1e-15 (as brentq at xtol = rtol = 1e-15, in ~5 evaluations where
+    brentq took ~14: this root is solved a few hundred times per equilibrium)."""
+    c = math.cos(0.5 * t)
+    a, b = lo, hi                            # R(a) > half_width > R(b)
+    th = 0.5 * (a + b)
+    for _ in range(200):
+        big = 2.0 * th
+        tms = _theta_minus_sin(big)
+        rho = math.sqrt(2.0 * area / tms)
+        f = rho * math.sin(th) * c - half_width
+        if f == 0.0:
+            return th
+        if f > 0.0:
+            a = th
+        else:
+            b = th
+        # dR/dtheta = c rho [cos th - sin th (1 - cos 2th) / (2th - sin 2th)]
+        df = c * rho * (math.cos(th) - math.sin(th) * (1.0 - math.cos(big)) / tms)
+        step = f / df if df < 0.0 else math.inf
+        new = th - step
+        if not (a < new < b) or abs(step) > 0.5 * (b - a):
+            new = 0.5 * (a + b)
+        if abs(new - th) <= 1e-15 * (1.0 + abs(th)) or b - a <= 1e-15 * (1.0 + abs(th)):
+            return new
+        th = new
+    return th
 
 
 # --------------------------------------------------------------------------------------------
