@@ -526,12 +526,14 @@ def _velocity_rows(scene, reference_tolerance: float, tolerances) -> list[Row]:
 @register("velocity_full")
 def bench_velocity_full(*, quick: bool = False) -> list[Row]:
     """The full moving model on a stiffness gradient, 90 % of 5 kPa (t_v = 0.03 s, n = 2/3), at
-    tolerance 1e-4 (--quick 1e-3), against a full-model static equilibrium of the same scene at
-    the same tolerance: ``ratio`` = velocity solve time (its own static state included) / static
-    solve time (target <= 10), ``ratio_motion`` the same without the velocity's static solve.
-    The full model's static asymmetry at 90 % is below the paper's 1.8 deg threshold (it would
-    be pinned), so the threshold is set to 0 to measure the speed.  ``v_est_rel``: the solver's
-    error estimate of v, relative; the first-order speed beside it (``v_first_um_s``)."""
+    tolerance 1e-4 and 2e-5 (the loosest whose speed estimate is below 1e-4 relative: 5.2e-5;
+    at 5e-5 it is 1.3e-4) (--quick 1e-3), against a full-model static equilibrium of the same
+    scene at the same tolerance: ``ratio`` = velocity solve time (its own static state
+    included) / static solve time (target <= 10), ``ratio_motion`` the same without the
+    velocity's static solve.  The full model's static asymmetry at 90 % is below the paper's
+    1.8 deg threshold (it would be pinned), so the threshold is set to 0 to measure the speed.
+    ``v_est_rel``: the solver's error estimate of v, relative; the first-order speed beside it
+    (``v_first_um_s``)."""
     import math
 
     from .physics.dynamics import droplet_velocity
@@ -540,26 +542,28 @@ def bench_velocity_full(*, quick: bool = False) -> list[Row]:
 
     scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
                         Gradient("shear_modulus", 4500.0, 50e-6, "arctan"))
-    tol = 1e-3 if quick else 1e-4
-    kw = {"relaxation_time_s": 0.03, "exponent": 2.0 / 3.0, "threshold_deg": 0.0,
-          "tolerance": tol}
-    t0 = time.perf_counter()
-    st = solve_equilibrium(scene, tolerance=tol, gradient_model="full")
-    t_static = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    res = droplet_velocity(scene, gradient_model="full", static=st, **kw)
-    t_motion = time.perf_counter() - t0
-    t_velocity = t_static + t_motion            # a velocity solve starts with that static state
-    first = droplet_velocity(scene, gradient_model="first_order", model_error=False, **kw)
-    return [{"tolerance": tol, "model": res.gradient_model_used, "status": res.status,
-             "grid_points": res.static.grid_points if res.static else "",
-             "static_s": t_static, "velocity_s": t_velocity, "ratio": t_velocity / t_static,
-             "ratio_motion": t_motion / t_static,
-             "evaluations": res.n_evaluations, "v_um_s": res.velocity_m_s * 1e6,
-             "v_est_rel": res.error_estimate["velocity_m_s"] / res.velocity_m_s,
-             "dtheta_deg": math.degrees(st.delta_theta_rad),
-             "work_check_rel": res.dissipation_work_rate_W_m / res.dissipation_W_m - 1.0,
-             "v_first_um_s": first.velocity_m_s * 1e6}]
+    rows = []
+    for tol in ([1e-3] if quick else [1e-4, 2e-5]):
+        kw = {"relaxation_time_s": 0.03, "exponent": 2.0 / 3.0, "threshold_deg": 0.0,
+              "tolerance": tol}
+        t0 = time.perf_counter()
+        st = solve_equilibrium(scene, tolerance=tol, gradient_model="full")
+        t_static = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        res = droplet_velocity(scene, gradient_model="full", static=st, **kw)
+        t_motion = time.perf_counter() - t0
+        t_velocity = t_static + t_motion        # a velocity solve starts with that static state
+        first = droplet_velocity(scene, gradient_model="first_order", model_error=False, **kw)
+        rows.append({"tolerance": tol, "model": res.gradient_model_used, "status": res.status,
+                     "grid_points": res.static.grid_points if res.static else "",
+                     "static_s": t_static, "velocity_s": t_velocity,
+                     "ratio": t_velocity / t_static, "ratio_motion": t_motion / t_static,
+                     "evaluations": res.n_evaluations, "v_um_s": res.velocity_m_s * 1e6,
+                     "v_est_rel": res.error_estimate["velocity_m_s"] / res.velocity_m_s,
+                     "dtheta_deg": math.degrees(st.delta_theta_rad),
+                     "work_check_rel": res.dissipation_work_rate_W_m / res.dissipation_W_m - 1.0,
+                     "v_first_um_s": first.velocity_m_s * 1e6})
+    return rows
 
 
 @register("velocity")
