@@ -254,7 +254,9 @@ PARAMETERS: tuple[Param, ...] = (
     Param("gradient", "length_um", float, UM, _POS, 50.0, "length_m",
           "gradient length scale L", "paper: 50 um"),
     Param("gradient", "profile", str, NONE, Choice(("arctan", "tanh", "linear")), "arctan",
-          "profile", "profile shape of the graded part", "paper: arctan"),
+          "profile", "profile shape of the graded part (linear: its slope jumps at +-L are "
+          "not resolved, Delta theta converges like dx^2 and erratically; docs/method.md 17)",
+          "paper: arctan"),
     # [viscoelastic]
     Param("viscoelastic", "relaxation_time_s", float, SECOND, _POS, 0.03, "relaxation_time_s",
           "viscous time scale t_v", "paper: 0.03 s"),
