@@ -357,10 +357,10 @@ _STATIC_CACHE_HELP = ("Directory of resting states (static equilibrium + driving
 
 
 def _check_static_cache_option(directory: str) -> None:
-    from softdrop_cli.sweep.runner import SweepInputError, _check_static_cache
+    from softdrop_cli.sweep.runner import SweepInputError, check_static_cache
 
     try:
-        _check_static_cache(directory)
+        check_static_cache(directory)
     except SweepInputError as exc:
         _fail(str(exc), EXIT_BAD_INPUT)
 

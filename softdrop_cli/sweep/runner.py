@@ -77,6 +77,7 @@ __all__ = [
     "BACKENDS",
     "usable_cores",
     "check_scheduler_address",
+    "check_static_cache",
 ]
 
 BACKENDS = ("loky", "dask")
@@ -728,7 +729,7 @@ def _check_existing(path: Path, *, resume: bool, force: bool) -> None:
                               f"recorded in {jpath.name}, or --force to start over")
 
 
-def _check_static_cache(directory: str | os.PathLike) -> None:
+def check_static_cache(directory: str | os.PathLike) -> None:
     """``--static-cache DIR``: a directory that exists (or can be made) and takes a file."""
     from softdrop_cli.io.atomic import atomic_write
 
@@ -782,7 +783,7 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
     if workers < 1:
         raise SweepInputError(f"--workers {workers}: must be >= 1")
     if static_cache is not None:
-        _check_static_cache(static_cache)
+        check_static_cache(static_cache)
     events: list[str] = []
     cores = usable_cores()
     if scheduler is None and workers > cores:
@@ -954,7 +955,7 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
         try:
             if todo:
                 make_point = grid.point if static_cache is None else (
-                    lambda i: {**grid.point(i), "static_cache": os.fspath(static_cache)})
+                    lambda i: {**grid.point(i), "static_cache": os.path.abspath(static_cache)})
                 stopped = execute(todo, make_point, backend=be, on_result=on_result,
                                   on_event=lambda msg: (events.append(msg), progress.note(msg)),
                                   point_fn=point_fn)
