@@ -92,11 +92,12 @@ class StaticCache:
 
     def save(self, key: str, value: Any) -> None:
         """Store ``value`` under ``key`` (atomically), then keep the directory under its bound.
-        A write that fails (disk full, read-only) is not an error: the state is only lost."""
+        A write that fails (disk full, read-only, a value that does not pickle) is not an
+        error: the state is only lost, the computed result stands."""
         try:
-            atomic_write(self._path(key), lambda tmp: tmp.write_bytes(
-                pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)))
-        except OSError:
+            data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+            atomic_write(self._path(key), lambda tmp: tmp.write_bytes(data))
+        except (OSError, pickle.PicklingError, TypeError, AttributeError):
             return
         self._trim()
 
