@@ -159,3 +159,10 @@ def test_an_unwritable_cache_is_refused_before_any_work(tmp_path):
     assert res.exit_code == 2
     assert "--static-cache" in res.output and "not a writable directory" in res.output
     assert not out.exists() and not (tmp_path / "r.h5.journal").exists()
+
+
+def test_a_value_that_does_not_pickle_is_lost_not_raised(tmp_path):
+    store = StaticCache(tmp_path)
+    store.save("k", lambda: 0)                   # lambdas do not pickle
+    assert not list(tmp_path.glob("*.resting.pkl")) and store.load("k") is None
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
