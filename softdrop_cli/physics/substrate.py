@@ -35,7 +35,7 @@ from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
 from .stiffness import stiffness_first_order
 from .stiffness_moving import moving_stiffness_first_order
-from .surface import SingularParts
+from .surface import SingularParts, _kink_denominators
 
 
 @dataclass
@@ -567,15 +567,14 @@ def _second_order_tail(g: GridSetup, ld: ContactLoads, nd, moduli, kc: int):
     tolerance 1e-3 2.4e-5 deg off instead of 9.5e-5)."""
     du = np.zeros(g.s.size, dtype=complex)
     dw = np.zeros(g.s.size, dtype=complex)
-    s = g.s[kc:]
     for x0, c_n, c_t, mod in ((-g.r, ld.n_left, ld.f_left, moduli[0]),
                               (g.r, ld.n_right, -ld.f_right, moduli[1])):
         phase = line_phases(g.s, x0)[0][kc:]
         for c, tension, p, out in ((c_n, nd.sigma, g.p_normal, dw),
                                    (c_t, nd.kappa, g.p_tangential, du)):
             dq = 2.0 * (mod - 1.0) / tension
-            r2 = s * s + p * p
-            out[kc:] += phase * (c / tension) * dq * dq / (r2 * r2)
+            inv4 = _kink_denominators(g.s, p)[2][kc:]     # the kinks' memoised 1/(s^2+p^2)^2
+            out[kc:] += phase * (c / tension) * dq * dq * inv4
     return du, dw
 
 
