@@ -371,3 +371,32 @@ def test_full_modulus_s4_tail_above_the_correction_modes(monkeypatch):
     without = diffs()
     assert np.all(with_tail < without / 4.0), (with_tail, without)
     assert with_tail[0] / with_tail[1] > 9.5 > without[0] / without[1], (with_tail, without)
+
+
+MINUS_80_TANH = StaticScene(H, 1000.0, 0.04, 1.0, AREA, GAMMA,
+                            Gradient("surface_energy", -0.032, 30e-6, "tanh"))
+
+
+def test_a_domain_too_narrow_is_seen_through_r_and_widened(monkeypatch):
+    """The domain check measures the shift of the minimum in R as well as along the asymmetry,
+    and a shift above the tolerance widens the domain.  With the far field only to tolerance^1
+    (half the rule's domain), at -80 % of 40 mN/m (tanh, L = 30 um), Delta theta moved by
+    6.9e-3 deg, nearly all of it through R*: the shift at fixed R alone saw 2e-5 deg.  Oracle:
+    the rule's own domain (far field to tolerance^2), whose result holds to 2e-8 deg against
+    the far field to tolerance^3 and tolerance^4."""
+    from softdrop_cli.physics import statics, substrate
+
+    tol = 1e-6
+    rule = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full")
+    assert rule.status == "ok" and "domain rule" not in rule.message
+    monkeypatch.setattr(substrate.GradedTension, "far_field_power", 1.0)
+    monkeypatch.setattr(statics, "MAX_WIDENINGS", 0)
+    narrow = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full")
+    error = abs(narrow.delta_theta_rad - rule.delta_theta_rad)
+    assert error > 1e3 * math.radians(tol)                 # the narrow domain is wrong ...
+    assert narrow.error_estimate["delta_theta_rad"] >= 0.8 * error   # ... and says so
+    monkeypatch.setattr(statics, "MAX_WIDENINGS", 2)
+    widened = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full")
+    assert widened.status == "ok" and "2 x the domain rule's width" in widened.message
+    assert abs(widened.delta_theta_rad - rule.delta_theta_rad) <= (
+        widened.error_estimate["delta_theta_rad"] + rule.error_estimate["delta_theta_rad"])

@@ -66,6 +66,7 @@ HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
 BASES_PER_GRID = 4             # load bases kept per grid (``_Problem.basis``)
 DEFAULT_ANGLE_TOLERANCE = math.radians(1e-6)
+MAX_WIDENINGS = 2              # domain doublings when the domain check fails (``_solve_equilibrium_model``)
 
 
 @dataclass
@@ -97,6 +98,8 @@ class StaticState:
     model_error_estimate: dict = field(default_factory=dict)   # same keys as error_estimate
     _profile: tuple | None = field(default=None, repr=False)
     _hessian: np.ndarray | None = field(default=None, repr=False)   # nondimensional, for warm starts
+    # the periodic images' share of the Delta theta estimate [rad] (load bases: the domain check)
+    _domain_dtheta_rad: float = field(default=0.0, repr=False)
 
     @property
     def delta_theta_rad(self) -> float:
@@ -221,12 +224,11 @@ class _Problem:
         self.n_evaluations = 0
         self.warm: dict = {}              # previous state's full-model solution, per grid
         r90 = droplet_arc(math.pi / 2, math.pi / 2, self.nd.area, self.nd.gamma).half_width
-        length = scene.gradient.length_m / scene.thickness_m if self.graded else math.inf
         # what the variant asks of the grid (``substrate``): the inner scale and the kink
         # widths follow the smallest tension at the contact lines, the fields decay on the scale
-        # of the largest one far away
+        # of the largest one far away (``_choose_grid``)
         self.substrate = substrate_of(self.graded)
-        sig_fine, sig_decay, self.kink_tension = self.substrate.tension_range(self.nd, r90)
+        self.kink_tension = self.substrate.tension_range(self.nd, r90)[2]
         # uniform layers and the full models go through load bases (``basis``); the paper's
         # first-order expansion state by state
         self.uses_bases = self.substrate.uses_load_bases
@@ -234,8 +236,18 @@ class _Problem:
         self.basis_solves = 0
         self.krylov_iterations = 0
         self.solver_tol = self.substrate.solver_tolerance(tolerance)
+        self.domain_factor = 1.0
+        self._choose_grid(1.0)
+
+    def _choose_grid(self, factor: float) -> None:
+        """The grid for a domain ``factor`` times the rule's, doubled while the fields at its
+        edge exceed the tolerance (``edge_amplitude``)."""
+        nd, tolerance = self.nd, self.tolerance
+        r90 = droplet_arc(math.pi / 2, math.pi / 2, nd.area, nd.gamma).half_width
+        length = (self.scene.gradient.length_m / self.scene.thickness_m if self.graded
+                  else math.inf)
+        sig_fine, sig_decay, _ = self.substrate.tension_range(nd, r90)
         far_power = self.substrate.far_field_power
-        factor = 1.0
         for _ in range(4):
             self.resolution = choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tolerance,
                                                 domain_factor=factor, profile_length=length,
@@ -263,6 +275,15 @@ class _Problem:
                 break
             factor *= 2.0
         self.edge_amplitude = edge
+        self.domain_factor = factor
+
+    def widen(self) -> None:
+        """Twice the domain at the same spacing, every basis and Krylov start dropped: the
+        a-posteriori domain check found the periodic images above the tolerance
+        (``_solve_equilibrium_model``).  Raises ValueError when that grid is beyond the limits."""
+        self.bases.clear()
+        self.warm.clear()
+        self._choose_grid(2.0 * self.domain_factor)
 
     @property
     def grid(self) -> Grid:
@@ -875,13 +896,13 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     # (docs/method.md 5)
     g2, r2, t2 = levels[0][0], levels[0][1], levels[0][2]
     bw = problem.basis(r2, Grid(2 * g2.n, g2.m))
-    tw = _minimise_on_curve(problem, bw, t2, symmetric)[0]
-    domain = abs(tw - t2)
+    domain_t, domain_r = _domain_shift(problem, levels[0], bw, symmetric)
     wide = _basis_fields(problem, bw, t2)        # grid2's state on the wide domain: energies
     _, _, _, samples, r_step, t_step, _ = levels[-1]
     r, t = levels[-1][1], levels[-1][2]
     dmean = abs(0.5 * sum(angles_at(r * (1 + 1e-7), t, nd.area)) -
                 0.5 * sum(angles_at(r * (1 - 1e-7), t, nd.area))) / (2e-7 * r)
+    domain = domain_t
     # an error of R* moves the asymmetry along the curve of minima too: t*(R) from the fine
     # grid's samples next to R* (on a stiff graded layer dt*/d ln R reaches -6 rad)
     near = sorted(samples, key=lambda p: abs(p[0] - r))[:2]
@@ -894,15 +915,58 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
         noise = np.finfo(float).eps * abs(e_f) / _T_STEP / max(
             abs(_curve_curvature(problem, problem.basis(r), t)), 1e-300)
     dtheta_err = dt_rich + domain + t_step + dtdr * r_step + 2.0 * noise
-    angle_err = tuple(float(v) + domain + minimiser + noise for v in rich)
+    angle_err = tuple(float(v) + domain + dmean * domain_r + minimiser + noise for v in rich)
     status = "ok"
     message = f"converged with {sum(len(lv[3]) for lv in levels)} load bases on 3 grids"
     if curv < floor:
         status = "unstable"
         message = (_unstable_message(problem, curv, r_f) + "; the values are those of the "
                    "stationary symmetric state")
-    return _record(problem, fine_state.theta_left, fine_state.theta_right, angle_err, status,
-                   message, dtheta_err, states=(fine_state, c1, c2, wide))
+    out = _record(problem, fine_state.theta_left, fine_state.theta_right, angle_err, status,
+                  message, dtheta_err, states=(fine_state, c1, c2, wide))
+    out._domain_dtheta_rad = float(domain)
+    return out
+
+
+def _domain_shift(problem: _Problem, level, wide_basis: LoadBasis, symmetric: bool):
+    """How far the coarsest grid's minimum moves on a domain twice as wide (same spacing):
+    (|shift of t*|, |shift of R*|).
+
+    The curve at the grid's R* gives the shift of t* at fixed R; the minimum in R moves too
+    (the domain changes D(R) by a smooth function of R): a second wide basis at one of the
+    grid's own samples next to R* gives the change's slope, the grid's D model plus that line
+    its minimum.  Measured with the domain halved (far-field power 1) at -80 % of 40 mN/m,
+    tanh L = 30 um on 1 kPa: the fine grid's Delta theta moved by 6.9e-3 deg, almost all of it
+    through R*, which the shift at fixed R alone missed (estimate 2.1e-5 deg)."""
+    nd = problem.nd
+    grid, r2, t2, samples, _, _, model = level
+    tw, ew, _ = _minimise_on_curve(problem, wide_basis, t2, symmetric)
+    d = _STENCIL * r2
+    near = [p for p in samples if 0.5 * d <= abs(p[0] - r2) <= 4.0 * d]
+    # a uniform layer has no seam taper and no energy linear in the far field: its R* moves
+    # with the domain by far less than the grids' error (measured at tolerance 1e-6 on the
+    # paper's scene: 2e-9 h, 2e-9 rad of theta against an estimate of 1.8e-7), and the second
+    # basis would cost 10 % of its equilibrium
+    if symmetric or model is None or not near or samples[-1][0] != r2:
+        return abs(tw - t2), 0.0
+    rb, db, tb, _ = min(near, key=lambda p: abs(abs(p[0] - r2) - d))
+    bw2 = problem.basis(rb, Grid(wide_basis.n, wide_basis.m))
+    tw2, ew2, _ = _minimise_on_curve(problem, bw2, tb, symmetric)
+    delta0 = ew - _liquid(nd, r2)[0] - samples[-1][1]
+    delta_b = ew2 - _liquid(nd, rb)[0] - db
+    slope = (delta_b - delta0) / (rb - r2)
+
+    def wide_model(rr):
+        return model(rr) + delta0 + slope * (rr - r2)
+
+    r_c = _stencil_minimum(nd, model, r2, d)
+    r_w = _stencil_minimum(nd, wide_model, r2, d)
+    if r_c is None or r_w is None:
+        return abs(tw - t2) + abs(tw2 - tb), d
+    # t* along R on each domain: the line through the two samples
+    t_c = t2 + (tb - t2) * (r_c - r2) / (rb - r2)
+    t_w = tw + (tw2 - tw) * (r_w - r2) / (rb - r2)
+    return abs(t_w - t_c), abs(r_w - r_c)
 
 
 def _curve_curvature(problem, b, t):
@@ -950,6 +1014,22 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
     if problem.uses_bases:
         start = initial if initial is not None else (math.pi / 2, math.pi / 2)
         state = _equilibrium_on_bases(problem, start, angle_tolerance_rad)
+        # the a-posteriori domain check found the periodic images above the tolerance (in
+        # degrees) and the largest part of the estimate: the domain rule fell short for this
+        # scene, so solve again on a domain twice as wide (``MAX_WIDENINGS`` times at most)
+        for _ in range(MAX_WIDENINGS):
+            dom = state._domain_dtheta_rad
+            if not (state.status == "ok" and dom > math.radians(tolerance)
+                    and dom > 0.5 * state.error_estimate["delta_theta_rad"]):
+                break
+            try:
+                problem.widen()
+            except ValueError:
+                break
+            state = _equilibrium_on_bases(problem, (state.theta_left_rad, state.theta_right_rad),
+                                          angle_tolerance_rad)
+            state.message += (f"; on {problem.domain_factor:g} x the domain rule's width (the "
+                              f"domain check measured {math.degrees(dom):.2g} deg)")
         state.wall_time_s = time.perf_counter() - t0
         return state
     x = np.array(initial if initial is not None else (math.pi / 2, math.pi / 2), dtype=float)
