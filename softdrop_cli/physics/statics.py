@@ -943,11 +943,14 @@ def _domain_shift(problem: _Problem, level, wide_basis: LoadBasis, symmetric: bo
     tw, ew, _ = _minimise_on_curve(problem, wide_basis, t2, symmetric)
     d = _STENCIL * r2
     near = [p for p in samples if 0.5 * d <= abs(p[0] - r2) <= 4.0 * d]
-    # a uniform layer has no seam taper and no energy linear in the far field: its R* moves
-    # with the domain by far less than the grids' error (measured at tolerance 1e-6 on the
-    # paper's scene: 2e-9 h, 2e-9 rad of theta against an estimate of 1.8e-7), and the second
-    # basis would cost 10 % of its equilibrium
-    if symmetric or model is None or not near or samples[-1][0] != r2:
+    # only where an energy is linear in the far field (the graded surface energy's
+    # int Upsilon' u, ``far_field_linear``): elsewhere the fields' images enter quadratically
+    # and R* moves with the domain by far less than the grids' error.  Measured: uniform layer,
+    # tolerance 1e-6, 2e-9 h (2e-9 rad of theta against an estimate of 1.8e-7); graded modulus
+    # at tolerance 1e-3 (L = 15 um on 2 kPa at 50 %, -90 % of 10 kPa on 20 mN/m), the Delta
+    # theta estimate changed by -1 % and +4 %; the second basis costs 5-10 % of an equilibrium
+    if (symmetric or not problem.substrate.far_field_linear or model is None or not near
+            or samples[-1][0] != r2):
         return abs(tw - t2), 0.0
     rb, db, tb, _ = min(near, key=lambda p: abs(abs(p[0] - r2) - d))
     bw2 = problem.basis(rb, Grid(wide_basis.n, wide_basis.m))

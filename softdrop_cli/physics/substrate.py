@@ -130,6 +130,9 @@ class Substrate:
         return nd.sigma, nd.sigma, None
 
     far_field_power = 1.0
+    #: an energy linear in the far field (the graded surface energy's int Upsilon' u): the
+    #: periodic-image check follows R* too (``statics._domain_shift``)
+    far_field_linear = False
 
     @property
     def convergence(self):
@@ -284,6 +287,7 @@ class GradedTension(Substrate):
     # to tolerance^2 there (measured: at 60 % the domain of the tolerance-1e-6 grid moved
     # Delta theta by 1.4e-4 deg)
     far_field_power = 2.0
+    far_field_linear = True
 
     def respond(self, g, nd, loads, *, rheology=None, shift=0.0, volume=False, work_check=True,
                 warm=None, solver_tol=1e-13):
