@@ -299,8 +299,11 @@ def bench_graded(*, quick: bool = False) -> list[Row]:
                      "evaluations": res.n_solves, "dtheta_err_deg": "",
                      "dtheta_est_deg": math.degrees(res.error_estimate["delta_theta_at_threshold_rad"]),
                      "time x": ""})
-    # structured quasi-Newton vs Nelder-Mead at equal accuracy (first order, tolerance 1e-6)
-    ref = solve_equilibrium(scene, tolerance=1e-9, gradient_model="first_order", model_error=False)
+    # structured quasi-Newton vs Nelder-Mead at equal accuracy (first order, tolerance 1e-6);
+    # the reference at 1e-9 (--quick 1e-8: 4.8e-10 deg from the 1e-9 one, 1e-3 of the error it
+    # measures, in half the time)
+    ref = solve_equilibrium(scene, tolerance=1e-8 if quick else 1e-9,
+                            gradient_model="first_order", model_error=False)
     t0 = time.perf_counter()
     qn = solve_equilibrium(scene, tolerance=1e-6, gradient_model="first_order", model_error=False)
     t_qn = time.perf_counter() - t0
