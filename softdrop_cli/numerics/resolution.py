@@ -68,7 +68,20 @@ class Resolution:
 SAFETY = 1.25        # Roache's factor for a three-grid estimate (``richardson_error``)
 
 
-def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
+#: the largest order the estimate credits to the last step: the order seen between the coarser
+#: grids can be above it (30 % of 40 mN/m on 300 Pa, tolerance 1e-6: 3.98 from the grids, 3.5 on
+#: the last step, and the estimate at order 3.98 fell 14 % short of the true error)
+ORDER_CAP = 3.5
+#: a coarser pair converging faster than this ratio (beyond every order of the numerics) means
+#: the coarsest grid is not yet asymptotic, and its difference says nothing of the last step:
+#: that is then credited with ``PRE_ASYMPTOTIC_ORDER`` only (measured last-step orders 2.5-2.6
+#: where the pair's ratio was 55 and 1700: 50 % of 5 kPa at tolerance 2e-4, k^2 = 10 at 50 %
+#: of 40 mN/m at 1e-6, where the capped order fell 2.4x and 2.7x short)
+PRE_ASYMPTOTIC_RATIO = 2.0**5
+PRE_ASYMPTOTIC_ORDER = 2.0
+
+
+def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
     """Error estimate of ``fine`` from three grids with spacing ratio 2 (elementwise).
 
     With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
@@ -77,7 +90,9 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
     grid convergence index for three grids: the order seen between the coarser grids can be
     above the one of the last step; measured on the paper's uniform scene at tolerance 1e-3,
     p = 3.82 from the grids against 3.67 on the last step, and |d1|/(2^p - 1) fell 11 % short
-    of the true error of theta).  Outside it (round-off level, or a sign change) the estimate is
+    of the true error of theta; ``ORDER_CAP``).  A ratio d2/d1 above ``PRE_ASYMPTOTIC_RATIO``
+    (a coarsest grid not yet asymptotic) gives p = ``PRE_ASYMPTOTIC_ORDER``.  Outside the
+    asymptotic regime (round-off level, or a sign change) the estimate is
     |d1| + |d2|/8: the first-order bound (p = 1) plus what a third-order tail of the coarser
     difference may still hold (with a sign change |d1| alone fell short: 4e-8 against a true
     6.8e-8 rad on a graded surface energy).  Returns (error, observed_order or nan).
@@ -88,6 +103,7 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, 4.0)):
         ratio = d2 / d1
         asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
+        p = np.where(asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO), PRE_ASYMPTOTIC_ORDER, p)
     err = np.where(asymptotic, SAFETY * np.abs(d1) / (2.0**p - 1.0),
                    np.abs(d1) + np.abs(d2) / 8.0)
     return err, np.where(asymptotic, p, np.nan)
