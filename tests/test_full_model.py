@@ -400,3 +400,20 @@ def test_a_domain_too_narrow_is_seen_through_r_and_widened(monkeypatch):
     assert widened.status == "ok" and "2 x the domain rule's width" in widened.message
     assert abs(widened.delta_theta_rad - rule.delta_theta_rad) <= (
         widened.error_estimate["delta_theta_rad"] + rule.error_estimate["delta_theta_rad"])
+
+
+@pytest.mark.parametrize("prop, g_pa, rel, tol", [("surface_energy", 1000.0, 0.5, 1e-5),
+                                                  ("shear_modulus", 5000.0, 0.5, 1e-3)])
+def test_a_warm_start_from_a_neighbouring_amplitude_finds_the_cold_minimum(prop, g_pa, rel, tol):
+    """From a warm start (the angles at 0.9 of the amplitude, as a threshold search or an
+    asymmetry curve hands on) the search steps by the stencil's spacing, not 2 %: the minimum
+    is the cold start's within the estimates."""
+    near = solve_equilibrium(scene(g_pa, prop, 0.9 * rel), tolerance=tol, gradient_model="full")
+    cold = solve_equilibrium(scene(g_pa, prop, rel), tolerance=tol, gradient_model="full")
+    warm = solve_equilibrium(scene(g_pa, prop, rel), tolerance=tol, gradient_model="full",
+                             initial=(near.theta_left_rad, near.theta_right_rad))
+    assert near.status == cold.status == warm.status == "ok"
+    assert abs(near.delta_theta_rad - cold.delta_theta_rad) > 10 * cold.error_estimate["delta_theta_rad"]
+    for key in ("theta_left_rad", "theta_right_rad", "delta_theta_rad"):
+        assert abs(getattr(warm, key) - getattr(cold, key)) <= (
+            warm.error_estimate[key] + cold.error_estimate[key])

@@ -713,7 +713,7 @@ def _reusable(samples, taken, node: float, d: float):
 
 
 def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20,
-                    coarser_model=None):
+                    coarser_model=None, first_step: float = 0.02):
     """Equilibrium on ``grid`` through load bases.
 
     Per basis the minimum along its curve R = const is exact (``_minimise_on_curve``); between
@@ -753,7 +753,7 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
     r = start[0]
     if search:
         sample(r)
-        r_next = r * (1.0 - 0.02)
+        r_next = r * (1.0 - first_step)
         for _ in range(max_outer):
             sample(r_next)
             r_new = _model_minimum(nd, samples[-3:])
@@ -825,7 +825,18 @@ def _basis_fields(problem: _Problem, b: LoadBasis, t: float) -> StateFields:
                                                                     strict=False))
 
 
-def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float) -> StaticState:
+#: the search's first step in R, relative: 2 % from the 90-degree start; from a warm start (a
+#: neighbouring amplitude's angles, a widened domain) the stencil's spacing, so that the first
+#: two samples can serve the stencil.  Measured (load bases, every grid): a surface-energy
+#: threshold search 64 -> 60, a stiffness one (10 kPa, to 95 %) 57 -> 54, an asymmetry curve of
+#: nine amplitudes on 5 kPa 129 -> 119, on 40 mN/m 152 -> 151; Delta theta within 1e-6 of its
+#: value (estimates 4e-4 deg at tolerance 1e-3)
+_FIRST_STEP_COLD = 0.02
+_FIRST_STEP_WARM = _STENCIL
+
+
+def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float,
+                          warm_start: bool = False) -> StaticState:
     """``solve_equilibrium`` for uniform layers and the full models (load bases).
 
     The minimum is found on the grids with 1/4, 1/2 and all the points in turn, each starting
@@ -844,7 +855,8 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
         try:
             r, t, samples, status, message, r_step, t_step, model = _solve_on_bases(
                 problem, grid, start, search=not levels,
-                coarser_model=levels[-1][6] if levels else None)
+                coarser_model=levels[-1][6] if levels else None,
+                first_step=_FIRST_STEP_WARM if warm_start else _FIRST_STEP_COLD)
         except _Unstable as exc:
             # no minimum along the asymmetry on some curve: the functional's fault only if the
             # symmetric state there is a saddle; else the minimiser's (a clear failure)
@@ -1016,7 +1028,8 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
             return _failed(str(exc))
     if problem.uses_bases:
         start = initial if initial is not None else (math.pi / 2, math.pi / 2)
-        state = _equilibrium_on_bases(problem, start, angle_tolerance_rad)
+        state = _equilibrium_on_bases(problem, start, angle_tolerance_rad,
+                                      warm_start=initial is not None)
         # the a-posteriori domain check found the periodic images above the tolerance (in
         # degrees) and the largest part of the estimate: the domain rule fell short for this
         # scene, so solve again on a domain twice as wide (``MAX_WIDENINGS`` times at most)
