@@ -417,3 +417,27 @@ def test_a_warm_start_from_a_neighbouring_amplitude_finds_the_cold_minimum(prop,
     for key in ("theta_left_rad", "theta_right_rad", "delta_theta_rad"):
         assert abs(getattr(warm, key) - getattr(cold, key)) <= (
             warm.error_estimate[key] + cold.error_estimate[key])
+
+
+def test_a_widening_beyond_the_memory_limit_keeps_the_solved_grid(monkeypatch):
+    """When the wider domain cannot be held, the state of the narrower one stands, with its
+    large estimate, and the problem keeps the grid it was solved on (the driving force of the
+    same state is solved there)."""
+    from softdrop_cli.physics import statics, substrate
+
+    tol = 1e-5
+    monkeypatch.setattr(substrate.GradedTension, "far_field_power", 1.0)
+    monkeypatch.setattr(statics, "MAX_WIDENINGS", 0)
+    keep = {}
+    plain = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full", keep=keep)
+    n_narrow = keep["problem"].grid.n
+    real = statics.memory_problem
+    monkeypatch.setattr(statics, "memory_problem", lambda n, per_point, what: (
+        "too large" if n > n_narrow else real(n, per_point, what)))
+    monkeypatch.setattr(statics, "MAX_WIDENINGS", 2)
+    keep = {}
+    kept = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full", keep=keep)
+    assert kept.status == "ok" and "domain rule" not in kept.message
+    assert keep["problem"].grid.n == n_narrow
+    assert kept.delta_theta_rad == plain.delta_theta_rad
+    assert kept.error_estimate["delta_theta_rad"] > 100 * math.radians(tol)

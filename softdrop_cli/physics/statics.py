@@ -281,9 +281,16 @@ class _Problem:
         """Twice the domain at the same spacing, every basis and Krylov start dropped: the
         a-posteriori domain check found the periodic images above the tolerance
         (``_solve_equilibrium_model``).  Raises ValueError when that grid is beyond the limits."""
+        kept = (self.resolution, self.domain_factor, self.edge_amplitude)
         self.bases.clear()
         self.warm.clear()
-        self._choose_grid(2.0 * self.domain_factor)
+        try:
+            self._choose_grid(2.0 * self.domain_factor)
+        except ValueError:
+            # the grid the state was solved on stays this problem's (a driving force after it)
+            self.bases.clear()
+            self.resolution, self.domain_factor, self.edge_amplitude = kept
+            raise
 
     @property
     def grid(self) -> Grid:
@@ -1043,7 +1050,7 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
             except ValueError:
                 break
             state = _equilibrium_on_bases(problem, (state.theta_left_rad, state.theta_right_rad),
-                                          angle_tolerance_rad)
+                                          angle_tolerance_rad, warm_start=True)
             state.message += (f"; on {problem.domain_factor:g} x the domain rule's width (the "
                               f"domain check measured {math.degrees(dom):.2g} deg)")
         state.wall_time_s = time.perf_counter() - t0
