@@ -441,3 +441,18 @@ def test_a_widening_beyond_the_memory_limit_keeps_the_solved_grid(monkeypatch):
     assert keep["problem"].grid.n == n_narrow
     assert kept.delta_theta_rad == plain.delta_theta_rad
     assert kept.error_estimate["delta_theta_rad"] > 100 * math.radians(tol)
+
+
+def test_the_fixed_r_check_of_the_modulus_does_not_widen_the_domain():
+    """On the graded modulus the periodic-image check (at fixed R) holds the change of the
+    wavenumber quadrature too, which falls like 1/X: -40 % of 2 kPa (tanh, h = L = 30 um,
+    tolerance 1e-3) checks 1.6e-3 deg, above the tolerance and most of its estimate, while a
+    domain twice as wide moves Delta theta by 6e-6 deg (finite elements: -0.859909 +- 4.4e-5).
+    No widening there: the estimate stands as it is, and bounds the finite-element value."""
+    sc = StaticScene(30e-6, 2000.0, 0.04, 1.0, AREA, GAMMA,
+                     Gradient("shear_modulus", -800.0, 30e-6, "tanh"))
+    st = solve_equilibrium(sc, tolerance=1e-3, gradient_model="full")
+    assert st.status == "ok" and "domain rule" not in st.message
+    assert st._domain_dtheta_rad > math.radians(1e-3)           # the check is above tolerance
+    assert abs(math.degrees(st.delta_theta_rad) - (-0.859909)) <= (
+        math.degrees(st.error_estimate["delta_theta_rad"]) + 4.4e-5)

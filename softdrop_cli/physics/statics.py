@@ -1039,12 +1039,21 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                                       warm_start=initial is not None)
         # the a-posteriori domain check found the periodic images above the tolerance (in
         # degrees) and the largest part of the estimate: the domain rule fell short for this
-        # scene, so solve again on a domain twice as wide (``MAX_WIDENINGS`` times at most)
-        for _ in range(MAX_WIDENINGS):
+        # scene, so solve again on a domain twice as wide (``MAX_WIDENINGS`` times at most).
+        # Only where the check follows R* (an energy linear in the far field): at fixed R it
+        # is dominated by the change of the wavenumber quadrature (ds halves), which falls
+        # like 1/X, not like the images: on -40 % of 2 kPa (tanh, h = L = 30 um, tolerance
+        # 1e-3) it said 1.6e-3 deg, a domain twice as wide moved Delta theta by 6e-6 and the
+        # check only halved, at 2.3x the cost.  For the same reason a widening that does not
+        # cut the check by 4 is the last
+        previous = math.inf
+        for _ in range(MAX_WIDENINGS if problem.substrate.far_field_linear else 0):
             dom = state._domain_dtheta_rad
             if not (state.status == "ok" and dom > math.radians(tolerance)
-                    and dom > 0.5 * state.error_estimate["delta_theta_rad"]):
+                    and dom > 0.5 * state.error_estimate["delta_theta_rad"]
+                    and dom < 0.25 * previous):
                 break
+            previous = dom
             try:
                 problem.widen()
             except ValueError:
