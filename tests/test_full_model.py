@@ -456,3 +456,39 @@ def test_the_fixed_r_check_of_the_modulus_does_not_widen_the_domain():
     assert st._domain_dtheta_rad > math.radians(1e-3)           # the check is above tolerance
     assert abs(math.degrees(st.delta_theta_rad) - (-0.859909)) <= (
         math.degrees(st.error_estimate["delta_theta_rad"]) + 4.4e-5)
+
+
+def test_a_single_load_basis_is_the_five_unit_loads_combined():
+    """``build_basis(combination=c)`` solves the one load sum c_j (unit load j): its state at
+    c = (1,) is the five-load basis's state at c, energies and work (the model is linear in
+    the loads at fixed contact lines), to the Krylov tolerance."""
+    nd = nondim(5000.0)
+    model = GradedModulus(0.5, ARCTAN, "full")
+    n, m = 1536, 24
+    arc = droplet_arc(*THETA, nd.area, nd.gamma)
+    c = load_coefficients(*THETA, nd.gamma, arc.pressure)
+    settings = BasisSettings(n, m, solver_tol=1e-13)
+    five = build_basis(nd, model, arc.half_width, settings, real_fft)
+    one = build_basis(nd, model, arc.half_width, settings, real_fft, combination=c)
+    assert one.fields.shape[0] == 1 and five.fields.shape[0] == 5
+    for a, b in zip(one.energies([1.0]), five.energies(c)):
+        assert a == pytest.approx(b, rel=1e-11, abs=1e-15)
+    assert one.work_of_loads([1.0]) == pytest.approx(five.work_of_loads(c), rel=1e-11)
+
+
+def test_the_single_load_driving_force_is_the_five_load_one(monkeypatch):
+    """The driving force on the graded modulus from single-load shifted solves (started from
+    the load basis's solutions combined with the state's load) against five-load shifted bases
+    (the other discretisation of the same solves): the same force to 1e-2 of its estimate
+    (measured 4e-3 at 80 % of 5 kPa, tolerance 1e-4; 2.6x faster there)."""
+    from softdrop_cli.physics import statics
+
+    sc = scene(5000.0, "shear_modulus", 0.8)
+    forces = []
+    for single in (True, False):
+        monkeypatch.setattr(statics, "SHIFT_SINGLE_LOAD", single)
+        keep = {}
+        st = solve_equilibrium(sc, tolerance=1e-4, gradient_model="full", keep=keep)
+        forces.append(statics.driving_force(sc, st, tolerance=1e-4, problem=keep["problem"]))
+    (one, err), (five, _) = forces
+    assert abs(one - five) <= 1e-2 * err

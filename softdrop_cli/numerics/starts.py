@@ -96,6 +96,29 @@ def reflect_starts(warm, r: float, before: list) -> None:
                 h[i] = (ri, 2.0 * x0 - xi, dsi)
 
 
+def seed_combination(warm: dict, r: float, coefficients) -> None:
+    """For every history of blocks of k solutions in ``warm`` (keys ("history", ..., k), k =
+    len(``coefficients``)), store the combination sum_j c_j x_j at r (the Lagrange start of
+    its block there) as the history of the one combined system (key (..., 1)): the systems
+    are linear in their right-hand sides, so that is the combined load's solution, the start
+    of a solve for it (``statics.driving_force``: the load basis's solutions at the state's R
+    start the single-load shifted solves)."""
+    c = np.asarray(coefficients, dtype=float)
+    k = c.size
+    for key in list(warm):
+        if not (isinstance(key, tuple) and len(key) > 1 and key[0] == "history"
+                and key[-1] == k and k > 1):
+            continue
+        hist = warm[key]
+        if not hist:
+            continue
+        ds = min(hist, key=lambda e: abs(e[0] - r))[2]
+        block = start_from_history(hist, r, ds)
+        if block is None or block.shape[0] != k:
+            continue
+        warm[key[:-1] + (1,)] = [(r, (c @ block)[None, :], ds)]
+
+
 def _near(history, r, ds):
     """The (r_i, x_i) of ``history`` nearest to r (at most ``HISTORY_LENGTH``, within the
     window, on the same domain family), nearest first."""
@@ -150,5 +173,6 @@ def carried_modes(f: np.ndarray, kk: int, widen: int = 1) -> np.ndarray:
 
 
 __all__ = ["HISTORY_LENGTH", "HISTORY_WINDOW", "MAX_WEIGHT", "carried_modes", "coarser_family",
+           "seed_combination",
            "domain_ratio", "reflect_starts", "remember", "snapshot", "start_across_grids",
            "start_from_history"]

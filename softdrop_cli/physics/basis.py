@@ -234,10 +234,17 @@ def stacked_parts(parts: list[SingularParts]) -> SingularParts:
 
 
 def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_factory,
-                warm: dict | None = None) -> LoadBasis:
+                warm: dict | None = None, combination=None) -> LoadBasis:
     """The five unit-load responses at R = ``half_width`` (nondimensional ``nd``; ``graded`` a
     substrate variant linear in the loads, ``substrate.GradedTension`` / ``GradedModulus``
-    with model "full", or None for the uniform layer)."""
+    with model "full", or None for the uniform layer).
+
+    ``combination``: load coefficients c (five): instead, the basis of the one load
+    sum_j c_j (unit load j), whose state is c = (1,) on it (a state at fixed angles, as the
+    driving force's shifted ones: one Krylov system instead of five); its ``work`` is that
+    load's work on its own displacement."""
+    import functools
+    import operator
     from dataclasses import replace
 
     from .state import kink_widths
@@ -251,13 +258,18 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     g = GridSetup(n, m, dx, p_n, p_t, fft_factory)
     s, x, fft, cache, big_x, nk = g.s, g.x, g.fft, g.cache, g.big_x, g.nk
     warm = {} if warm is None else warm
-    unit = substrate_of(graded).unit_responses(g, nd, unit_loads(r), settings=settings, warm=warm)
+    loads = unit_loads(r)
+    if combination is not None:
+        loads = [functools.reduce(operator.add, (ld.scaled(float(cj))
+                                                 for ld, cj in zip(loads, combination)))]
+    k = len(loads)
+    unit = substrate_of(graded).unit_responses(g, nd, loads, settings=settings, warm=warm)
     items, energy_of, many = unit.items, unit.energy_of, unit.many
     tension, iterations = unit.tension, unit.iterations
     quad = unit.quadratic() if unit.quadratic is not None else polarised(energy_of, items, many)
     phase = (-1.0) ** np.arange(nk) / dx
-    fields = np.empty((5, 4, n))
-    spectra = np.empty((5, 2, nk), dtype=complex)
+    fields = np.empty((k, 4, n))
+    spectra = np.empty((k, 2, nk), dtype=complex)
     specs = []
     kink_w = []                       # the kinks' w^, again in the work's box integral
     for j, (_, _, _, u_hat, w_hat, parts) in enumerate(items):
@@ -268,13 +280,15 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         spectra[j] = (u_hat, w_hat)
     specs = np.concatenate(specs)
     specs[:, -1] = 0.0
-    rem = fft.inverse(specs).reshape(5, 4, n)
+    rem = fft.inverse(specs).reshape(k, 4, n)
     line_nodes = (n // 2 - m, n // 2 + m)
-    work = np.empty((5, 5))
+    work = np.empty((5, k))
     for j, (_, _, _, _, _, parts) in enumerate(items):
         fields[j] = rem[j] + np.stack(parts.fields(x, cache))
         box = box_integral(parts, spectra[j, 1] - kink_w[j], s, big_x)
         work[:, j] = load_functionals(fields[j, 0], fields[j, 1], line_nodes, box)
+    if combination is not None:                  # the combined load's functionals of its field
+        work = np.array([[float(np.asarray(combination, dtype=float) @ work[:, 0])]])
     return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
                      tension, iterations, work=work, fourth_order=unit.fourth_order)
 
