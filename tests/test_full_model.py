@@ -458,12 +458,14 @@ def test_the_fixed_r_check_of_the_modulus_does_not_widen_the_domain():
         math.degrees(st.error_estimate["delta_theta_rad"]) + 4.4e-5)
 
 
-def test_a_single_load_basis_is_the_five_unit_loads_combined():
+@pytest.mark.parametrize("graded", ["tension", "modulus"])
+def test_a_single_load_basis_is_the_five_unit_loads_combined(graded):
     """``build_basis(combination=c)`` solves the one load sum c_j (unit load j): its state at
     c = (1,) is the five-load basis's state at c, energies and work (the model is linear in
     the loads at fixed contact lines), to the Krylov tolerance."""
-    nd = nondim(5000.0)
-    model = GradedModulus(0.5, ARCTAN, "full")
+    nd = nondim(5000.0 if graded == "modulus" else 1000.0)
+    model = (GradedModulus(0.5, ARCTAN, "full") if graded == "modulus"
+             else GradedTension(0.3 * nd.sigma, ARCTAN, "full"))
     n, m = 1536, 24
     arc = droplet_arc(*THETA, nd.area, nd.gamma)
     c = load_coefficients(*THETA, nd.gamma, arc.pressure)
@@ -476,19 +478,22 @@ def test_a_single_load_basis_is_the_five_unit_loads_combined():
     assert one.work_of_loads([1.0]) == pytest.approx(five.work_of_loads(c), rel=1e-11)
 
 
-def test_the_single_load_driving_force_is_the_five_load_one(monkeypatch):
-    """The driving force on the graded modulus from single-load shifted solves (started from
-    the load basis's solutions combined with the state's load) against five-load shifted bases
-    (the other discretisation of the same solves): the same force to 1e-2 of its estimate
-    (measured 4e-3 at 80 % of 5 kPa, tolerance 1e-4; 2.6x faster there)."""
+@pytest.mark.parametrize("prop, g_pa, rel, tol", [("shear_modulus", 5000.0, 0.8, 1e-4),
+                                                  ("surface_energy", 1000.0, 0.6, 1e-6)])
+def test_the_single_load_driving_force_is_the_five_load_one(monkeypatch, prop, g_pa, rel, tol):
+    """The driving force from single-load shifted solves (the state's own load, started from
+    the load basis's solutions combined with its coefficients) against five-load shifted
+    bases (the other way to the same solves): the same force to 1e-2 of its estimate
+    (measured 4e-3 at 80 % of 5 kPa, tolerance 1e-4, 2.6x faster; 4e-4 at 60 % of 40 mN/m,
+    1e-5, 2.6x faster)."""
     from softdrop_cli.physics import statics
 
-    sc = scene(5000.0, "shear_modulus", 0.8)
+    sc = scene(g_pa, prop, rel)
     forces = []
     for single in (True, False):
         monkeypatch.setattr(statics, "SHIFT_SINGLE_LOAD", single)
         keep = {}
-        st = solve_equilibrium(sc, tolerance=1e-4, gradient_model="full", keep=keep)
-        forces.append(statics.driving_force(sc, st, tolerance=1e-4, problem=keep["problem"]))
+        st = solve_equilibrium(sc, tolerance=tol, gradient_model="full", keep=keep)
+        forces.append(statics.driving_force(sc, st, tolerance=tol, problem=keep["problem"]))
     (one, err), (five, _) = forces
     assert abs(one - five) <= 1e-2 * err

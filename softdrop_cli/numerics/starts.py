@@ -119,6 +119,28 @@ def seed_combination(warm: dict, r: float, coefficients) -> None:
         warm[key[:-1] + (1,)] = [(r, (c @ block)[None, :], ds)]
 
 
+def seed_combination_per_load(sources, dest: dict, r: float, coefficients) -> None:
+    """``seed_combination`` where each load keeps its own warm dict (``sources``[j] that of
+    load j, solutions one vector each): every history family the loads share gets, in
+    ``dest`` (the combined load's dict), the combination sum_j c_j x_j(r)."""
+    c = np.asarray(coefficients, dtype=float)
+    if len(sources) != c.size:
+        return
+    for fam in [k for k in sources[0] if isinstance(k, tuple) and k and k[0] == "history"]:
+        parts, ds = [], None
+        for src in sources:
+            hist = src.get(fam, [])
+            if not hist:
+                break
+            ds = min(hist, key=lambda e: abs(e[0] - r))[2]
+            x = start_from_history(hist, r, ds)
+            if x is None:
+                break
+            parts.append(x)
+        else:
+            dest[fam] = [(r, sum(cj * xj for cj, xj in zip(c, parts)), ds)]
+
+
 def _near(history, r, ds):
     """The (r_i, x_i) of ``history`` nearest to r (at most ``HISTORY_LENGTH``, within the
     window, on the same domain family), nearest first."""
@@ -173,6 +195,6 @@ def carried_modes(f: np.ndarray, kk: int, widen: int = 1) -> np.ndarray:
 
 
 __all__ = ["HISTORY_LENGTH", "HISTORY_WINDOW", "MAX_WEIGHT", "carried_modes", "coarser_family",
-           "seed_combination",
+           "seed_combination", "seed_combination_per_load",
            "domain_ratio", "reflect_starts", "remember", "snapshot", "start_across_grids",
            "start_from_history"]

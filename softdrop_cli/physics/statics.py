@@ -46,7 +46,7 @@ import numpy as np
 
 from ..numerics.fft import real_fft
 from ..numerics.krylov import single_blas_thread
-from ..numerics.starts import reflect_starts, seed_combination, snapshot
+from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
 from ..numerics.resolution import choose_resolution, richardson_error
 from scipy.optimize import brentq
@@ -1289,14 +1289,15 @@ def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: f
 DRIVING_SHIFT = 1e-3          # central-difference step in X, units of h (as the dynamics)
 
 
-#: the driving force's shifted states on the graded modulus as single-load solves (the state's
-#: load, started from the load basis's solutions combined: ``starts.seed_combination``)
-#: instead of five-load bases; the five-load path stays as the oracle of the tests
+#: the driving force's shifted states of the full models as single-load solves (the state's
+#: load, started from the load basis's solutions combined: ``Substrate.shift_warm``) instead
+#: of five-load bases; the five-load path stays as the oracle of the tests
 SHIFT_SINGLE_LOAD = True
 
 
 def _single_load(problem: _Problem) -> bool:
-    return SHIFT_SINGLE_LOAD and isinstance(problem.graded, GradedModulus)
+    return (SHIFT_SINGLE_LOAD and problem.uses_bases
+            and problem.substrate.shift_warm({}) is not None)
 
 
 def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: float,
@@ -1317,7 +1318,8 @@ def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: floa
     # the angles are held: on the graded modulus one Krylov system, the state's own load,
     # instead of the basis's five (``_single_load``)
     single = _single_load(problem)
-    b = build_basis(nd, graded, arc.half_width, settings, problem.fft_factory, warm=problem.warm,
+    warm = problem.substrate.shift_warm(problem.warm) if single else problem.warm
+    b = build_basis(nd, graded, arc.half_width, settings, problem.fft_factory, warm=warm,
                     combination=c if single else None)
     problem.basis_solves += 1
     if single:
@@ -1348,10 +1350,10 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     the state's own (``solve_equilibrium(keep=...)``: same scene, tolerance and model), whose
     Krylov solutions at the state's R start the shifted solves (O(X) off; the solve at -X
     from 2 x(0) - x(+X), O(X^2) off: ``starts.reflect_starts``); measured at 90 % of 10 kPa,
-    tolerance 1e-3: 87 GMRES products -> 42, 8.1 s -> 4.1 s.  On the graded modulus the
-    shifted states are single-load solves of the state's own load (``SHIFT_SINGLE_LOAD``),
-    started from the basis's solutions combined (``starts.seed_combination``): 2.6-3.7x
-    faster again (docs/method.md 11).
+    tolerance 1e-3: 87 GMRES products -> 42, 8.1 s -> 4.1 s.  The shifted states of the full
+    models are single-load solves of the state's own load (``SHIFT_SINGLE_LOAD``), started
+    from the basis's solutions combined (``Substrate.shift_warm``): 2.6-5.7x faster again
+    (docs/method.md 11).
     """
     used = state.gradient_model_used
     if used == "uniform" or state.status != "ok":
@@ -1361,11 +1363,11 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     tl, tr = state.theta_left_rad, state.theta_right_rad
     values = []
     r = droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma).half_width
-    if problem.uses_bases and _single_load(problem):
+    if _single_load(problem):
         # the unshifted solutions of the state's load: the bases' at R, combined
         c = load_coefficients(tl, tr, problem.nd.gamma,
                               droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma).pressure)
-        seed_combination(problem.warm.get("modulus", {}), r, c)
+        problem.substrate.shift_warm(problem.warm, r, c)
     for grid in (problem.grid, problem.grid.coarsened(), problem.grid.coarsened().coarsened()):
         unmoved = snapshot(problem.warm)
         ep = _energy_shifted(problem, grid, tl, tr, DRIVING_SHIFT)

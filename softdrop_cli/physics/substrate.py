@@ -134,6 +134,13 @@ class Substrate:
     #: periodic-image check follows R* too (``statics._domain_shift``)
     far_field_linear = False
 
+    def shift_warm(self, warm: dict, r: float | None = None, coefficients=None) -> dict | None:
+        """The Krylov-start dict of the single-load solves of a state's own load (the driving
+        force's shifted states, ``statics._energy_shifted``), or None where a state at fixed
+        angles is not solved that way; with ``r`` and ``coefficients`` it is first seeded with
+        the load basis's solutions at r combined (``starts.seed_combination``)."""
+        return None
+
     @property
     def convergence(self):
         """(order, constant) of the discretisation error in dx the grid rule assumes
@@ -289,6 +296,19 @@ class GradedTension(Substrate):
     far_field_power = 2.0
     far_field_linear = True
 
+    def shift_warm(self, warm, r=None, coefficients=None):
+        if self.model != "full":
+            return None
+        from ..numerics.starts import seed_combination_per_load
+
+        # the loads keep their own dicts (("tension", j)): the combined load gets a dict of
+        # its own, whose load 0 is the combined one
+        dest = warm.setdefault("combined", {})
+        if r is not None:
+            seed_combination_per_load([warm.get(("tension", j), {}) for j in range(5)],
+                                      dest.setdefault(("tension", 0), {}), r, coefficients)
+        return dest
+
     def respond(self, g, nd, loads, *, rheology=None, shift=0.0, volume=False, work_check=True,
                 warm=None, solver_tol=1e-13):
         a = self.amplitude
@@ -421,6 +441,17 @@ class GradedModulus(Substrate):
         if self.model == "full" and self.amplitude != 0.0:
             return MODULUS_THIRD_ORDER
         return Substrate.convergence.fget(self)
+
+    def shift_warm(self, warm, r=None, coefficients=None):
+        if self.model != "full":
+            return None
+        from ..numerics.starts import seed_combination
+
+        # one dict for every load set (block families keyed by their size): the combined
+        # load's family is the size-1 one of the same dict
+        if r is not None:
+            seed_combination(warm.setdefault("modulus", {}), r, coefficients)
+        return warm
 
     def solver_tolerance(self, tolerance):
         # the bases' energies enter the R model through differences over 1e-3 R, so the
