@@ -106,18 +106,23 @@ figure-results: $(LONG_H5) $(OUT)/bench.h5 $(filter-out $(LONG_H5),$(GRID_H5)) $
 
 figures: venv $(OUT)/.solver-stamp
 	mkdir -p $(FIGDIR)
-	$(MAKE) -j$(FIGURE_JOBS) --output-sync=target --no-print-directory figure-results
 	$(MAKE) -j$(FIGURE_JOBS) --output-sync=target --no-print-directory figure-drawings
 	$(SOFTDROP) report $(OUT)/fig_*.h5 $(OUT)/bench.h5 --out $(FIGDIR)/REPORT.md
 
-# the drawings, FIGURE_JOBS at a time (each reads the HDF5 files only); the report, which
-# links the figures it finds, after them
+# the drawings, in the same pool as the sweeps (each reads the HDF5 files only): the ridge and
+# the work-precision figures read only the ridge scenes and the benchmark file, so they start
+# as soon as those are written, while the last sweeps still run; the others after every result.
+# The report, which links the figures it finds, after them all
 DRAWINGS := dalpha velplots ridge work_precision
 .PHONY: figure-drawings $(addprefix draw-,$(DRAWINGS)) draw-deformed_arc
 figure-drawings: $(addprefix draw-,$(DRAWINGS)) draw-deformed_arc
-$(addprefix draw-,$(DRAWINGS)): draw-%:
+draw-dalpha draw-velplots: draw-%: figure-results
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --only $* --out $(FIGDIR)
-draw-deformed_arc:
+draw-ridge: $(RIDGE_H5)
+	$(SOFTDROP) figures $(RIDGE_H5) --only ridge --out $(FIGDIR)
+draw-work_precision: $(OUT)/bench.h5
+	$(SOFTDROP) figures $(OUT)/bench.h5 --only work_precision --out $(FIGDIR)
+draw-deformed_arc: figure-results
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 --energy deformed_arc --only dalpha --only velplots --out $(FIGDIR)
 
 # discard every computed figure result (the next make figures computes everything again)
