@@ -115,7 +115,9 @@ figures: venv $(OUT)/.solver-stamp
 # The report, which links the figures it finds, after them all
 DRAWINGS := dalpha velplots ridge work_precision
 .PHONY: figure-drawings $(addprefix draw-,$(DRAWINGS)) draw-deformed_arc
-figure-drawings: $(addprefix draw-,$(DRAWINGS)) draw-deformed_arc
+# longest first: the drawings after every result are the run's tail (deformed_arc 4.6 s, dalpha
+# 3.8 s, velplots 3.3 s, work_precision 3.4 s, ridge 2.6 s measured)
+figure-drawings: draw-deformed_arc draw-dalpha draw-work_precision draw-velplots draw-ridge
 draw-dalpha draw-velplots: draw-%: figure-results
 	$(SOFTDROP) figures $(OUT)/fig_*.h5 $(OUT)/bench.h5 --only $* --out $(FIGDIR)
 draw-ridge: $(RIDGE_H5)
