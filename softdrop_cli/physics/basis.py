@@ -127,7 +127,9 @@ def _mean_angle(half_width: float, t: float, area: float, lo: float, hi: float) 
 
 @dataclass
 class LoadBasis:
-    """Responses to the five unit loads at half-width ``half_width`` on one grid.
+    """Responses to the five unit loads at half-width ``half_width`` on one grid (or to one
+    combined load, ``build_basis(combination=c)``: then every "5" below is 1, and ``work`` is
+    (1, 1)).
 
     ``fields`` (5, 4, n): u, w, u_x, w_x on the grid x (kink functions + spectral remainder);
     ``spectra`` (5, 2, nk): u^, w^; ``parts``: the unit loads' kink functions; ``quadratic``
