@@ -34,6 +34,7 @@ down.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -394,6 +395,26 @@ class _Feed:
             return list(self.taken)
 
 
+class _OneWorker:
+    """What ``Parallel(...)(feed)`` gives, for one task at a time on one loky worker process
+    (``_worker_init``: one BLAS thread, one solve, the parent watchdog): a generator of the
+    results; a dead worker raises from it (``TerminatedWorkerError``), and the next call gets a
+    fresh process (loky's reusable executor)."""
+
+    def __init__(self, parent_pid: int):
+        self._parent_pid = parent_pid
+
+    def __call__(self, feed):
+        # joblib's own access to loky's one reusable executor (the Parallel calls of wider
+        # sweeps in the same process share it; loky's bare one lacks what joblib adds)
+        from joblib.executor import get_memmapping_executor
+
+        executor = get_memmapping_executor(1, initializer=_worker_init,
+                                           initargs=(self._parent_pid, 1))
+        for fn, args, kwargs in feed:
+            yield executor.submit(fn, *args, **kwargs).result()
+
+
 @dataclass
 class _Backend:
     name: str
@@ -421,9 +442,14 @@ class _Backend:
         from joblib import Parallel, parallel_config
 
         if self.name == "loky":
+            if concurrent == 1 or self.workers == 1:
+                # one task in flight: one worker process (joblib's Parallel would run n_jobs=1
+                # in this process, and n_jobs=2 started a second worker that imported the whole
+                # solver for the tasks it took in turn: ~1 s of CPU a sweep)
+                return contextlib.nullcontext(), _OneWorker(os.getpid())
             n_jobs = max(2, self.workers)
-            pre = 1 if (concurrent == 1 or self.workers == 1) else "2*n_jobs"
-            solves = 1 if pre == 1 else n_jobs
+            pre = "2*n_jobs"
+            solves = n_jobs
             cfg = parallel_config(backend="loky", inner_max_num_threads=1,
                                   initializer=_worker_init, initargs=(os.getpid(), solves))
         else:
