@@ -1296,8 +1296,7 @@ SHIFT_SINGLE_LOAD = True
 
 
 def _single_load(problem: _Problem) -> bool:
-    return (SHIFT_SINGLE_LOAD and problem.uses_bases
-            and problem.substrate.shift_warm({}) is not None)
+    return SHIFT_SINGLE_LOAD and problem.uses_bases and problem.substrate.solves_single_loads
 
 
 def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: float,

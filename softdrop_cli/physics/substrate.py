@@ -134,12 +134,18 @@ class Substrate:
     #: periodic-image check follows R* too (``statics._domain_shift``)
     far_field_linear = False
 
-    def shift_warm(self, warm: dict, r: float | None = None, coefficients=None) -> dict | None:
+    @property
+    def solves_single_loads(self) -> bool:
+        """A state at fixed angles (the driving force's shifted states) can be solved for its
+        own load alone, with the Krylov starts of ``shift_warm``: the full graded models."""
+        return False
+
+    def shift_warm(self, warm: dict, r: float | None = None, coefficients=None) -> dict:
         """The Krylov-start dict of the single-load solves of a state's own load (the driving
-        force's shifted states, ``statics._energy_shifted``), or None where a state at fixed
-        angles is not solved that way; with ``r`` and ``coefficients`` it is first seeded with
-        the load basis's solutions at r combined (``starts.seed_combination``)."""
-        return None
+        force's shifted states, ``statics._energy_shifted``; ``solves_single_loads``); with
+        ``r`` and ``coefficients`` it is first seeded with the load basis's solutions at r
+        combined (``starts.seed_combination``)."""
+        raise NotImplementedError(f"{type(self).__name__} does not solve single loads")
 
     @property
     def convergence(self):
@@ -296,9 +302,11 @@ class GradedTension(Substrate):
     far_field_power = 2.0
     far_field_linear = True
 
+    @property
+    def solves_single_loads(self) -> bool:
+        return self.model == "full"
+
     def shift_warm(self, warm, r=None, coefficients=None):
-        if self.model != "full":
-            return None
         from ..numerics.starts import seed_combination_per_load
 
         # the loads keep their own dicts (("tension", j)): the combined load gets a dict of
@@ -442,9 +450,11 @@ class GradedModulus(Substrate):
             return MODULUS_THIRD_ORDER
         return Substrate.convergence.fget(self)
 
+    @property
+    def solves_single_loads(self) -> bool:
+        return self.model == "full"
+
     def shift_warm(self, warm, r=None, coefficients=None):
-        if self.model != "full":
-            return None
         from ..numerics.starts import seed_combination
 
         # one dict for every load set (block families keyed by their size): the combined

@@ -27,9 +27,9 @@ worker watches its parent and exits when the parent is gone (even after a SIGKIL
 worker outlives its sweep. A dask scheduler is checked (address format, a connection and an
 ``identity`` answer within ``--scheduler-timeout``, at least one worker) before any work.
 
-joblib runs ``n_jobs=1`` in the calling process, so a single worker is run as a pool of two
-processes with one task in flight at a time: a crash of a point never takes the journal writer
-down.
+joblib runs ``n_jobs=1`` in the calling process, so one task in flight (``--workers 1``, the
+isolated retries) runs on one loky worker process through joblib's executor (``_OneWorker``): a
+crash of a point never takes the journal writer down.
 """
 
 from __future__ import annotations
