@@ -109,11 +109,7 @@ def seed_combination(warm: dict, r: float, coefficients) -> None:
         if not (isinstance(key, tuple) and len(key) > 1 and key[0] == "history"
                 and key[-1] == k and k > 1):
             continue
-        hist = warm[key]
-        if not hist:
-            continue
-        ds = min(hist, key=lambda e: abs(e[0] - r))[2]
-        block = start_from_history(hist, r, ds)
+        block, ds = _start_at(warm[key], r)
         if block is None or block.shape[0] != k:
             continue
         warm[key[:-1] + (1,)] = [(r, (c @ block)[None, :], ds)]
@@ -129,16 +125,21 @@ def seed_combination_per_load(sources, dest: dict, r: float, coefficients) -> No
     for fam in [k for k in sources[0] if isinstance(k, tuple) and k and k[0] == "history"]:
         parts, ds = [], None
         for src in sources:
-            hist = src.get(fam, [])
-            if not hist:
-                break
-            ds = min(hist, key=lambda e: abs(e[0] - r))[2]
-            x = start_from_history(hist, r, ds)
+            x, ds = _start_at(src.get(fam, []), r)
             if x is None:
                 break
             parts.append(x)
         else:
             dest[fam] = [(r, sum(cj * xj for cj, xj in zip(c, parts)), ds)]
+
+
+def _start_at(history, r: float):
+    """(``start_from_history`` at r on the domain of the solution nearest r, that ds), or
+    (None, None) for an empty history."""
+    if not history:
+        return None, None
+    ds = min(history, key=lambda e: abs(e[0] - r))[2]
+    return start_from_history(history, r, ds), ds
 
 
 def _near(history, r, ds):
