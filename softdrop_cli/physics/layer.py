@@ -70,7 +70,10 @@ def _surface_compliance(s):
     den = 1.0 + e2 * e2 + 2.0 * e2 * (1.0 + 2.0 * sp * sp)
     one_minus = -np.expm1(-4.0 * sp)                     # 1 - e2^2 without cancellation
     c_tt = (one_minus + 4.0 * sp * e2) / (2.0 * sp * den)
-    c_nn = np.where(sp < 0.25, _s_minus_series(np.minimum(sp, 0.25)), one_minus - 4.0 * sp * e2) / (2.0 * sp * den)
+    c_nn = one_minus - 4.0 * sp * e2
+    small = sp < 0.25                                    # the series where that cancels
+    c_nn[small] = _s_minus_series(sp[small])
+    c_nn = c_nn / (2.0 * sp * den)
     c_tn = 1j * (2.0 * sp * e2 / den)
     c_tt = np.where(pos, c_tt, 1.0)                      # u^(0) = T^(0) h / G
     c_nn = np.where(pos, c_nn, 0.0)

@@ -53,11 +53,15 @@ class ContactLoads:
         s = np.asarray(s, dtype=float)
         r = self.half_width
         e_minus, e_plus = line_phases(s, r)
-        box, xbox = box_moment_transforms(s, r)
-        t_hat = self.f_left * e_plus - self.f_right * e_minus
-        n_hat = self.n_left * e_plus + self.n_right * e_minus - self.pressure * box
-        if self.box_slope:
-            n_hat = n_hat + self.box_slope * xbox
+        # only the loads' nonzero terms (a unit load has one): the sums are bit-identical
+        t_hat = _combine(s, ((self.f_left, e_plus), (-self.f_right, e_minus)))
+        n_hat = _combine(s, ((self.n_left, e_plus), (self.n_right, e_minus)))
+        if self.pressure or self.box_slope:
+            box, xbox = box_moment_transforms(s, r)
+            if self.pressure:
+                n_hat = n_hat - self.pressure * box
+            if self.box_slope:
+                n_hat = n_hat + self.box_slope * xbox
         return t_hat, n_hat
 
     def __add__(self, other: "ContactLoads") -> "ContactLoads":
@@ -71,6 +75,15 @@ class ContactLoads:
     def scaled(self, a: float) -> "ContactLoads":
         return ContactLoads(a * self.f_left, a * self.f_right, a * self.n_left, a * self.n_right,
                             a * self.pressure, self.half_width, a * self.box_slope)
+
+
+def _combine(s, terms):
+    """sum c e over the terms (c, e) with c != 0, as complex arrays of the shape of s."""
+    out = None
+    for c, e in terms:
+        if c:
+            out = c * e if out is None else out + c * e
+    return np.zeros(s.shape, dtype=complex) if out is None else out
 
 
 _MEMO: dict = {}                 # key -> (result, bytes), oldest first

@@ -52,6 +52,12 @@ class LineKink:
     log: float
     c4: float = 0.0
 
+    @property
+    def vanishes(self) -> bool:
+        """All three coefficients zero: the kink adds nothing (a unit load's other lines;
+        skipped, which leaves every sum bit-identical)."""
+        return self.jump == 0.0 and self.log == 0.0 and self.c4 == 0.0
+
 
 @dataclass(frozen=True)
 class SingularParts:
@@ -127,11 +133,14 @@ class SingularParts:
 
     def spectra(self, s):
         """(K_u^, K_w^) at wavenumbers s >= 0."""
-        box, xbox = box_moment_transforms(s, self.half_width)
-        k_w = (sum(self._line_hat(s, k, self.p_normal) for k in self.w_lines)
-               + (self.box0 * box + self.box1 * xbox) / (s * s + self.p_normal**2))
-        k_u = sum(self._line_hat(s, k, self.p_tangential) for k in self.u_lines)
-        return k_u, k_w
+        k_w = sum(self._line_hat(s, k, self.p_normal) for k in self.w_lines if not k.vanishes)
+        if self.box0 != 0.0 or self.box1 != 0.0:
+            box, xbox = box_moment_transforms(s, self.half_width)
+            k_w = k_w + (self.box0 * box + self.box1 * xbox) / (s * s + self.p_normal**2)
+        k_u = sum(self._line_hat(s, k, self.p_tangential) for k in self.u_lines
+                  if not k.vanishes)
+        zero = np.zeros(np.shape(s), dtype=complex)
+        return (k_u if np.ndim(k_u) else zero), (k_w if np.ndim(k_w) else zero)
 
     # --- physical space ----------------------------------------------------------------
     def fields(self, x, cache: dict | None = None):
@@ -143,6 +152,8 @@ class SingularParts:
         for lines, p, val, slope in ((self.w_lines, self.p_normal, w, w_x),
                                      (self.u_lines, self.p_tangential, u, u_x)):
             for k in lines:
+                if k.vanishes:
+                    continue
                 sh = _shapes(x, k.x0, p, cache)
                 sl, e2p, ak1, s1, xk0 = sh[:5]
                 val[sl] += k.jump * e2p - k.log / p * ak1 + k.c4 * sh[6]
@@ -157,6 +168,8 @@ class SingularParts:
         for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
             c = np.zeros_like(x)
             for k in lines:
+                if k.vanishes:
+                    continue
                 sh = _shapes(x, k.x0, p, cache)
                 sl, e2p, k0_reg = sh[0], sh[1], sh[5]
                 c[sl] += k.jump * p * p * e2p + k.log * k0_reg + k.c4 * sh[8]
@@ -169,8 +182,10 @@ class SingularParts:
         ((u, x u), (w, x w)) spectra."""
         out = []
         for lines, p in ((self.u_lines, self.p_tangential), (self.w_lines, self.p_normal)):
-            f, xf = 0.0, 0.0
+            f = xf = np.zeros(np.shape(s), dtype=complex)
             for k in lines:
+                if k.vanishes:
+                    continue
                 # the shapes depend on (s, p, x0) only, the coefficients on the load: the
                 # shapes are computed once per grid and line (``memoised``), not per load
                 e, g_j, g_l, g_4, d_j, d_l, d_4 = _curvature_shapes(s, p, k.x0)

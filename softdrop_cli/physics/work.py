@@ -74,6 +74,8 @@ def box_integral(parts: SingularParts, rem_w_hat, s, period: float) -> float:
     r = parts.half_width
     total = 0.0
     for k in parts.w_lines:
+        if k.vanishes:
+            continue
         total += _kink_integral(k.jump, k.log, parts.p_normal, 2.0 * r, k.c4)
     total += _box_kink_integral(parts.box0, r, parts.p_normal)
     s = np.asarray(s, dtype=float)[1:-1]
