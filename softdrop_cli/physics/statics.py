@@ -212,7 +212,7 @@ class _Problem:
     """E_total(theta_l, theta_r) of one scene on a fixed grid, counting evaluations."""
 
     def __init__(self, scene: StaticScene, tolerance: float, fft_options: dict | None,
-                 gradient_model: str = "first_order"):
+                 gradient_model: str = "first_order", cold_start: bool = False):
         self.scene = scene
         self.nd = nondimensional(scene)
         self.functional = getattr(scene, "energy_functional", "paper")
@@ -237,6 +237,11 @@ class _Problem:
         self.krylov_iterations = 0
         self.solver_tol = self.substrate.solver_tolerance(tolerance)
         self.domain_factor = 1.0
+        # ``cold_start``: an equilibrium search from rest on a graded layer (full model) starts
+        # at the uniform layer's minimum, where the domain is probed too (``_uniform_start``)
+        self.start_half_width = (_uniform_start(scene, tolerance, fft_options)
+                                 if cold_start and self.uses_bases
+                                 and self.substrate.amplitude != 0.0 else None)
         self._choose_grid(1.0)
 
     def _choose_grid(self, factor: float) -> None:
@@ -264,7 +269,8 @@ class _Problem:
                 # the periodic images are a property of the domain: probe it on the grid with a
                 # quarter of the points (the first grid the minimiser uses anyway)
                 self.bases.clear()
-                b = self.basis(r90, self.grid.coarsened().coarsened())
+                probe = r90 if self.start_half_width is None else self.start_half_width
+                b = self.basis(probe, self.grid.coarsened().coarsened())
                 c = load_coefficients(math.pi / 2, math.pi / 2, self.nd.gamma,
                                       droplet_arc(math.pi / 2, math.pi / 2, self.nd.area,
                                                   self.nd.gamma).pressure)
@@ -719,6 +725,54 @@ def _reusable(samples, taken, node: float, d: float):
     return min(free, key=lambda p: abs(p[0] - node)) if free else None
 
 
+def _uniform_start(scene: StaticScene, tolerance: float, fft_options) -> float | None:
+    """R* of the scene's uniform layer (the means) from the search on its coarsest grid, to
+    the stencil's spacing: where a graded search from rest starts (None if that search
+    fails).  On a graded modulus R* moves at O(a^2) only: at 50 % of 5 kPa the uniform
+    minimum is 0.19 % from the graded one, the 90-degree droplet 0.76 %; on 60 % of
+    40 mN/m (1 kPa) 12 % and 21 %.  It costs a few uniform bases (about 2 ms each on the
+    coarsest grid)."""
+    try:
+        problem = _Problem(dataclasses.replace(scene, gradient=None), tolerance, fft_options)
+    except ValueError:
+        return None
+    nd = problem.nd
+    grid = problem.grid.coarsened().coarsened()
+    samples: list = []
+
+    def sample(rr):
+        _, e, step = _minimise_on_curve(problem, problem.basis(rr, grid), 0.0, True)
+        samples.append((rr, e - _liquid(nd, rr)[0], 0.0, step))
+
+    r90 = droplet_arc(math.pi / 2, math.pi / 2, nd.area, nd.gamma).half_width
+    try:
+        r, status, _ = _search_half_width(nd, sample, samples, r90, _FIRST_STEP_COLD)
+    except (ValueError, RuntimeError, FloatingPointError):
+        return None
+    return r if status == "ok" and math.isfinite(r) and r > 0.0 else None
+
+
+def _search_half_width(nd: Nondim, sample, samples, r: float, first_step: float,
+                       max_outer: int = 20):
+    """The search in R from ``r``: ``sample(R)`` appends (R, D, t*, step) to ``samples``;
+    steps to the minimum of L + the polynomial through the last three samples' D
+    (``_model_minimum``, ``_safeguarded``) until a step is below the stencil's spacing.
+    Returns (R, status, message)."""
+    sample(r)
+    r_next = r * (1.0 - first_step)
+    for _ in range(max_outer):
+        sample(r_next)
+        r_new = _model_minimum(nd, samples[-3:])
+        if r_new is None:
+            return r, "failed", "no minimum of E(R) near the sampled half-widths"
+        r_new = _safeguarded(nd, samples, r_new)
+        done = abs(r_new - r_next) < _STENCIL * r_next
+        r_next = r_new
+        if done:
+            return r_next, "ok", ""
+    return r_next, "not_converged", f"no convergence with {max_outer} load bases"
+
+
 def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_outer: int = 20,
                     coarser_model=None, first_step: float = 0.02):
     """Equilibrium on ``grid`` through load bases.
@@ -759,23 +813,10 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
 
     r = start[0]
     if search:
-        sample(r)
-        r_next = r * (1.0 - first_step)
-        for _ in range(max_outer):
-            sample(r_next)
-            r_new = _model_minimum(nd, samples[-3:])
-            if r_new is None:
-                return (r, 0.0, samples, "failed", "no minimum of E(R) near the sampled "
-                        "half-widths", np.inf, 0.0, None)
-            r_new = _safeguarded(nd, samples, r_new)
-            done = abs(r_new - r_next) < _STENCIL * r_next
-            r_next = r_new
-            if done:
-                break
-        else:
-            return (r_next, samples[-1][2], samples, "not_converged",
-                    f"no convergence with {max_outer} load bases", np.inf, 0.0, None)
-        r = r_next
+        r, status, message = _search_half_width(nd, sample, samples, r, first_step, max_outer)
+        if status != "ok":
+            return (r, samples[-1][2] if status == "not_converged" else 0.0, samples, status,
+                    message, np.inf, 0.0, None)
     r_star = None
     # the degree of this grid's own part of the model: a cubic on the first grid, a line
     # (two bases) or a quadratic (a stencil) on top of the coarser grid's model
@@ -843,7 +884,8 @@ _FIRST_STEP_WARM = _STENCIL
 
 
 def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float,
-                          warm_start: bool = False) -> StaticState:
+                          warm_start: bool = False,
+                          start_half_width: float | None = None) -> StaticState:
     """``solve_equilibrium`` for uniform layers and the full models (load bases).
 
     The minimum is found on the grids with 1/4, 1/2 and all the points in turn, each starting
@@ -853,7 +895,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     nd = problem.nd
     symmetric = problem.substrate.amplitude == 0.0
     tl0, tr0 = initial
-    start = (droplet_arc(tl0, tr0, nd.area, nd.gamma).half_width, 0.0 if symmetric else tr0 - tl0)
+    r0 = (droplet_arc(tl0, tr0, nd.area, nd.gamma).half_width if start_half_width is None
+          else start_half_width)
+    start = (r0, 0.0 if symmetric else tr0 - tl0)
     fine = problem.grid
     grid1 = fine.coarsened()
     grid2 = grid1.coarsened()
@@ -1030,13 +1074,20 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
     t0 = time.perf_counter()
     if problem is None:
         try:
-            problem = _Problem(scene, tolerance, fft_options, gradient_model)
+            problem = _Problem(scene, tolerance, fft_options, gradient_model,
+                               cold_start=initial is None)
         except ValueError as exc:
             return _failed(str(exc))
     if problem.uses_bases:
-        start = initial if initial is not None else (math.pi / 2, math.pi / 2)
-        state = _equilibrium_on_bases(problem, start, angle_tolerance_rad,
-                                      warm_start=initial is not None)
+        r0 = problem.start_half_width if initial is None else None
+        if r0 is not None:           # from the uniform layer's minimum (``_uniform_start``)
+            state = _equilibrium_on_bases(problem, angles_at(r0, 0.0, problem.nd.area),
+                                          angle_tolerance_rad, warm_start=True,
+                                          start_half_width=r0)
+        else:
+            start = initial if initial is not None else (math.pi / 2, math.pi / 2)
+            state = _equilibrium_on_bases(problem, start, angle_tolerance_rad,
+                                          warm_start=initial is not None)
         # the a-posteriori domain check found the periodic images above the tolerance (in
         # degrees) and the largest part of the estimate: the domain rule fell short for this
         # scene, so solve again on a domain twice as wide (``MAX_WIDENINGS`` times at most).
@@ -1217,7 +1268,8 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     problem = None
     if keep is not None:
         try:
-            problem = keep["problem"] = _Problem(scene, tolerance, fft_options, model)
+            problem = keep["problem"] = _Problem(scene, tolerance, fft_options, model,
+                                                 cold_start=initial is None)
         except ValueError as exc:
             return _failed(str(exc))
     state = _solve_equilibrium_model(scene, gradient_model=model, problem=problem, **kwargs)

@@ -913,6 +913,88 @@ def stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, g, forward, invers
                                checks, nodes.nz, nodes.delta)
 
 
+#: bytes of one block of eigenstress transforms in ``first_order_surface_fields`` (loads are
+#: grouped below it: all five of a load basis together on the grids of an equilibrium at
+#: tolerance 1e-3 to 1e-5, one at a time on the largest)
+_BLOCK_BYTES = 32 * 2**20
+
+
+def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *,
+                               delta_scale: float = DEFAULT_DELTA_SCALE):
+    """The O(a) surface fields of several loads at once: for each load what
+    ``stiffness_first_order(x, dx, s, load, nd, profile, ..., interior=False,
+    energies=False)`` returns as (u1^, w1^, log_u, log_w), and no energies (the full
+    modulus model's first-order part, ``substrate.GradedModulus``).
+
+    The loads share the grid work: the profile on both grids, the z nodes, and one pair of
+    FFTs per block of loads for the eigenstress products (``_BLOCK_BYTES``); the surface
+    response of the whole block in one ``eigenstress_response_block`` per chunk of
+    wavenumbers.  ``profile``: the callable g~(x) (the product is formed on the grid twice as
+    dense, as ``stiffness_first_order`` with ``pad`` = 2).  Returns (u1^ (L, nk), w1^ (L, nk),
+    [(log_u, log_w)] per load)."""
+    x = np.asarray(x, dtype=float)
+    s = np.asarray(s, dtype=float)
+    n, nk = x.size, s.size
+    if nk != n // 2 + 1:
+        raise ValueError("s must hold the n/2 + 1 rfft wavenumbers of the grid")
+    half = 0.5 * n * dx
+    r = loads_list[0].half_width
+    seam_taper = min(2.0, 0.1 * half, 0.5 * (half - r))
+    g = np.asarray(profile(x), dtype=float) * seam_window(x, half, seam_taper)
+    sigma, kappa = nd.sigma, nd.kappa
+    ds = s[1]
+    kk = nk - 1
+    jl, jr = int(round((-r - x[0]) / dx)), int(round((r - x[0]) / dx))
+    g_lines = (float(g[jl]), float(g[jr]))
+    dg_lines = tuple(_derivative(g, j, dx) for j in (jl, jr))
+    nodes = z_nodes(int(default_nz(s[-1], delta_scale)), float(delta_scale / s[-1]))
+    nz = nodes.nz
+    n_f = 2 * n
+    dx_f = dx / 2
+    s_f = ds * np.arange(n_f // 2 + 1)
+    nk_f = s_f.size
+    fft_f = fft_factory(n_f)
+    x_f = dx_f * (np.arange(n_f) - n_f // 2)
+    g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, seam_taper)
+    sign_f = (-1.0) ** np.arange(nk_f) * (2.0 * dx_f)
+    nl = len(loads_list)
+    u1 = np.zeros((nl, nk), dtype=complex)
+    w1 = np.zeros((nl, nk), dtype=complex)
+    per_load = 2 * nz * nk_f * 16
+    group = max(1, min(nl, _BLOCK_BYTES // per_load))
+    for first in range(0, nl, group):
+        block = loads_list[first:first + group]
+        nb = len(block)
+        # eps0 at the nodes on the dense grid, tau* = 2 g~ eps0 there (``eigenstress_forcing``)
+        spec = np.empty((nb, 2, nz, nk_f), dtype=complex)
+        for i, ld in enumerate(block):
+            ezz, exz = layer_strain_at_nodes(s_f, *ld.transforms(s_f), sigma, kappa, nodes)
+            spec[i, 0], spec[i, 1] = ezz.T, exz.T
+        spec = spec.reshape(nb * 2 * nz, nk_f)
+        spec[:, -1] = 0.0                              # Nyquist: real part ambiguous, dropped
+        e0_x = _to_x(spec, fft_f.inverse, dx_f)
+        del spec
+        e0_x *= g_f
+        tau = fft_f.forward(e0_x)
+        del e0_x
+        tau *= sign_f
+        tau = tau.reshape(nb, 2, nz, nk_f)[..., :kk]
+        t_zz = np.ascontiguousarray(tau[:, 0].transpose(0, 2, 1))       # (nb, kk, nz)
+        t_xz = np.ascontiguousarray(tau[:, 1].transpose(0, 2, 1))
+        del tau
+        for lo in range(0, kk, _CHUNK):
+            sl = slice(lo, min(kk, lo + _CHUNK))
+            u, w = eigenstress_response_block(s[sl], t_xz[:, sl], t_zz[:, sl], nodes, sigma,
+                                              kappa, interior=False)
+            u1[first:first + nb, sl], w1[first:first + nb, sl] = u, w
+    logs = []
+    for i, ld in enumerate(loads_list):
+        ua, wa = first_order_asymptote(s[-1:], ld, g_lines, dg_lines, sigma, kappa)
+        u1[i, -1], w1[i, -1] = ua[0], wa[0]
+        logs.append(_log_increments(ld, *g_lines, sigma, kappa))
+    return u1, w1, logs
+
+
 def _derivative(g, j, dx):
     """g~'(x_j) by the 8th-order central difference (g~ smooth near the contact lines)."""
     c = np.array([1.0 / 280, -4.0 / 105, 1.0 / 5, -4.0 / 5, 0.0, 4.0 / 5, -1.0 / 5, 4.0 / 105, -1.0 / 280])
@@ -935,4 +1017,5 @@ def _log_increments(loads: ContactLoads, g_l, g_r, sigma, kappa):
 __all__ = ["StiffnessCorrection", "ZNodes", "EigenstressResponse", "stiffness_first_order",
            "seam_window",
            "eigenstress_response", "layer_strain_at_nodes", "eigenstress_forcing", "z_nodes",
-           "default_nz", "exp_moments", "first_order_asymptote", "asymptote_lines"]
+           "default_nz", "exp_moments", "first_order_asymptote", "asymptote_lines",
+           "first_order_surface_fields"]

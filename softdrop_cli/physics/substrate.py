@@ -33,7 +33,7 @@ from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam
                            solve_full_tension, solve_full_tension_many)
 from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
-from .stiffness import stiffness_first_order
+from .stiffness import first_order_surface_fields, stiffness_first_order
 from .stiffness_moving import moving_stiffness_first_order
 from .surface import SingularParts, _kink_denominators
 
@@ -565,15 +565,15 @@ class GradedModulus(Substrate):
         corrs = full_modulus_corrections(x_c, dx_c, g.s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
                                          profile, a, g.fft_factory, tol=tol,
                                          warm=warm.setdefault("modulus", {}), nz=nz, delta=delta)
+        # the first-order part on this grid (surface fields only), the loads in one block
+        u1, w1, _ = first_order_surface_fields(g.x, g.dx, g.s, loads, nd, profile,
+                                               g.fft_factory)
         items = []
-        for ld, corr in zip(loads, corrs):
+        for ld, corr, u1_j, w1_j in zip(loads, corrs, u1, w1):
             t_hat, n_hat = ld.transforms(g.s)
             u_hat, w_hat = response(t_hat, n_hat)
-            stiff = stiffness_first_order(g.x, g.dx, g.s, ld, nd, profile, g.fft.forward,
-                                          g.fft.inverse, interior=False,
-                                          fft_factory=g.fft_factory, energies=False)
-            u_hat = u_hat + a * stiff.u_hat
-            w_hat = w_hat + a * stiff.w_hat
+            u_hat = u_hat + a * u1_j
+            w_hat = w_hat + a * w1_j
             kc = corr.delta_u.size
             u_hat[:kc] += corr.delta_u
             w_hat[:kc] += corr.delta_w
