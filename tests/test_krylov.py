@@ -56,3 +56,24 @@ def test_a_warm_start_near_the_answer_saves_iterations():
     for w_, s_ in zip(cold, single):            # lockstep = one at a time, to the tolerance
         np.testing.assert_allclose(w_.x, s_.x, atol=1e-9 * np.abs(exact).max())
 
+
+
+@pytest.mark.parametrize("restart", [60, 7])
+@pytest.mark.parametrize("rtol", [1e-7, 1e-12])
+def test_the_reported_residual_is_the_true_one(restart, rtol):
+    """The residual at the end of a cycle comes from the Arnoldi relation, not from a product
+    with A (one product fewer per cycle): it must equal ||b - A x|| / ||b|| to round-off,
+    with restarts (each cycle starts from it) and with a system that converges first."""
+    a = operator(spread=0.97, seed=5)               # slow: several cycles at restart 7
+    rng = np.random.default_rng(6)
+    b = rng.standard_normal((3, a.shape[0]))
+    x0 = np.zeros_like(b)
+    x0[1] = np.linalg.solve(a, b[1]) * (1.0 + 1e-5)  # converges in fewer steps than the others
+    out = gmres_batch(lambda blk: blk @ a.T, b, x0, rtol=rtol, restart=restart, max_iter=4000)
+    for res, bi in zip(out, b):
+        true = np.linalg.norm(bi - a @ res.x) / np.linalg.norm(bi)
+        assert res.converged and true <= 10.0 * rtol
+        assert abs(res.residual - true) <= 1e-13
+    one = gmres(lambda v: a @ v, b[0], rtol=rtol, restart=restart, max_iter=4000)
+    true = np.linalg.norm(b[0] - a @ one.x) / np.linalg.norm(b[0])
+    assert one.converged and true <= 10.0 * rtol and abs(one.residual - true) <= 1e-13

@@ -4,6 +4,12 @@ scipy.sparse.linalg.gmres spends most of its time in its own bookkeeping for the
 here (ten-odd iterations on vectors of 10^4-10^5 entries, hundreds of solves per equilibrium);
 this one does classical Gram-Schmidt with one reorthogonalisation (CGS2, as matrix-vector
 products on the stored basis) and Givens rotations, nothing else.
+
+The residual at the end of a cycle is the Arnoldi one, r = V_{s+1} (beta e_1 - H y), not
+b - A x recomputed: one product with A fewer per cycle (a load basis' solve takes 4-6
+products after its warm start's residual, so that one was 15 % of them).  With CGS2 the two
+agree to round-off (measured: ||r_arnoldi - (b - A x)|| / ||b|| below 1e-15 on the modulus
+and surface-energy systems, ``tests/test_krylov.py``).
 """
 
 from __future__ import annotations
@@ -16,7 +22,8 @@ import numpy as np
 @dataclass
 class KrylovResult:
     """Solution ``x``, matrix-vector products ``iterations``, relative residual ``residual``
-    (the true one, recomputed at the end), ``converged``."""
+    (the Arnoldi residual of the last cycle, equal to ||b - A x|| / ||b|| to round-off),
+    ``converged``."""
 
     x: np.ndarray
     iterations: int
@@ -47,6 +54,7 @@ def gmres(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1
         basis = np.empty((m + 1, b.size))
         basis[0] = r / beta
         hess = np.zeros((m + 1, m))
+        hbar = np.zeros((m + 1, m))                  # the Hessenberg matrix before rotation
         cs, sn = np.zeros(m), np.zeros(m)
         g = np.zeros(m + 1)
         g[0] = beta
@@ -62,6 +70,8 @@ def gmres(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1
             h += h2
             hn = float(np.linalg.norm(w))
             col = np.concatenate([h, [hn]])
+            hbar[: j + 2, j] = col
+            basis[j + 1] = w / hn if hn > 0.0 else 0.0
             for i in range(j):                       # previous rotations
                 t = cs[i] * col[i] + sn[i] * col[i + 1]
                 col[i + 1] = -sn[i] * col[i] + cs[i] * col[i + 1]
@@ -75,11 +85,11 @@ def gmres(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1
             k = j + 1
             if abs(g[j + 1]) <= target or hn == 0.0:
                 break
-            basis[j + 1] = w / hn
         y = np.linalg.solve(np.triu(hess[:k, :k]), g[:k]) if k else np.zeros(0)
         x = x + y @ basis[:k]
-        r = b - apply(x)
-        count += 1
+        z = -(hbar[: k + 1, :k] @ y)                 # the Arnoldi residual (module docstring)
+        z[0] += beta
+        r = z @ basis[: k + 1]
         if abs(g[k]) <= target:
             break
     res = float(np.linalg.norm(r)) / bnorm
@@ -134,6 +144,7 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
         safe = np.where(beta > 0, beta, 1.0)
         basis[:, 0] = r / safe[:, None]
         hess = np.zeros((k, m + 1, m))
+        hbar = np.zeros((k, m + 1, m))                           # before rotation
         cs, sn = np.zeros((k, m)), np.zeros((k, m))
         g = np.zeros((k, m + 1))
         g[:, 0] = beta
@@ -149,8 +160,10 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
             w = w - np.matmul(h2[:, None, :], v)[:, 0]
             h += h2
             hn = np.linalg.norm(w, axis=1)
+            basis[:, j + 1] = w / np.where(hn > 0, hn, 1.0)[:, None]
             for i in np.flatnonzero(running):
                 col = np.concatenate([h[i], [hn[i]]])
+                hbar[i, : j + 2, j] = col
                 for p in range(j):
                     t = cs[i, p] * col[p] + sn[i, p] * col[p + 1]
                     col[p + 1] = -sn[i, p] * col[p] + cs[i, p] * col[p + 1]
@@ -166,14 +179,14 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
                     running[i] = False
             if not running.any():
                 break
-            basis[:, j + 1] = w / np.where(hn > 0, hn, 1.0)[:, None]
         for i in np.flatnonzero(active):
             s_i = steps[i]
             if s_i:
                 y = np.linalg.solve(np.triu(hess[i, :s_i, :s_i]), g[i, :s_i])
                 x[i] = x[i] + y @ basis[i, :s_i]
-        r = b - apply(x)
-        count += 1
+                z = -(hbar[i, : s_i + 1, :s_i] @ y)     # the Arnoldi residual (module docstring)
+                z[0] += beta[i]
+                r[i] = z @ basis[i, : s_i + 1]
     res = np.linalg.norm(r, axis=1) / np.where(bnorm > 0, bnorm, 1.0)
     return [KrylovResult(x[i], count, float(res[i]), bool(res[i] <= 10.0 * rtol)) for i in range(k)]
 
