@@ -214,11 +214,22 @@ def exp_moments(lam, kmax: int):
 # the uniform layer under an eigenstress, per wavenumber
 # --------------------------------------------------------------------------------------------
 
-def _top_bottom_parts(s, a_, b_, c_, d_, zeta, eta):
-    """a(zeta) = (A - B + B zeta) e^{-zeta}, b(eta) = (C - D + D eta) e^{-eta} (layer basis)."""
-    top = (a_ - b_ + b_ * zeta) * np.exp(-zeta)
-    bot = (c_ - d_ + d_ * eta) * np.exp(-eta)
+def _top_bottom_parts(s, a_, b_, c_, d_, zeta, eta, e_zeta=None, e_eta=None):
+    """a(zeta) = (A - B + B zeta) e^{-zeta}, b(eta) = (C - D + D eta) e^{-eta} (layer basis);
+    ``e_zeta``, ``e_eta``: the exponentials when they are known."""
+    top = (a_ - b_ + b_ * zeta) * (np.exp(-zeta) if e_zeta is None else e_zeta)
+    bot = (c_ - d_ + d_ * eta) * (np.exp(-eta) if e_eta is None else e_eta)
     return top, bot
+
+
+def _end_kernels(s1, nodes):
+    """(zt, zb, e^{-zt}, e^{-zb}, kt0, kb0, kt1, kb1) at wavenumbers ``s1`` (ns, 1): zt = s(1 - z),
+    zb = s z at the nodes, and the Gauss-rule weights of the end-point integrals J_m^-(1),
+    J_m^+(0) (``eigenstress_response``)."""
+    zt, zb = s1 * nodes.depth, s1 * nodes.z
+    ezt, ezb = np.exp(-zt), np.exp(-zb)
+    kt0, kb0 = nodes.weight * ezt, nodes.weight * ezb
+    return zt, zb, ezt, ezb, kt0, kb0, kt0 * zt, kb0 * zb
 
 
 def _at(value, mask):
@@ -284,6 +295,15 @@ class SweepOperator:
         self.weights = np.concatenate(blocks, axis=1)             # (ns, 4 nint, nz)
         self.ex = np.exp(-lam)[..., None]
         self.lam = lam[..., None]
+        self.size = s.size
+        self._kernels = None
+        self._s, self._nodes = s, nodes
+
+    def kernels(self):
+        """``_end_kernels`` of this operator's wavenumbers and nodes, formed once."""
+        if self._kernels is None:
+            self._kernels = _end_kernels(self._s[:, None], self._nodes)
+        return self._kernels
 
     def __call__(self, f):
         """``_sweeps`` of f (ns, nz, nc)."""
@@ -453,9 +473,10 @@ def eigenstress_response_block(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa
     sp = s[pos]
     s1 = sp[:, None]
     fx, fz = fx_all[pos], fz_all[pos]
-    zt, zb = s1 * nodes.depth, s1 * nodes.z
-    kt0, kb0 = nodes.weight * np.exp(-zt), nodes.weight * np.exp(-zb)
-    kt1, kb1 = kt0 * zt, kb0 * zb
+    if sweeps is not None and sweeps.size == sp.size:
+        zt, zb, ezt, ezb, kt0, kb0, kt1, kb1 = sweeps.kernels()
+    else:
+        zt, zb, ezt, ezb, kt0, kb0, kt1, kb1 = _end_kernels(s1, nodes)
 
     def bd(jx, jz):
         return 0.5 * (1j * jx + jz), 0.5 * (1j * jx - jz)
@@ -479,7 +500,8 @@ def eigenstress_response_block(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa
     s3 = sp[:, None, None]
     ezz_p = s3 * ((j0m[1] - j1m[1]) - (j0p[0] - j1p[0]))
     s_p = 2j * s3 * (j1m[1] - j0m[1] + j1p[0] - j0p[0])
-    top, bot = _top_bottom_parts(s3, a_, b_, c_, d_, zt[..., None], zb[..., None])
+    top, bot = _top_bottom_parts(s3, a_, b_, c_, d_, zt[..., None], zb[..., None],
+                                 ezt[..., None], ezb[..., None])
     e_zz[pos] = ezz_p + s3 * (top - bot)
     e_xz[pos] = 0.5 * (s_p - fx) + 1j * s3 * (top + bot)
     return u_hat.T, w_hat.T, np.moveaxis(e_zz, -1, 0), np.moveaxis(e_xz, -1, 0)
