@@ -77,3 +77,19 @@ def test_the_reported_residual_is_the_true_one(restart, rtol):
     one = gmres(lambda v: a @ v, b[0], rtol=rtol, restart=restart, max_iter=4000)
     true = np.linalg.norm(b[0] - a @ one.x) / np.linalg.norm(b[0])
     assert one.converged and true <= 10.0 * rtol and abs(one.residual - true) <= 1e-13
+
+
+def test_single_blas_thread_limits_blas_inside_and_restores_it():
+    """The solvers run with one BLAS thread (``single_blas_thread``, one process-wide
+    controller): inside, every BLAS reports one thread; after, the count of before."""
+    from threadpoolctl import threadpool_info
+
+    from softdrop_cli.numerics.krylov import single_blas_thread
+
+    def blas_threads():
+        return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+
+    before = blas_threads()
+    inside = single_blas_thread(blas_threads)
+    assert inside() == [1] * len(before) and inside() == [1] * len(before)   # twice: reused
+    assert blas_threads() == before

@@ -459,14 +459,18 @@ _T_STEP = 1e-3               # rad: step of the 4th-order differences along a cu
 def _liquid(nd: Nondim, half_width: float):
     """Liquid energy gamma L_drop of the symmetric state with half-width R, and dL/dR
     (closed form: R = rho sin(Theta/2), L = gamma rho Theta, rho = sqrt(2A/(Theta - sin Theta)))."""
-    th = angles_at(half_width, 0.0, nd.area)[0]
-    big = 2.0 * th
+    return _liquid_at(nd, 2.0 * angles_at(half_width, 0.0, nd.area)[0])[1:]
+
+
+def _liquid_at(nd: Nondim, big: float):
+    """(R, gamma L_drop, dL/dR) of the symmetric state with Theta = theta_l + theta_r = ``big``
+    (``_liquid`` in the angle: no root to solve)."""
     tms = big - math.sin(big)
     rho = math.sqrt(2.0 * nd.area / tms)
     drho = -0.5 * rho * (1.0 - math.cos(big)) / tms
     dl = nd.gamma * (rho + big * drho)
     dr = drho * math.sin(0.5 * big) + 0.5 * rho * math.cos(0.5 * big)
-    return nd.gamma * rho * big, dl / dr
+    return rho * math.sin(0.5 * big), nd.gamma * rho * big, dl / dr
 
 
 def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = False):
@@ -662,7 +666,17 @@ def _model_minimum(nd: Nondim, pts, window=None):
         return lo if go < 0 else hi
     if s_lo > 0 > s_hi:                        # the model's stationary point is a maximum
         return by_spread()                     # the best sample itself when it is inside
-    return brentq(slope, lo, hi, xtol=1e-15 * r0, rtol=1e-15, maxiter=200)
+
+    # the root in Theta = 2 x the mean angle (R(Theta) explicit and decreasing): no root for
+    # the angle inside each evaluation (``_liquid_at``)
+    def slope_at(big):
+        r, _, dl = _liquid_at(nd, big)
+        extra = np.polyval(dcoef, r / r0 - 1.0) / r0 if dcoef.size else 0.0
+        return dl + extra
+
+    big_lo, big_hi = (2.0 * angles_at(r, 0.0, nd.area)[0] for r in (lo, hi))
+    big = brentq(slope_at, big_hi, big_lo, xtol=1e-15 * big_lo, rtol=1e-15, maxiter=200)
+    return float(min(max(_liquid_at(nd, big)[0], lo), hi))
 
 
 _STENCIL = 1e-3              # the final stencil's spacing d in R, relative to R
