@@ -341,3 +341,26 @@ def test_options_agree():
     assert np.max(np.abs(sampled.w_hat[:k] - full.w_hat[:k])) < 1e-12 * np.max(np.abs(full.w_hat))
     with pytest.raises(ValueError, match="callable"):
         correction(4096, 34, g=arctan()(x), pad=2)
+
+
+def test_block_response_in_pieces_is_the_one_source_response():
+    """``eigenstress_response_block`` (several sources, the wavenumbers in pieces of
+    ``_BLOCK_CHUNK``, with and without a ``SweepOperator``) against ``eigenstress_response``
+    one source and one wavenumber chunk at a time: the surface fields and interior strains
+    agree to round-off, s = 0 included."""
+    nodes = st.z_nodes(30, 0.05)
+    rng = np.random.default_rng(7)
+    s = np.linspace(0.0, 40.0, 2 * st._BLOCK_CHUNK + 37)          # three pieces, s[0] = 0
+    t_xz = rng.standard_normal((3, s.size, nodes.nz)) + 1j * rng.standard_normal((3, s.size, nodes.nz))
+    t_zz = rng.standard_normal((3, s.size, nodes.nz)) + 1j * rng.standard_normal((3, s.size, nodes.nz))
+    sigma, kappa = 0.8, 0.8
+    sweeps = st.SweepOperator(s[1:], nodes)
+    for op in (None, sweeps):
+        u, w, ezz, exz = st.eigenstress_response_block(s, t_xz, t_zz, nodes, sigma, kappa, op)
+        for i in range(3):
+            one = st.eigenstress_response(s, t_xz[i], t_zz[i], nodes, sigma, kappa)
+            scale = np.max(np.abs(one.e_zz)) + np.max(np.abs(one.e_xz))
+            np.testing.assert_allclose(u[i], one.u_hat, rtol=0, atol=1e-12 * np.max(np.abs(one.u_hat)))
+            np.testing.assert_allclose(w[i], one.w_hat, rtol=0, atol=1e-12 * np.max(np.abs(one.w_hat)))
+            np.testing.assert_allclose(ezz[i], one.e_zz, rtol=0, atol=1e-12 * scale)
+            np.testing.assert_allclose(exz[i], one.e_xz, rtol=0, atol=1e-12 * scale)

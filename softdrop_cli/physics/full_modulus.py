@@ -64,6 +64,10 @@ class ModulusCorrection:
 MODULUS_COARSENING = 4
 
 
+#: bytes per piece of the eigenstress products' transforms (``full_modulus_corrections``)
+_FORCING_BYTES = 2 * 2**20
+
+
 class _Packing:
     """Real packing of complex node transforms (kk, nz) x 2: Re of modes 0..kk-1, Im of 1..kk-1."""
 
@@ -146,18 +150,40 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     pack = _Packing(kk, nzn)
     sweeps = SweepOperator(s[1:kk], nodes)
 
+    fac_out = phase_f[:kk] * (2.0 * dx_f * a)
+    rows_per = max(8, _FORCING_BYTES // (16 * s_f.size))
+
     def forcing(ezz, exz):
-        """a 2 g~ eps for a block (L, nk_f or kk, nz) of strains: (t_zz, t_xz) (L, kk, nz)."""
-        spec = np.zeros((2 * nl * nzn, s_f.size), dtype=complex)
+        """a 2 g~ eps for a block (L, nk_f or kk, nz) of strains: (t_zz, t_xz) (L, kk, nz).
+        The transforms go in pieces of at most ``_FORCING_BYTES`` (rows = loads x nodes x
+        the two components): on 49152 points one block of every row was 100 MB per array and
+        25 % slower, with the same result bit for bit; a small grid's block is one piece."""
         m = ezz.shape[1]
-        spec[: nl * nzn, :m] = ezz.transpose(0, 2, 1).reshape(nl * nzn, m)
-        spec[nl * nzn:, :m] = exz.transpose(0, 2, 1).reshape(nl * nzn, m)
-        spec[:, -1] = 0.0
-        phys = fft_f.inverse(spec * (phase_f / dx_f)) * g_f
-        tau = fft_f.forward(phys)[:, :kk] * (phase_f[:kk] * (2.0 * dx_f * a))
-        tzz = tau[: nl * nzn].reshape(nl, nzn, kk).transpose(0, 2, 1)
-        txz = tau[nl * nzn:].reshape(nl, nzn, kk).transpose(0, 2, 1)
-        return tzz, txz
+        fac_in = phase_f[:m] / dx_f
+        srcs = (ezz, exz)
+        dsts = (np.empty((ezz.shape[0], kk, nzn), dtype=complex),
+                np.empty((ezz.shape[0], kk, nzn), dtype=complex))
+        rows = [(c, i, lo, min(nzn, lo + rows_per)) for c in (0, 1)
+                for i in range(ezz.shape[0]) for lo in range(0, nzn, rows_per)]
+        while rows:
+            piece, count = [], 0
+            while rows and (not piece or count + rows[0][3] - rows[0][2] <= rows_per):
+                piece.append(rows.pop(0))
+                count += piece[-1][3] - piece[-1][2]
+            spec = np.zeros((count, s_f.size), dtype=complex)
+            r = 0
+            for c, i, lo, hi in piece:
+                spec[r:r + hi - lo, :m] = srcs[c][i, :, lo:hi].T * fac_in
+                r += hi - lo
+            spec[:, -1] = 0.0
+            phys = fft_f.inverse(spec)
+            phys *= g_f
+            tau = fft_f.forward(phys)[:, :kk] * fac_out
+            r = 0
+            for c, i, lo, hi in piece:
+                dsts[c][i, :, lo:hi] = tau[r:r + hi - lo].T
+                r += hi - lo
+        return dsts
 
     e0 = [layer_strain_at_nodes(s_f, *ld.transforms(s_f), sigma, kappa, nodes) for ld in loads_list]
     t0zz, t0xz = forcing(np.stack([e[0] for e in e0]), np.stack([e[1] for e in e0]))

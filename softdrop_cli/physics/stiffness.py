@@ -305,6 +305,18 @@ class SweepOperator:
             self._kernels = _end_kernels(self._s[:, None], self._nodes)
         return self._kernels
 
+    def part(self, lo: int, hi: int) -> "SweepOperator":
+        """The operator of the wavenumbers lo..hi-1 of this one's (views, nothing recomputed)."""
+        out = object.__new__(SweepOperator)
+        out.nint, out.nz = self.nint, self.nz
+        out.weights = self.weights[lo:hi]
+        out.ex, out.lam = self.ex[:, lo:hi], self.lam[:, lo:hi]
+        out.size = hi - lo
+        out._s, out._nodes = self._s[lo:hi], self._nodes
+        out._kernels = (None if self._kernels is None
+                        else tuple(k[lo:hi] for k in self._kernels))
+        return out
+
     def __call__(self, f):
         """``_sweeps`` of f (ns, nz, nc)."""
         ns, nz, nc = f.shape
@@ -449,14 +461,47 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     return EigenstressResponse(u_hat, w_hat, e_zz, e_xz, (sw_u, sw_w))
 
 
+#: wavenumbers per piece of ``eigenstress_response_block``: its work arrays (wavenumbers x
+#: intervals x loads) stay a few MB instead of hundreds (a basis of 49152 points: 6143
+#: wavenumbers, 51 intervals, 5 loads, 200 MB per array, copied and transposed several times
+#: per GMRES product)
+_BLOCK_CHUNK = 256
+
+
 def eigenstress_response_block(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: float,
                                sweeps: SweepOperator | None = None, interior: bool = True):
     """``eigenstress_response`` for a block of L eigenstresses at once (static layer, scalar
     tensions): ``t_xz``, ``t_zz`` (L, ns, nz).  The L sources share the wavenumber work and
-    ride in the sweeps' column axis.  Returns (u^, w^) (L, ns) and, with ``interior``,
+    ride in the sweeps' column axis; the wavenumbers go in pieces of ``_BLOCK_CHUNK`` (each
+    wavenumber is independent).  Returns (u^, w^) (L, ns) and, with ``interior``,
     (e_zz^, e_xz^) (L, ns, nz).
     """
     s = np.asarray(s, dtype=float)
+    if s.size <= _BLOCK_CHUNK:
+        return _response_block(s, t_xz, t_zz, nodes, sigma, kappa, sweeps, interior)
+    t_xz, t_zz = np.asarray(t_xz), np.asarray(t_zz)
+    nl, ns = t_xz.shape[:2]
+    first = np.cumsum(s > 0.0) - 1            # index among the positive wavenumbers (sweeps')
+    out = [np.empty((nl, ns), dtype=complex) for _ in range(2)]
+    if interior:
+        out += [np.empty((nl, ns, nodes.nz), dtype=complex) for _ in range(2)]
+    for lo in range(0, ns, _BLOCK_CHUNK):
+        hi = min(ns, lo + _BLOCK_CHUNK)
+        part = None
+        if sweeps is not None:
+            pos = s[lo:hi] > 0.0
+            a = int(first[lo:hi][pos][0]) if pos.any() else 0
+            part = sweeps.part(a, a + int(pos.sum()))
+        res = _response_block(s[lo:hi], t_xz[:, lo:hi], t_zz[:, lo:hi], nodes, sigma, kappa,
+                              part, interior)
+        for o, r in zip(out, res):
+            o[:, lo:hi] = r
+    return tuple(out)
+
+
+def _response_block(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: float,
+                    sweeps: SweepOperator | None, interior: bool):
+    """``eigenstress_response_block`` on one piece of wavenumbers."""
     fx_all = np.moveaxis(np.asarray(t_xz, dtype=complex), 0, -1)     # (ns, nz, L)
     fz_all = np.moveaxis(np.asarray(t_zz, dtype=complex), 0, -1)
     ns, nz, nl = fx_all.shape
