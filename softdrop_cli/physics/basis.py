@@ -152,6 +152,7 @@ class LoadBasis:
     evaluations: int = field(default=0)
     work: np.ndarray | None = None        # (5, 5): W = c^T M c, M_ij = l_i(v_j) (``work``)
     fourth_order: bool = True             # the solid energy's end terms (``energy``)
+    _kink_matrix: np.ndarray | None = field(default=None, init=False, repr=False)
 
     @property
     def line_nodes(self):
@@ -162,21 +163,40 @@ class LoadBasis:
         c = np.asarray(c, dtype=float)
         return float(c @ self.work @ c)
 
-    def energies(self, c, keep: bool = False):
-        """(E_el, E_solid, edge amplitude[, (u, w, u_x, w_x)]) of the load vector c."""
+    def energies(self, c, keep: bool = False, edge: bool = True):
+        """(E_el, E_solid, edge amplitude[, (u, w, u_x, w_x)]) of the load vector c; with
+        ``edge`` False (and no ``keep``) the edge amplitude is nan and only the slopes are
+        combined (the searches along a curve need the energies alone)."""
         self.evaluations += 1
         c = np.asarray(c, dtype=float)
         e_el = float(c @ self.quadratic @ c)
-        comb = np.tensordot(c, self.fields, axes=1)           # (4, n)
-        parts = combine_parts(self.parts, c)
-        e_s = energy.solid_surface_energy(self.dx, comb[2], comb[3], self.tension,
-                                          self.line_nodes, parts.half_jumps(),
-                                          parts.log_coefficients(), self.fourth_order)
+        whole = keep or edge
+        comb = np.tensordot(c, self.fields if whole else self.fields[:, 2:], axes=1)
+        u_x, w_x = comb[-2], comb[-1]
+        # the kinks' slope jumps and xi log xi coefficients of c at (-R, +R) (``combine_parts``
+        # of the parts, as one product with their coefficients)
+        ju_l, jw_l, ju_r, jw_r, bu_l, bw_l, bu_r, bw_r = (float(v) for v in c @ self._kinks())
+        e_s = energy.solid_surface_energy(
+            self.dx, u_x, w_x, self.tension, self.line_nodes,
+            [(ju_l / 2.0, jw_l / 2.0), (ju_r / 2.0, jw_r / 2.0)],
+            [((bu_l, bw_l), (-bu_l, -bw_l)), ((bu_r, bw_r), (-bu_r, -bw_r))], self.fourth_order)
+        if not whole:
+            return e_el, e_s, float("nan")
         u, w = comb[0], comb[1]
-        edge = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
+        amp = max(abs(u[0]), abs(w[0]), abs(u[-1]), abs(w[-1])) / max(np.max(np.abs(w)), 1e-300)
         if keep:
-            return e_el, e_s, edge, tuple(comb)
-        return e_el, e_s, edge
+            return e_el, e_s, amp, tuple(comb)
+        return e_el, e_s, amp
+
+    def _kinks(self) -> np.ndarray:
+        """(loads, 8): per load the slope jumps (u, w at -R, u, w at +R) and the xi log xi
+        coefficients in the same order (``SingularParts.half_jumps``, ``log_coefficients``)."""
+        if self._kink_matrix is None:
+            self._kink_matrix = np.array(
+                [[p.u_lines[0].jump, p.w_lines[0].jump, p.u_lines[1].jump, p.w_lines[1].jump,
+                  p.u_lines[0].log, p.w_lines[0].log, p.u_lines[1].log, p.w_lines[1].log]
+                 for p in self.parts])
+        return self._kink_matrix
 
 
 @dataclass(frozen=True)

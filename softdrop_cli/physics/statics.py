@@ -483,7 +483,7 @@ def _state_on_basis(problem: _Problem, b: LoadBasis, t: float, keep: bool = Fals
     c = load_coefficients(tl, tr, nd.gamma, arc.pressure)
     problem.n_evaluations += 1
     f = energy_functional(problem.functional)
-    out = b.energies(c, keep=keep or f.uses_deformed_arc)
+    out = b.energies(c, keep=keep or f.uses_deformed_arc, edge=keep)
     e_total = f.value(out[0], out[1], nd.gamma * arc.arc_length,
                       b.work_of_loads(c) if f.uses_work else float("nan"),
                       nd.gamma * _basis_arc(b, c, out[3], nd) if f.uses_deformed_arc
