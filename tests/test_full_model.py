@@ -497,3 +497,26 @@ def test_the_single_load_driving_force_is_the_five_load_one(monkeypatch, prop, g
         forces.append(statics.driving_force(sc, st, tolerance=tol, problem=keep["problem"]))
     (one, err), (five, _) = forces
     assert abs(one - five) <= 1e-2 * err
+
+
+@pytest.mark.parametrize("prop, g_pa, rel, tol", [("surface_energy", 1000.0, 0.6, 1e-5),
+                                                  ("shear_modulus", 5000.0, 0.5, 1e-3)])
+def test_the_uniform_start_finds_the_minimum_of_the_90_degree_start(monkeypatch, prop, g_pa,
+                                                                     rel, tol):
+    """A search from rest starts at the uniform layer's minimum (``statics._uniform_start``):
+    the same minimum, within the estimates, as the search from the 90-degree droplet with the
+    cold first step (``_uniform_start`` switched off), whose path through R differs; and the
+    start is the uniform layer's R* (its coarsest grid's, within the stencil's spacing)."""
+    import softdrop_cli.physics.statics as statics
+
+    sc = scene(g_pa, prop, rel)
+    r_u = statics._uniform_start(sc, tol, None)
+    uniform = solve_equilibrium(dataclasses.replace(sc, gradient=None), tolerance=tol)
+    assert abs(r_u * H - uniform.contact_half_width_m) <= 2e-3 * uniform.contact_half_width_m
+    new = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    monkeypatch.setattr(statics, "_uniform_start", lambda *a, **k: None)
+    old = solve_equilibrium(sc, tolerance=tol, gradient_model="full")
+    assert new.status == old.status == "ok"
+    for key in ("theta_left_rad", "theta_right_rad", "delta_theta_rad"):
+        assert abs(getattr(new, key) - getattr(old, key)) <= (
+            new.error_estimate[key] + old.error_estimate[key])

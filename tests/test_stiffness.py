@@ -364,3 +364,28 @@ def test_block_response_in_pieces_is_the_one_source_response():
             np.testing.assert_allclose(w[i], one.w_hat, rtol=0, atol=1e-12 * np.max(np.abs(one.w_hat)))
             np.testing.assert_allclose(ezz[i], one.e_zz, rtol=0, atol=1e-12 * scale)
             np.testing.assert_allclose(exz[i], one.e_xz, rtol=0, atol=1e-12 * scale)
+
+
+def test_first_order_surface_fields_of_a_basis_are_the_one_load_ones():
+    """``first_order_surface_fields`` (the five unit loads of a load basis in one block)
+    against ``stiffness_first_order`` one load at a time (surface fields only): u1^, w1^ and
+    the kink increments agree to round-off."""
+    from softdrop_cli.physics.basis import unit_loads
+
+    nd = Nondim(0.04 / (5000.0 * 50e-6), 1.0, 0.064 / (5000.0 * 50e-6), 600 * math.pi / 2500.0)
+    n, m = 1024, 12
+    r = 0.69
+    dx = r / m
+    x = dx * (np.arange(n) - n // 2)
+    s = 2.0 * np.pi / (n * dx) * np.arange(n // 2 + 1)
+    prof = lambda xx: profile_values("arctan", xx, 1.0)[0]       # noqa: E731
+    fft = real_fft(n)
+    loads = unit_loads(m * dx)
+    u1, w1, logs = st.first_order_surface_fields(x, dx, s, loads, nd, prof, real_fft)
+    for i, ld in enumerate(loads):
+        one = st.stiffness_first_order(x, dx, s, ld, nd, prof, fft.forward, fft.inverse,
+                                       interior=False, energies=False)
+        for a, b in ((u1[i], one.u_hat), (w1[i], one.w_hat)):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-13 * (np.max(np.abs(b)) + 1e-300))
+        assert np.allclose(logs[i][0], one.log_u, rtol=0, atol=1e-15)
+        assert np.allclose(logs[i][1], one.log_w, rtol=0, atol=1e-15)
