@@ -289,20 +289,21 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     items, energy_of, many = unit.items, unit.energy_of, unit.many
     tension, iterations = unit.tension, unit.iterations
     quad = unit.quadratic() if unit.quadratic is not None else polarised(energy_of, items, many)
-    phase = (-1.0) ** np.arange(nk) / dx
+    phase = g.phase                   # (-1)^k / dx: x_0 = -X/2
     fields = np.empty((k, 4, n))
     spectra = np.empty((k, 2, nk), dtype=complex)
-    specs = []
-    kink_w = []                       # the kinks' w^, again in the work's box integral
+    kinks = np.empty((k, 2, nk), dtype=complex)
     for j, (_, _, _, u_hat, w_hat, parts) in enumerate(items):
-        k_u, k_w = parts.spectra(s)
-        kink_w.append(k_w)
-        ru, rw = u_hat - k_u, w_hat - k_w
-        specs.append(np.stack([ru, rw, 1j * s * ru, 1j * s * rw]) * phase)
         spectra[j] = (u_hat, w_hat)
-    specs = np.concatenate(specs)
-    specs[:, -1] = 0.0
-    rem = fft.inverse(specs).reshape(k, 4, n)
+        kinks[j] = parts.spectra(s)   # (K_u^, K_w^); K_w^ again in the work's box integral
+    kink_w = kinks[:, 1]
+    # the remainders and their slopes, every load in one inverse transform
+    specs = np.empty((k, 4, nk), dtype=complex)
+    np.subtract(spectra, kinks, out=specs[:, :2])
+    specs[:, 2:] = 1j * s * specs[:, :2]
+    specs *= phase
+    specs[:, :, -1] = 0.0
+    rem = fft.inverse(specs.reshape(4 * k, nk)).reshape(k, 4, n)
     line_nodes = (n // 2 - m, n // 2 + m)
     work = np.empty((5, k))
     for j, (_, _, _, _, _, parts) in enumerate(items):
