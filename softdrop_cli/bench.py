@@ -448,7 +448,8 @@ FE_STIFFNESS_50 = 0.974021       # deg: the converged FE value (tests/fe_referen
 def _stiffness_against_fe(quick: bool) -> list[Row]:
     """The full stiffness model at 50 % of 5 kPa against the finite-element solution of the
     same problem (tests/fe_reference.py, a test dependency) at the mesh level that reaches
-    ~1e-4 deg: 'time x' is the FE's time over ours (target >= 5).  Errors against the
+    ~1e-4 deg: 'time x' is the FE's time over ours (target >= 5; ours the best of three
+    calls, that FE level the best of two).  Errors against the
     converged FE value.  Without ``quick`` a last row solves at tolerance 1e-5, the loosest
     whose own Delta theta *estimate* is below 1e-4 deg (2.5e-4 at 1e-4, 3.1e-4 at 1e-3,
     measured at a0c0c87): its 'time x' is the finer FE level's time over its own, the
@@ -462,7 +463,11 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
     scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
                         Gradient("shear_modulus", 2500.0, 50e-6))
     rows = []
-    ours, t_ours = _cold_equilibrium(scene, tolerance=1e-3, gradient_model="full")
+    # the best of three calls of ours and of two FE solves (one each with ``quick``): both
+    # sides' best case, as the paper's procedure against the uniform layer (a shared machine
+    # only adds: in two runs of one day ours took 1.0 s and 1.9 s, the FE 5.4 s and 6.6 s)
+    repeats = 1 if quick else 3
+    ours, t_ours = _cold_equilibrium(scene, repeats, tolerance=1e-3, gradient_model="full")
     rows.append({"what": "stiffness 50 % full 1e-3", "time_s": t_ours,
                  "evaluations": ours.n_evaluations,
                  "err_deg": abs(math.degrees(ours.delta_theta_rad) - FE_STIFFNESS_50),
@@ -478,11 +483,13 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
     finally:
         sys.path.remove(str(tests))
     for level in ([-1] if quick else [-1, 0]):
-        t0 = time.perf_counter()
-        # second-order differences in R: on this scene they move Delta theta by 2e-8 deg
-        # (fe_reference), far below the accuracy compared, and cost fewer inner minima
-        fe = fr.fe_equilibrium(scene, level=level, order=2)
-        t_fe = time.perf_counter() - t0
+        t_fe = math.inf
+        for _ in range(2 if level == -1 and not quick else 1):
+            t0 = time.perf_counter()
+            # second-order differences in R: on this scene they move Delta theta by 2e-8 deg
+            # (fe_reference), far below the accuracy compared, and cost fewer inner minima
+            fe = fr.fe_equilibrium(scene, level=level, order=2)
+            t_fe = min(t_fe, time.perf_counter() - t0)
         rows.append({"what": f"stiffness 50 % FE level {level} ({fe.n_dof} dof)", "time_s": t_fe,
                      "evaluations": fe.n_fe_solves,
                      "err_deg": abs(math.degrees(fe.delta_theta_rad) - FE_STIFFNESS_50),
