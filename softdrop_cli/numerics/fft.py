@@ -79,8 +79,7 @@ import warnings
 from typing import Any
 
 import numpy as np
-import scipy
-import scipy.fft
+import scipy        # scipy.fft itself only where the scipy backend runs (``_scipy_fft``)
 
 __all__ = ["RealFFT", "real_fft", "backend_info", "clear_cache", "BACKENDS", "EFFORTS"]
 
@@ -201,6 +200,15 @@ def _forget_measured_wisdom(pyfftw) -> None:
         pyfftw.forget_wisdom()
 
 
+def _scipy_fft():
+    """``scipy.fft``, imported at first use: a sweep's parent process asks this module for
+    provenance only (``backend_info``), and the import cost it 0.25 s before its worker
+    could start (``sweep.runner``)."""
+    import scipy.fft  # noqa: PLC0415
+
+    return scipy.fft
+
+
 # --------------------------------------------------------------------------
 # RealFFT
 # --------------------------------------------------------------------------
@@ -311,7 +319,8 @@ class RealFFT:
         if x.size == 0:
             return np.empty(x.shape[:-1] + (self.nk,), dtype=np.complex128)
         if self.backend == "scipy":
-            return scipy.fft.rfft(x.astype(np.float64, copy=False), axis=-1, workers=self.threads)
+            return _scipy_fft().rfft(x.astype(np.float64, copy=False), axis=-1,
+                                     workers=self.threads)
         with self._lock:
             plan = self._plan(x.shape, "forward")
             plan.input_array[...] = x
@@ -329,7 +338,7 @@ class RealFFT:
         if X.size == 0:
             return np.empty(X.shape[:-1] + (self.n,), dtype=np.float64)
         if self.backend == "scipy":
-            return scipy.fft.irfft(
+            return _scipy_fft().irfft(
                 X.astype(np.complex128, copy=False), n=self.n, axis=-1, workers=self.threads
             )
         with self._lock:

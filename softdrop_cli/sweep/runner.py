@@ -395,6 +395,27 @@ class _Feed:
             return list(self.taken)
 
 
+def _warm_up() -> None:
+    """The first task of a worker started ahead (``_prestart_one_worker``): the solver's
+    imports, so that the first point does not wait for them."""
+    import softdrop_cli.physics.dynamics  # noqa: F401, PLC0415
+    import softdrop_cli.physics.statics  # noqa: F401, PLC0415
+
+
+def _prestart_one_worker() -> None:
+    """Start the one loky worker of a one-worker sweep now, importing the solver, while this
+    process reads the journal and writes the first file: the worker is the one ``_OneWorker``
+    uses (joblib's reusable executor, the same arguments).  Measured on a 7-point sweep: its
+    first result 1.39 s after the process started, ~1.0 s with the worker started ahead."""
+    from joblib.executor import get_memmapping_executor  # noqa: PLC0415
+
+    try:
+        get_memmapping_executor(1, initializer=_worker_init,
+                                initargs=(os.getpid(), 1)).submit(_warm_up)
+    except Exception:  # noqa: BLE001  (the sweep itself reports a broken pool)
+        pass
+
+
 class _OneWorker:
     """What ``Parallel(...)(feed)`` gives, for one task at a time on one loky worker process
     (``_worker_init``: one BLAS thread, one solve, the parent watchdog): a generator of the
@@ -831,6 +852,8 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
     be: _Backend | None = None
     journal: Journal | None = None
     try:
+        if backend == "loky" and workers == 1:
+            _prestart_one_worker()
         # again, now that we hold the lock
         if journal_from is not None:
             _check_journal_from(path, jsource, resume=resume)
