@@ -405,8 +405,9 @@ def _warm_up() -> None:
 def _prestart_one_worker() -> None:
     """Start the one loky worker of a one-worker sweep now, importing the solver, while this
     process reads the journal and writes the first file: the worker is the one ``_OneWorker``
-    uses (joblib's reusable executor, the same arguments).  Measured on a 7-point sweep: its
-    first result 1.39 s after the process started, ~1.0 s with the worker started ahead."""
+    uses (joblib's reusable executor, the same arguments).  Measured on a 7-point uniform
+    sweep, together with the lazy ``scipy.fft`` of ``numerics.fft``: 2.84 s -> 2.64 s (medians
+    of five interleaved runs; ~0.1 s of it faster bases)."""
     from joblib.executor import get_memmapping_executor  # noqa: PLC0415
 
     try:
