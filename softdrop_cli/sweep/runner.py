@@ -853,7 +853,9 @@ def run_sweep(grid: SweepGrid, out: str | os.PathLike, *, workers: int = 2, back
     be: _Backend | None = None
     journal: Journal | None = None
     try:
-        if backend == "loky" and workers == 1:
+        # not when resuming from a journal: a rerun with nothing left to compute would wait
+        # at exit for a worker it never uses (measured: 0.9 s -> 1.8 s per sweep)
+        if backend == "loky" and workers == 1 and not (resume and jsource.exists()):
             _prestart_one_worker()
         # again, now that we hold the lock
         if journal_from is not None:
