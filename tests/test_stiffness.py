@@ -384,7 +384,7 @@ def test_first_order_surface_fields_of_a_basis_are_the_one_load_ones():
     u1, w1, logs = st.first_order_surface_fields(x, dx, s, loads, nd, prof, real_fft)
     for i, ld in enumerate(loads):
         one = st.stiffness_first_order(x, dx, s, ld, nd, prof, fft.forward, fft.inverse,
-                                       interior=False, energies=False)
+                                       interior=False)
         for a, b in ((u1[i], one.u_hat), (w1[i], one.w_hat)):
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-13 * (np.max(np.abs(b)) + 1e-300))
         assert np.allclose(logs[i][0], one.log_u, rtol=0, atol=1e-15)

@@ -835,7 +835,7 @@ def stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, g, forward, invers
                           nz: int | None = None, delta_scale: float = DEFAULT_DELTA_SCALE,
                           interior: bool = True, pad: int | None = None, dg_lines=None,
                           seam_taper: float | None = None,
-                          fft_factory=None, energies: bool = True) -> StiffnessCorrection:
+                          fft_factory=None) -> StiffnessCorrection:
     """O(a) correction for G = 1 + a g~(x) with uniform surface tensions (nondimensional).
 
     ``x`` (n,), ``dx``: the periodic grid x_j = (j - n/2) dx with the contact lines on nodes;
@@ -846,8 +846,8 @@ def stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, g, forward, invers
     comes from ``fft_factory`` (default ``real_fft``).  ``nz`` Gauss nodes in
     u = ln(1 - z + delta), delta = delta_scale/s_max (default ``default_nz``).
     ``interior=False`` skips the interior sweep: u1^, w1^, E1 and B0..B2 only (E1 then uses the
-    surface form of 4 int int eps0:eps1), E2 = E3 = nan; about 4x cheaper.  ``energies=False``
-    (with ``interior=False``) returns the surface fields alone (E1, B1, B2 nan).
+    surface form of 4 int int eps0:eps1), E2 = E3 = nan; about 4x cheaper.  The surface
+    fields alone, of one load or several: ``first_order_surface_fields``.
     ``dg_lines``: g~'(-R), g~'(+R) (default: 8th-order differences of the samples), used by
     the large-s asymptote.  ``seam_taper``: width (in h) of the C-infinity window that takes
     g~ to 0 at the periodic seam x = +-X/2 (default min(2, X/20, (X/2 - R)/2); 0: none).  A
@@ -930,11 +930,6 @@ def stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, g, forward, invers
     ua, wa = first_order_asymptote(s[-1:], loads0, g_lines, dg_lines, sigma, kappa)
     u1[-1], w1[-1] = ua[0], wa[0]
 
-    if not energies:          # the surface fields only (the full model's first-order part)
-        nan = float("nan")
-        log_u, log_w = _log_increments(loads0, *g_lines, sigma, kappa)
-        return StiffnessCorrection(s, u1, w1, log_u, log_w, (e00, nan, nan, nan), (b00, nan, nan),
-                                   {}, nodes.nz, nodes.delta)
     # energies: one-sided trapezoid over the solved modes 0..kk-1, analytic tails beyond
     s2 = s[:kk] ** 2
     tails = _tails(loads0, g_lines, dg_lines, sigma, kappa, s[kk - 1], ds)
@@ -988,10 +983,9 @@ _BLOCK_BYTES = 32 * 2**20
 
 def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *,
                                delta_scale: float = DEFAULT_DELTA_SCALE):
-    """The O(a) surface fields of several loads at once: for each load what
-    ``stiffness_first_order(x, dx, s, load, nd, profile, ..., interior=False,
-    energies=False)`` returns as (u1^, w1^, log_u, log_w), and no energies (the full
-    modulus model's first-order part, ``substrate.GradedModulus``).
+    """The O(a) surface fields of several loads at once: for each load the (u1^, w1^, log_u,
+    log_w) of ``stiffness_first_order(x, dx, s, load, nd, profile, ..., interior=False)``, and
+    no energies (the full modulus model's first-order part, ``substrate.GradedModulus``).
 
     The loads share the grid work: the profile on both grids, the z nodes, and one pair of
     FFTs per block of loads for the eigenstress products (``_BLOCK_BYTES``); the surface

@@ -509,11 +509,10 @@ class GradedModulus(Substrate):
                                  np.nan, drag_paper, drag_work)
         if self.model == "full":
             # first order on this grid (surface fields only) ...
-            stiff = stiffness_first_order(g.x, g.dx, g.s, loads, nd, shifted, g.fft.forward,
-                                          g.fft.inverse, interior=False,
-                                          fft_factory=g.fft_factory, energies=False)
-            u_hat = u_hat + a * stiff.u_hat
-            w_hat = w_hat + a * stiff.w_hat
+            u1, w1, _ = first_order_surface_fields(g.x, g.dx, g.s, [loads], nd, shifted,
+                                                   g.fft_factory)
+            u_hat = u_hat + a * u1[0]
+            w_hat = w_hat + a * w1[0]
             # ... plus the rest of the series, smooth, on the grid with 1/MODULUS_COARSENING of
             # the points (same domain, same wavenumbers)
             n_c = g.n // MODULUS_COARSENING
