@@ -1427,11 +1427,11 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
         problem = _Problem(scene, tolerance, fft_options, used)
     tl, tr = state.theta_left_rad, state.theta_right_rad
     values = []
-    r = droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma).half_width
+    arc = droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma)
+    r = arc.half_width
     if _single_load(problem):
         # the unshifted solutions of the state's load: the bases' at R, combined
-        c = load_coefficients(tl, tr, problem.nd.gamma,
-                              droplet_arc(tl, tr, problem.nd.area, problem.nd.gamma).pressure)
+        c = load_coefficients(tl, tr, problem.nd.gamma, arc.pressure)
         problem.substrate.shift_warm(problem.warm, r, c)
     for grid in (problem.grid, problem.grid.coarsened(), problem.grid.coarsened().coarsened()):
         unmoved = snapshot(problem.warm)

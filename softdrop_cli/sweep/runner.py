@@ -408,13 +408,20 @@ def _prestart_one_worker() -> None:
     uses (joblib's reusable executor, the same arguments).  Measured on a 7-point uniform
     sweep, together with the lazy ``scipy.fft`` of ``numerics.fft``: 2.84 s -> 2.64 s (medians
     of five interleaved runs; ~0.1 s of it faster bases)."""
-    from joblib.executor import get_memmapping_executor  # noqa: PLC0415
-
     try:
-        get_memmapping_executor(1, initializer=_worker_init,
-                                initargs=(os.getpid(), 1)).submit(_warm_up)
+        _one_worker_executor(os.getpid()).submit(_warm_up)
     except Exception:  # noqa: BLE001  (the sweep itself reports a broken pool)
         pass
+
+
+def _one_worker_executor(parent_pid: int):
+    """joblib's access to loky's one reusable executor with one worker (``_worker_init``: one
+    BLAS thread, one solve, the parent watchdog); the same arguments give the same executor,
+    so a worker started ahead is the one the sweep uses (the Parallel calls of wider sweeps
+    in the same process share it; loky's bare one lacks what joblib adds)."""
+    from joblib.executor import get_memmapping_executor  # noqa: PLC0415
+
+    return get_memmapping_executor(1, initializer=_worker_init, initargs=(parent_pid, 1))
 
 
 class _OneWorker:
@@ -427,12 +434,7 @@ class _OneWorker:
         self._parent_pid = parent_pid
 
     def __call__(self, feed):
-        # joblib's own access to loky's one reusable executor (the Parallel calls of wider
-        # sweeps in the same process share it; loky's bare one lacks what joblib adds)
-        from joblib.executor import get_memmapping_executor
-
-        executor = get_memmapping_executor(1, initializer=_worker_init,
-                                           initargs=(self._parent_pid, 1))
+        executor = _one_worker_executor(self._parent_pid)
         for fn, args, kwargs in feed:
             yield executor.submit(fn, *args, **kwargs).result()
 
