@@ -8,8 +8,9 @@ products on the stored basis) and Givens rotations, nothing else.
 The residual at the end of a cycle is the Arnoldi one, r = V_{s+1} (beta e_1 - H y), not
 b - A x recomputed: one product with A fewer per cycle (a load basis' solve takes 4-6
 products after its warm start's residual, so that one was 15 % of them).  With CGS2 the two
-agree to round-off (measured: ||r_arnoldi - (b - A x)|| / ||b|| below 1e-15 on the modulus
-and surface-energy systems, ``tests/test_krylov.py``).
+agree to round-off: ``tests/test_krylov.py`` asserts 1e-13 on I - K systems with restarts
+and a system that converges first, and the modulus and surface-energy equilibria did not
+move by more than 1e-9 deg.
 """
 
 from __future__ import annotations

@@ -429,9 +429,7 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     s1 = sp[:, None]
     fx, fz = t_xz[pos], t_zz[pos]
     # end-point integrals by the Gauss rule
-    zt, zb = s1 * nodes.depth, s1 * nodes.z
-    kt0, kb0 = nodes.weight * np.exp(-zt), nodes.weight * np.exp(-zb)
-    kt1, kb1 = kt0 * zt, kb0 * zb
+    zt, zb, ezt, ezb, kt0, kb0, kt1, kb1 = _end_kernels(s1, nodes)
 
     def bd(jx, jz):
         return 0.5 * (1j * jx + jz), 0.5 * (1j * jx - jz)         # (B, D) combinations
@@ -449,7 +447,7 @@ def eigenstress_response(s, t_xz, t_zz, nodes: ZNodes, sigma: float, kappa: floa
     j0m, j1m, j0p, j1p = (bd(v[..., 0], v[..., 1]) for v in inner)   # each (B, D)
     ezz_p = s1 * ((j0m[1] - j1m[1]) - (j0p[0] - j1p[0]))
     s_p = 2j * s1 * (j1m[1] - j0m[1] + j1p[0] - j0p[0])
-    top, bot = _top_bottom_parts(s1, a_, b_, c_, d_, zt, zb)
+    top, bot = _top_bottom_parts(s1, a_, b_, c_, d_, zt, zb, ezt, ezb)
     e_zz[pos] = ezz_p + s1 * (top - bot)
     e_xz[pos] = 0.5 * (s_p - fx) + 1j * s1 * (top + bot)
     # the sweep's own surface values (consistency check against the Gauss rule)
