@@ -520,3 +520,34 @@ def test_the_uniform_start_finds_the_minimum_of_the_90_degree_start(monkeypatch,
     for key in ("theta_left_rad", "theta_right_rad", "delta_theta_rad"):
         assert abs(getattr(new, key) - getattr(old, key)) <= (
             new.error_estimate[key] + old.error_estimate[key])
+
+
+@pytest.mark.parametrize("prop, g_pa, start", [("surface_energy", 1000.0, 0.0),
+                                                ("shear_modulus", 5000.0, 0.02)])
+def test_curve_minimum_is_the_root_of_a_finer_derivative(prop, g_pa, start):
+    """The minimum along a curve R = const (lattice samples of E(t), a final quartic) against
+    a root of dE/dt by 4th-order differences 10x finer (brentq), at 60 % / 50 % of the mean:
+    within its own bound, and that bound below 1e-8 rad (it is the cubic's distance, O(h^3);
+    measured: differences 1.1e-11 and 6.8e-11 rad against bounds 1.9e-10 and 1.3e-9 rad; the
+    quartic's error is O(h^4), and the finer derivative's rounding ~eps E / h).  From t = 0 (far: Newton steps first) and
+    from near the minimum (the quartic at once)."""
+    from scipy.optimize import brentq
+
+    from softdrop_cli.physics.statics import _minimise_on_curve, _Problem, _state_on_basis
+
+    sc = scene(g_pa, prop, rel=0.6 if prop == "surface_energy" else 0.5)
+    problem = _Problem(sc, 1e-3, None, "full")
+    b = problem.basis(0.6 if prop == "surface_energy" else 0.68)
+    t_star, e_star, bound = _minimise_on_curve(problem, b, start, False)
+
+    def slope(t, h=1e-4):
+        e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-2, -1, 1, 2)]
+        return (8.0 * (e[2] - e[1]) - (e[3] - e[0])) / (12.0 * h)
+
+    t_ref = brentq(slope, t_star - 1e-3, t_star + 1e-3, xtol=1e-14)
+    assert bound < 1e-8
+    assert abs(t_star - t_ref) <= bound + 1e-11, (t_star, t_ref, bound)
+    assert e_star <= _state_on_basis(problem, b, t_ref)[0] + 1e-14 * abs(e_star)
+    # and from a start on the minimum's lattice spacing: the same point
+    again = _minimise_on_curve(problem, b, t_star + 3e-4, False)
+    assert abs(again[0] - t_star) <= bound + again[2] + 1e-11
