@@ -838,7 +838,7 @@ def _solve_on_bases(problem: _Problem, grid: Grid, start, search: bool, max_oute
     bases at R -+ d: two bases and the final one (the classic stencil, with the coarser
     cubic term and a quadratic of its own, when the minimum lands further than 2 d away).
     The model refitted with the final basis estimates how far R* may still be off.  Returns
-    (R*, t*, samples, status, message, R* error, t* Newton step, the D model)."""
+    (R*, t*, samples, status, message, R* error, t* bound along its curve, the D model)."""
     nd = problem.nd
     symmetric = problem.substrate.amplitude == 0.0
     samples = []
