@@ -105,10 +105,12 @@ def test_no_threshold_in_range_is_a_status_not_a_nan():
 
 
 def test_linear_ramp_estimate_far_above_the_tolerance_is_named():
-    """The linear ramp clip(x/L, -1, 1) has slope jumps at x = +-L that the grids sample but
-    do not resolve: at 30 % of 40 mN/m, L = 20 um, the Delta theta estimate at tolerance 1e-5
-    is ~0.04 deg (a tanh profile: ~1e-4 deg).  The message says so; the estimate still bounds
-    the change to the tolerance-1e-6 solve (the values move erratically, ~dx^2)."""
+    """The linear ramp clip(x/L, -1, 1) has slope jumps at x = +-L.  The full model corrects
+    them (``profile_kinks``, tests/test_profile_kinks.py), but not on a grid too coarse to
+    separate them from a contact line: at 30 % of 40 mN/m, L = 20 um (0.17 h from the line),
+    the coarsest grid of tolerance 1e-5 samples them and the Delta theta estimate is 0.047 deg
+    (a tanh profile: ~1e-4 deg; tolerance 1e-6: 3.6e-5 deg).  The message says so; the
+    estimate still bounds the change to the tolerance-1e-6 solve."""
     scene = dataclasses.replace(SCENE, gradient=Gradient("surface_energy", 0.3 * GAMMA_S,
                                                          20e-6, "linear"))
     coarse = solve_equilibrium(scene, tolerance=1e-5)

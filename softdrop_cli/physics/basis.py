@@ -152,6 +152,7 @@ class LoadBasis:
     evaluations: int = field(default=0)
     work: np.ndarray | None = None        # (5, 5): W = c^T M c, M_ij = l_i(v_j) (``work``)
     fourth_order: bool = True             # the solid energy's end terms (``energy``)
+    tension_kinks: object = None          # (ProfileKinks, a): the solid energy's kink terms
     _kink_matrix: np.ndarray | None = field(default=None, init=False, repr=False)
 
     @property
@@ -179,7 +180,8 @@ class LoadBasis:
         e_s = energy.solid_surface_energy(
             self.dx, u_x, w_x, self.tension, self.line_nodes,
             [(ju_l / 2.0, jw_l / 2.0), (ju_r / 2.0, jw_r / 2.0)],
-            [((bu_l, bw_l), (-bu_l, -bw_l)), ((bu_r, bw_r), (-bu_r, -bw_r))], self.fourth_order)
+            [((bu_l, bw_l), (-bu_l, -bw_l)), ((bu_r, bw_r), (-bu_r, -bw_r))], self.fourth_order,
+            tension_kinks=self.tension_kinks)
         if not whole:
             return e_el, e_s, float("nan")
         u, w = comb[0], comb[1]
@@ -313,7 +315,8 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
     if combination is not None:                  # the combined load's functionals of its field
         work = np.array([[float(np.asarray(combination, dtype=float) @ work[:, 0])]])
     return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
-                     tension, iterations, work=work, fourth_order=unit.fourth_order)
+                     tension, iterations, work=work, fourth_order=unit.fourth_order,
+                     tension_kinks=unit.tension_kinks)
 
 
 __all__ = ["UNIT_LOADS", "unit_loads", "load_coefficients", "combine_parts", "angles_at",

@@ -247,7 +247,7 @@ def _one_sided_slopes(u_x, w_x, line_nodes, half_jumps):
 
 
 def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coeffs,
-                         fourth_order: bool = True):
+                         fourth_order: bool = True, tension_kinks=None):
     """[Esurf] solid part, ∫ Upsilon(x) (dl - dx), trapezoid with singular end-point corrections.
 
     ``tension`` is Upsilon (a number, or an array on the grid for a graded surface energy).
@@ -255,9 +255,12 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
     ``half_jumps`` (du, dw) (left limit = value + jump, right = value - jump) and, on either side,
     carry a xi log xi term of coefficients ``log_coeffs`` = ((au_left, aw_left), (au_right,
     aw_right)) per node, xi the distance from the node (``split_trapezoid``).
+    ``tension_kinks`` = (``profile_kinks.ProfileKinks``, a): Upsilon's slope jumps between the
+    nodes, whose Euler-Maclaurin terms are added (docs/method.md 9).
     """
     ups = np.broadcast_to(np.asarray(tension, dtype=float), u_x.shape)
-    f = ups * arc_length_excess(u_x, w_x)
+    excess = arc_length_excess(u_x, w_x)
+    f = ups * excess
     limits, coeffs, coeffs2 = [], [], []
     for j, sides, logs in zip(line_nodes, _one_sided_slopes(u_x, w_x, line_nodes, half_jumps),
                               log_coeffs):
@@ -271,7 +274,11 @@ def solid_surface_energy(dx, u_x, w_x, tension, line_nodes, half_jumps, log_coef
         limits.append(lim)
         coeffs.append(co)
         coeffs2.append(co2)
-    return split_trapezoid(dx, f, line_nodes, limits, coeffs, coeffs2 if fourth_order else None)
+    total = split_trapezoid(dx, f, line_nodes, limits, coeffs, coeffs2 if fourth_order else None)
+    if tension_kinks is not None:
+        kinks, amplitude = tension_kinks
+        total += kinks.trapezoid_correction(excess, amplitude)
+    return total
 
 
 # --- travelling droplet on a viscoelastic layer (docs/model.md 9) ------------------------------

@@ -41,6 +41,7 @@ from ..numerics.krylov import gmres_batch
 from ..numerics.starts import (carried_modes, coarser_family, domain_ratio, remember,
                                start_across_grids)
 from .loads import ContactLoads
+from .profile_kinks import ProfileKinks
 from .stiffness import (DEFAULT_DELTA_SCALE, SweepOperator, _tail, default_nz,
                         eigenstress_response_block, layer_strain_at_nodes, seam_window, z_nodes)
 from .surface import SingularParts
@@ -95,7 +96,8 @@ class _Packing:
 def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: float, profile,
                             amplitude: float, fft_factory, *, nz: int | None = None,
                             delta_scale: float = DEFAULT_DELTA_SCALE, tol: float = 1e-10,
-                            warm: dict | None = None, max_iter: int = 400) -> ModulusCorrection:
+                            warm: dict | None = None, max_iter: int = 400,
+                            kinks=()) -> ModulusCorrection:
     """Solve (1) for G(x) = 1 + a g~(x) on the grid x (wavenumbers s) and return the surface
     displacement beyond first order, the response to the eigenstress 2 a g~ d (one load set:
     ``full_modulus_corrections``).
@@ -108,14 +110,14 @@ def full_modulus_correction(x, dx, s, loads: ContactLoads, sigma: float, k2: flo
     """
     return full_modulus_corrections(x, dx, s, [loads], sigma, k2, profile, amplitude,
                                     fft_factory, nz=nz, delta_scale=delta_scale, tol=tol,
-                                    warm=warm, max_iter=max_iter)[0]
+                                    warm=warm, max_iter=max_iter, kinks=kinks)[0]
 
 
 def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, profile,
                              amplitude: float, fft_factory, *, nz: int | None = None,
                              delta_scale: float = DEFAULT_DELTA_SCALE, tol: float = 1e-10,
                              warm: dict | None = None, delta: float | None = None,
-                             max_iter: int = 400) -> list[ModulusCorrection]:
+                             max_iter: int = 400, kinks=()) -> list[ModulusCorrection]:
     """``full_modulus_correction`` for several load sets at once (a load basis): one operator,
     the eigenstress products and responses of all sets in one block per GMRES step
     (``numerics.krylov.gmres_batch``; 1.8x cheaper per set than one at a time).  ``warm``:
@@ -125,7 +127,8 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     only); else the latest solution on another grid of the same domain (fewer or more modes,
     same z nodes: pass ``nz`` and the absolute ``delta``), carried over mode by mode (spread
     onto a domain twice as wide), so the grids of an equilibrium search warm-start each
-    other."""
+    other.  ``kinks``: the profile's slope jumps ((x_j, J_j), ...) in its frame: the
+    eigenstress products' kinks there are corrected (``profile_kinks``)."""
     a = amplitude
     kappa = k2 * sigma
     n, nk = x.size, s.size
@@ -146,6 +149,9 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     fft_f = fft_factory(n_f)
     x_f = dx_f * (np.arange(n_f) - n_f // 2)
     g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
+    profile_kinks = (ProfileKinks.on_grid(kinks, x_f, dx_f, lambda xx: seam_window(xx, half, taper),
+                                          (-loads_list[0].half_width, loads_list[0].half_width))
+                     if kinks else None)
     phase_f = (-1.0) ** np.arange(s_f.size)
     pack = _Packing(kk, nzn)
     sweeps = SweepOperator(s[1:kk], nodes)
@@ -177,8 +183,12 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
                 r += hi - lo
             spec[:, -1] = 0.0
             phys = fft_f.inverse(spec)
+            corr = (profile_kinks.product_correction(phys, s_f, fft_f.forward)[:, :kk]
+                    if profile_kinks is not None else None)
             phys *= g_f
             tau = fft_f.forward(phys)[:, :kk] * fac_out
+            if corr is not None:
+                tau += corr * (2.0 * a)
             r = 0
             for c, i, lo, hi in piece:
                 dsts[c][i, :, lo:hi] = tau[r:r + hi - lo].T

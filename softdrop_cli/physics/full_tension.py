@@ -56,8 +56,14 @@ def seam_tapered_profile(profile, x, half_width_domain: float, half_width: float
     The taper changes the problem only where the fields have decayed."""
     from .stiffness import seam_window
 
-    taper = min(2.0, 0.1 * half_width_domain, 0.5 * (half_width_domain - half_width))
+    taper = seam_taper(half_width_domain, half_width)
     return np.asarray(profile(x), dtype=float) * seam_window(x, half_width_domain, taper)
+
+
+def seam_taper(half_width_domain: float, half_width: float) -> float:
+    """The width of ``seam_tapered_profile``'s taper: 2 h, at most a tenth of X/2 and half the
+    gap between the contact line and the seam."""
+    return min(2.0, 0.1 * half_width_domain, 0.5 * (half_width_domain - half_width))
 
 
 def box_quadratic_transform(s, r):
@@ -97,7 +103,8 @@ class TensionProduct:
 
 
 def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g_lr, k2,
-                    forward, cache: dict | None = None, slope_lr=None) -> TensionProduct:
+                    forward, cache: dict | None = None, slope_lr=None,
+                    kinks=None) -> TensionProduct:
     """F[g~ (k^2 u_xx, w_xx)] for u, w = the kink functions of ``parts`` + remainders.
 
     ``curv_*_rem``: d_xx of the remainders on the grid x (continuous; None for none); ``g``:
@@ -116,6 +123,9 @@ def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g
     mu b xi K_0(p|xi|) and -+mu c_l e^{-p|xi|}/(2p), which have the same singularities and closed
     transforms, -i pi s/(s^2+p^2)^{3/2} and 1/(s^2+p^2) (times e^{-isx_l}): what is sampled
     is then O(xi^2 log xi) there (aliasing O(dx^3)), and the transform is unchanged.
+
+    ``kinks``: the profile's slope jumps on the grid (``profile_kinks.ProfileKinks``): the
+    products' kinks there are corrected likewise (the multipliers of g~ are smooth there).
     """
     r = parts.half_width
     g_l, g_r = g_lr
@@ -138,6 +148,13 @@ def tension_product(x, dx, s, parts: SingularParts, curv_u_rem, curv_w_rem, g, g
         sampled_w = sampled_w + g * curv_w_rem
     if curv_u_rem is not None:
         sampled_u = sampled_u + k2 * g * curv_u_rem
+    if kinks is not None:
+        mult_w = reg_w + step + parts.p_normal**2 * box_value
+        if curv_w_rem is not None:
+            mult_w = mult_w + curv_w_rem
+        mult_u = reg_u if curv_u_rem is None else reg_u + curv_u_rem
+        corr = kinks.product_correction(np.stack([mult_u, mult_w]), s, forward)
+        t_an, n_an = t_an + k2 * corr[0], n_an + corr[1]
     if slope_lr is not None:
         t_sing, n_sing = _subtract_product_singularities(x, s, parts, sampled_u, sampled_w,
                                                          slope_lr, beta, k2, cache)
@@ -239,7 +256,7 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
                        amplitude: float, p_n: float, p_t: float, fft, *,
                        tol: float = 1e-12, cache: dict | None = None,
                        warm: dict | None = None, max_iter: int = 400,
-                       modulus=1.0, slope_lr=None) -> FullTensionField:
+                       modulus=1.0, slope_lr=None, kinks=None) -> FullTensionField:
     """Solve (1)-(2) for Upsilon(x) = sigma + a g~(x) on the grid (nondimensional).
 
     ``g``: g~ on the grid x; ``g_lr``: g~(-R), g~(+R); ``fft``: the grid's ``RealFFT``;
@@ -256,18 +273,20 @@ def solve_full_tension(x, dx, s, loads: ContactLoads, sigma: float, k2: float, g
     """
     return solve_full_tension_many(x, dx, s, [loads], sigma, k2, g, g_lr, amplitude, p_n, p_t,
                                    fft, tol=tol, cache=cache, warms=[warm],
-                                   max_iter=max_iter, modulus=modulus, slope_lr=slope_lr)[0]
+                                   max_iter=max_iter, modulus=modulus, slope_lr=slope_lr,
+                                   kinks=kinks)[0]
 
 
 def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_lr,
                             amplitude: float, p_n: float, p_t: float, fft, *,
                             tol: float = 1e-12, cache: dict | None = None,
                             warms=None, max_iter: int = 400,
-                            modulus=1.0, slope_lr=None) -> list[FullTensionField]:
+                            modulus=1.0, slope_lr=None, kinks=None) -> list[FullTensionField]:
     """``solve_full_tension`` for several loads on one layer at once: one operator, the
     systems solved in lockstep (``krylov.gmres_batch``: one batched pair of transforms per
     iteration for all of them), each with its own residual test and warm start
-    (``warms``: one dict or None per load)."""
+    (``warms``: one dict or None per load).  ``kinks``: the profile's slope jumps on the grid
+    (``profile_kinks.ProfileKinks``, or None), whose products are corrected in every P[.]."""
     a = amplitude
     kappa = k2 * sigma
     nk = s.size
@@ -287,7 +306,7 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
                                                   fourth=slope_lr is not None)
         t_hat, n_hat = loads.transforms(s)
         prod = tension_product(x, dx, s, parts, None, None, g, g_lr, k2, fft.forward, cache,
-                               slope_lr=slope_lr)
+                               slope_lr=slope_lr, kinks=kinks)
         pt, pn = prod.spectra(s, loads.half_width)
         ub, wb = response(t_hat + a * pt, n_hat + a * pn)
         k_u, k_w = parts.spectra(s)
@@ -297,10 +316,18 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
     curv_factor[-1] = 0.0
     back = (-1.0) ** np.arange(nk) * (a * dx)
     gk = np.stack([k2 * g, g])
+    kink_rows = np.array([k2, 1.0])[:, None]
+
+    def product(curv, back, scale):
+        """``scale`` P[r] of remainders' curvatures (L, 2, n) on the grid (``back`` = (-1)^k
+        dx ``scale``), the profile's kinks corrected: (L, 2, nk)."""
+        ps = fft.forward(curv * gk) * back
+        if kinks is not None:
+            ps += kinks.product_correction(curv, s, fft.forward) * (kink_rows * scale)
+        return ps
 
     def apply(block):
-        prod_x = fft.inverse(pack.unpack_block(block, nk) * curv_factor) * gk
-        ps = fft.forward(prod_x) * back
+        ps = product(fft.inverse(pack.unpack_block(block, nk) * curv_factor), back, a)
         ru, rw = response(ps[:, 0], ps[:, 1])
         return block - pack.pack_block(np.stack([ru, rw], axis=1))
 
@@ -345,8 +372,8 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
             remember(warm.setdefault(family, []), float(loads.half_width), sol, ds)
         ru, rw = pack.unpack(sol, nk)
         # P[v] of the solution (per unit a): the kinks' product and the remainder's
-        prod_x = fft.inverse(np.stack([ru, rw]) * curv_factor) * gk
-        ps = fft.forward(prod_x) * (-1.0) ** np.arange(nk) * dx
+        ps = product(fft.inverse(np.stack([ru, rw])[None] * curv_factor),
+                     (-1.0) ** np.arange(nk) * dx, 1.0)[0]
         p_u, p_w = pt + ps[0], pn + ps[1]
         p_u[-1] = p_w[-1] = 0.0
         out.append(FullTensionField(parts, ru, rw, res.iterations, res.residual, p_u, p_w))

@@ -29,6 +29,16 @@ def profile_values(name: str, x, length: float):
     raise ValueError(f"unknown gradient profile {name!r}; allowed: {', '.join(PROFILES)}")
 
 
+def slope_jumps(name: str, length: float) -> tuple:
+    """The points where g~' jumps, ((x_j, g~'(x_j+) - g~'(x_j-)), ...): the linear ramp's
+    corners (-L, +1/L) and (L, -1/L); none for the smooth profiles."""
+    if name == "linear":
+        return ((-length, 1.0 / length), (length, -1.0 / length))
+    if name in PROFILES:
+        return ()
+    raise ValueError(f"unknown gradient profile {name!r}; allowed: {', '.join(PROFILES)}")
+
+
 def max_slope(name: str, length: float) -> float:
     """max |g~'(x)|: 2/(pi L) (arctan), 1/L (tanh), 1/L (linear)."""
     return {"arctan": 2.0 / (np.pi * length), "tanh": 1.0 / length, "linear": 1.0 / length}[name]

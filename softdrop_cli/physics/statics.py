@@ -54,7 +54,7 @@ from scipy.optimize import brentq
 from .geometry import droplet_arc
 from .loads import ContactLoads
 from .params import StaticScene
-from .profiles import PROFILES, profile_values
+from .profiles import PROFILES, profile_values, slope_jumps
 from .basis import (BasisSettings, LoadBasis, angles_at, build_basis, combine_parts,
                     load_coefficients)
 from .functionals import energy_functional
@@ -204,8 +204,10 @@ def graded_tension(scene: StaticScene, model: str = "first_order") -> GradedTens
         return profile_values(name, x, length)[1]
 
     if grad.property == "shear_modulus":
-        return GradedModulus(grad.amplitude / g, profile, model, slope)
-    return GradedTension(grad.amplitude / (g * h), profile, model, slope)
+        return GradedModulus(grad.amplitude / g, profile, model, slope,
+                             kinks=slope_jumps(name, length))
+    return GradedTension(grad.amplitude / (g * h), profile, model, slope,
+                         kinks=slope_jumps(name, length))
 
 
 class _Problem:
@@ -1331,7 +1333,9 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
 
 # a graded equilibrium's Delta theta estimate (discretisation part) beyond this many times the
 # tolerance (in degrees) is named in the message: on smooth profiles it is 1-20 tol (measured
-# from 1e-3 to 1e-8, docs/method.md 17), on the linear ramp up to 3e4 tol
+# from 1e-3 to 1e-8, docs/method.md 17), on the linear ramp up to 3e4 tol before its slope
+# jumps were treated (``profile_kinks``), now 36 tol at 1e-6 and up to 5e3 tol at the loose
+# tolerances whose coarsest grid cannot treat them
 COARSE_ESTIMATE_FACTOR = 100.0
 
 
@@ -1339,9 +1343,10 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
                           tolerance: float) -> StaticState:
     """Say so in the message (in place; the status stays) when the Delta theta estimate is far
     above what the tolerance asks for, with the reason where it is known: the linear ramp's
-    slope jumps at x = +-L, which the grids sample but do not resolve (the products with g~
-    have kinks there: the error falls like dx^2 and erratically, with where +-L falls between
-    the nodes)."""
+    slope jumps at x = +-L.  The full models correct them (``profile_kinks``) except on a grid
+    too coarse to separate a jump from a contact line (five nodes), and the first-order
+    expansions sample them (their products have kinks there: the error falls like dx^2 and
+    erratically, with where +-L falls between the nodes)."""
     if state.status != "ok" or scene.gradient is None or scene.gradient.amplitude == 0.0:
         return state
     est = (state.error_estimate.get("delta_theta_rad", 0.0)
@@ -1349,8 +1354,10 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     est_deg = math.degrees(est)
     if not est_deg > COARSE_ESTIMATE_FACTOR * tolerance:
         return state
-    why = ("the linear profile's slope jumps at x = +-L are sampled, not resolved (erratic "
-           "O(dx^2) convergence; a smooth profile, arctan or tanh, converges to the tolerance)"
+    why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
+           "contact line on the coarser grids, or in a first-order expansion, they are sampled, "
+           "not corrected (erratic O(dx^2) convergence there; a tighter tolerance, the full "
+           "model or a smooth profile, arctan or tanh, converges to the tolerance)"
            if scene.gradient.profile == "linear"
            else "the grid rule's order of convergence does not hold on this scene's grids")
     state.message += (f"; note: the Delta theta error estimate {est_deg:.2g} deg is "

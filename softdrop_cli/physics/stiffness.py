@@ -96,6 +96,7 @@ import numpy as np
 
 from . import energy, layer
 from .loads import ContactLoads
+from .profile_kinks import ProfileKinks
 
 # --------------------------------------------------------------------------------------------
 # z nodes
@@ -979,7 +980,7 @@ def stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, g, forward, invers
 _BLOCK_BYTES = 32 * 2**20
 
 
-def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *,
+def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *, kinks=(),
                                delta_scale: float = DEFAULT_DELTA_SCALE):
     """The O(a) surface fields of several loads at once: for each load the (u1^, w1^, log_u,
     log_w) of ``stiffness_first_order(x, dx, s, load, nd, profile, ..., interior=False)``, and
@@ -1016,6 +1017,9 @@ def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *
     x_f = dx_f * (np.arange(n_f) - n_f // 2)
     g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, seam_taper)
     sign_f = (-1.0) ** np.arange(nk_f) * (2.0 * dx_f)
+    profile_kinks = (ProfileKinks.on_grid(kinks, x_f, dx_f,
+                                          lambda xx: seam_window(xx, half, seam_taper), (-r, r))
+                     if kinks else None)
     nl = len(loads_list)
     u1 = np.zeros((nl, nk), dtype=complex)
     w1 = np.zeros((nl, nk), dtype=complex)
@@ -1033,10 +1037,14 @@ def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *
         spec[:, -1] = 0.0                              # Nyquist: real part ambiguous, dropped
         e0_x = _to_x(spec, fft_f.inverse, dx_f)
         del spec
+        corr = (profile_kinks.product_correction(e0_x, s_f, fft_f.forward)
+                if profile_kinks is not None else None)
         e0_x *= g_f
         tau = fft_f.forward(e0_x)
         del e0_x
         tau *= sign_f
+        if corr is not None:                 # the profile's kinks (``profile_kinks``)
+            tau += 2.0 * corr
         tau = tau.reshape(nb, 2, nz, nk_f)[..., :kk]
         t_zz = np.ascontiguousarray(tau[:, 0].transpose(0, 2, 1))       # (nb, kk, nz)
         t_xz = np.ascontiguousarray(tau[:, 1].transpose(0, 2, 1))

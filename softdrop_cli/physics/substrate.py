@@ -29,11 +29,13 @@ from . import energy, layer
 from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
                            elastic_energy_modulus_many, full_modulus_correction,
                            full_modulus_corrections)
-from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_tapered_profile,
+from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_taper,
+                           seam_tapered_profile,
                            solve_full_tension, solve_full_tension_many)
 from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
-from .stiffness import first_order_surface_fields, stiffness_first_order
+from .profile_kinks import ProfileKinks
+from .stiffness import first_order_surface_fields, seam_window, stiffness_first_order
 from .stiffness_moving import moving_stiffness_first_order
 from .surface import SingularParts, _kink_denominators
 
@@ -90,6 +92,7 @@ class LayerResponse:
     drag_paper: float = 0.0
     drag_work: float = 0.0
     fourth_order: bool = True     # the solid energy's end terms to xi^2 log^2 xi
+    tension_kinks: object = None  # (ProfileKinks, a): the solid energy's kink corrections
 
 
 @dataclass
@@ -105,6 +108,7 @@ class UnitResponses:
     iterations: int = 0
     quadratic: object = None      # () -> Q directly, when the variant has it cheaper
     fourth_order: bool = True
+    tension_kinks: object = None  # (ProfileKinks, a): the solid energy's kink corrections
 
 
 class Substrate:
@@ -238,6 +242,7 @@ class GradedTension(Substrate):
     profile: object
     model: str = "first_order"
     slope: object = None
+    kinks: tuple = ()                     # the profile's slope jumps ((x_j, J_j), ...), in h
     kind = "surface_energy"
     # the first-order expansion keeps the third-order numerics (two-term kinks, third-order
     # end terms and grid rule); the full model is fourth order when the profile's slope is
@@ -253,6 +258,20 @@ class GradedTension(Substrate):
         xi^2 log^2 xi end terms, the product's singularities taken out: ``full_tension``)
         when the profile's slope is known."""
         return self.slope is not None
+
+    def _profile_kinks(self, g, shift: float = 0.0):
+        """The profile's slope jumps on grid ``g`` (``profile_kinks.ProfileKinks``, or None:
+        a smooth profile, or none left to treat), once per grid and shift."""
+        if not self.kinks or self.model != "full":
+            return None
+        key = ("profile_kinks", self.kinks, float(shift))
+        if key not in g.cache:
+            half = 0.5 * g.big_x
+            taper = seam_taper(half, g.r)
+            g.cache[key] = ProfileKinks.on_grid(
+                [(xj - shift, jump) for xj, jump in self.kinks], g.x, g.dx,
+                lambda xx: seam_window(xx, half, taper), line_positions=(-g.r, g.r))
+        return g.cache[key]
 
     def _line_slopes(self, r: float, shift: float = 0.0):
         """(g~'(-R), g~'(+R)) of the shifted profile, or None when the slope is unknown."""
@@ -326,15 +345,16 @@ class GradedTension(Substrate):
             # scaled by g(s)/G per mode, Upsilon(x) unchanged in the surface conditions)
             gx = seam_tapered_profile(lambda xx: self.profile(xx + shift), g.x, 0.5 * g.big_x, g.r)
             g_lr = self.profile(np.array([-g.r, g.r]) + shift)
+            kinks = self._profile_kinks(g, shift)
             t_hat, n_hat = loads.transforms(g.s)
             full = solve_full_tension(g.x, g.dx, g.s, loads, nd.sigma, nd.k2, gx, g_lr, a,
                                       g.p_normal, g.p_tangential, g.fft, tol=solver_tol,
                                       cache=g.cache, warm=warm, modulus=modulus,
-                                      slope_lr=self._line_slopes(g.r, shift))
+                                      slope_lr=self._line_slopes(g.r, shift), kinks=kinks)
             k_u, k_w = full.parts.spectra(g.s)
             u_hat, w_hat = k_u + full.rem_u, k_w + full.rem_w
             out = LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, full.parts, nd.sigma + a * gx,
-                                0.0)
+                                0.0, tension_kinks=None if kinks is None else (kinks, a))
             if rheology is not None:
                 tensions = (nd.sigma + a * g_lr[0], nd.sigma + a * g_lr[1])
                 out.energy_elastic, out.drag_paper, out.drag_work = \
@@ -383,6 +403,7 @@ class GradedTension(Substrate):
         a = self.amplitude
         gx = seam_tapered_profile(self.profile, g.x, 0.5 * g.big_x, g.r)
         g_lr = self.profile(np.array([-g.r, g.r]))
+        kinks = self._profile_kinks(g)
         warm = {} if warm is None else warm
         tol = 1e-12 if settings is None else settings.solver_tol
         items, iterations = [], 0
@@ -391,7 +412,7 @@ class GradedTension(Substrate):
             g.x, g.dx, g.s, list(loads), nd.sigma, nd.k2, gx, g_lr, a, g.p_normal,
             g.p_tangential, g.fft, tol=tol, cache=g.cache,
             warms=[warm.setdefault(("tension", j), {}) for j in range(len(loads))],
-            slope_lr=self._line_slopes(g.r))
+            slope_lr=self._line_slopes(g.r), kinks=kinks)
         for ld, sol in zip(loads, sols):
             iterations += sol.iterations        # products with the operator, per system
             k_u, k_w = sol.parts.spectra(g.s)
@@ -405,7 +426,8 @@ class GradedTension(Substrate):
                                              [c[4] for c in combos], [c[5] for c in combos],
                                              g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations,
-                             fourth_order=self.full_fourth_order)
+                             fourth_order=self.full_fourth_order,
+                             tension_kinks=None if kinks is None else (kinks, a))
 
 
 #: the full modulus model's grid rule (``numerics.resolution``): third order, with the error
@@ -430,6 +452,7 @@ class GradedModulus(Substrate):
     profile: object
     model: str = "first_order"
     slope: object = None
+    kinks: tuple = ()                     # the profile's slope jumps ((x_j, J_j), ...), in h
     kind = "shear_modulus"
 
     @property
@@ -509,8 +532,9 @@ class GradedModulus(Substrate):
                                  np.nan, drag_paper, drag_work)
         if self.model == "full":
             # first order on this grid (surface fields only) ...
+            kinks = tuple((xj - shift, jump) for xj, jump in self.kinks)
             u1, w1, _ = first_order_surface_fields(g.x, g.dx, g.s, [loads], nd, shifted,
-                                                   g.fft_factory)
+                                                   g.fft_factory, kinks=kinks)
             u_hat = u_hat + a * u1[0]
             w_hat = w_hat + a * w1[0]
             # ... plus the rest of the series, smooth, on the grid with 1/MODULUS_COARSENING of
@@ -520,7 +544,7 @@ class GradedModulus(Substrate):
             x_c = dx_c * (np.arange(n_c) - n_c // 2)
             corr = full_modulus_correction(x_c, dx_c, g.s[: n_c // 2 + 1], loads, nd.sigma,
                                            nd.k2, shifted, a, g.fft_factory, tol=solver_tol,
-                                           warm=warm)
+                                           warm=warm, kinks=kinks)
             kc = corr.delta_u.size
             u_hat = u_hat.copy()
             w_hat = w_hat.copy()
@@ -563,10 +587,11 @@ class GradedModulus(Substrate):
         warm = {} if warm is None else warm
         corrs = full_modulus_corrections(x_c, dx_c, g.s[: n_c // 2 + 1], loads, nd.sigma, nd.k2,
                                          profile, a, g.fft_factory, tol=tol,
-                                         warm=warm.setdefault("modulus", {}), nz=nz, delta=delta)
+                                         warm=warm.setdefault("modulus", {}), nz=nz, delta=delta,
+                                         kinks=self.kinks)
         # the first-order part on this grid (surface fields only), the loads in one block
         u1, w1, _ = first_order_surface_fields(g.x, g.dx, g.s, loads, nd, profile,
-                                               g.fft_factory)
+                                               g.fft_factory, kinks=self.kinks)
         items = []
         for ld, corr, u1_j, w1_j in zip(loads, corrs, u1, w1):
             t_hat, n_hat = ld.transforms(g.s)

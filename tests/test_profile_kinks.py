@@ -1,0 +1,156 @@
+"""The linear ramp's slope jumps (docs/method.md 9, ``physics/profile_kinks``).
+
+The ramp clip(x/L, -1, 1) has slope jumps at x = +-L.  Sampled, the products with it and the
+trapezoid of the solid energy alias at O(dx^2), with a constant that depends on where +-L falls
+between the nodes (which moves with R = m dx): the equilibrium's Delta theta then converged at
+first order and erratically (0.108, 0.063, 0.038, 0.019 deg estimates at tolerance 1e-4 ... 1e-7
+on 30 % of 40 mN/m).  The corrections keep both at fourth order; the oracles are quadrature of
+the same integrals piece by piece, and the full model's own convergence.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from softdrop_cli.numerics.fft import real_fft
+from softdrop_cli.physics.params import Gradient, StaticScene
+from softdrop_cli.physics.profile_kinks import ProfileKinks
+from softdrop_cli.physics.profiles import profile_values, slope_jumps
+from softdrop_cli.physics.state import Grid
+from softdrop_cli.physics.statics import solve_equilibrium
+
+L = 1.0
+OFFSET = 0.0137          # moves +-L between the nodes differently on every grid
+
+
+def ramp(x):
+    return profile_values("linear", x - OFFSET, L)[0]
+
+
+def kinks():
+    return [(xj + OFFSET, jump) for xj, jump in slope_jumps("linear", L)]
+
+
+def smooth(x):
+    return np.exp(-0.5 * (x - 0.2) ** 2) * (1.0 + 0.3 * x)
+
+
+def grid(n, half=12.0):
+    dx = 2.0 * half / n
+    return dx * (np.arange(n) - n // 2), dx
+
+
+def on_grid(x, dx):
+    return ProfileKinks.on_grid(kinks(), x, dx, np.ones_like)
+
+
+def test_slope_jumps_of_the_profiles():
+    assert slope_jumps("linear", 2.0) == ((-2.0, 0.5), (2.0, -0.5))
+    assert slope_jumps("arctan", 2.0) == slope_jumps("tanh", 2.0) == ()
+    with pytest.raises(ValueError, match="allowed"):
+        slope_jumps("cubic", 1.0)
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+def test_trapezoid_of_a_ramp_weighted_integrand_is_fourth_order():
+    """int (sigma + a ramp) e dx by the trapezoid rule with the kink terms against quad on the
+    pieces: errors 3.6e-8, 5.2e-9, 1.3e-10, 4.6e-12 at n = 128 ... 1024 (with the D_1, D_2
+    terms only 1.7e-6 ... 2.8e-10, erratic; the plain rule 6.6e-4 ... 8.5e-6, ~dx^2)."""
+    sigma, a = 1.0, 0.6
+
+    def f(x):
+        return (sigma + a * ramp(x)) * smooth(x)
+
+    cuts = [-12.0, -L + OFFSET, L + OFFSET, 12.0]
+    exact = sum(quad(f, lo, hi, epsabs=1e-15, epsrel=1e-15, limit=200)[0]
+                for lo, hi in zip(cuts[:-1], cuts[1:]))
+    plain, fixed = [], []
+    for n in (128, 256, 512, 1024):
+        x, dx = grid(n)
+        t = dx * np.sum(f(x))
+        plain.append(abs(t - exact))
+        fixed.append(abs(t + on_grid(x, dx).trapezoid_correction(smooth(x), a) - exact))
+    assert max(plain[-2:]) > 1e-7                   # the plain rule: O(dx^2)
+    assert fixed[-1] < 1e-10
+    assert fixed[0] / fixed[-1] > 0.5 * 8.0**4          # order > 4 over three halvings
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+def test_product_transform_with_the_kink_terms_is_fourth_order():
+    """The low modes of F[ramp F] (F smooth) from samples plus ``product_correction`` against
+    quad of the exact transform on the pieces: errors 2.1e-6, 5.0e-8, 1.6e-9, 7.2e-11 over
+    n = 128 ... 1024 (z_1, z_2 alone: 1.8e-5 ... 1.4e-9, erratic); without the correction
+    1.3e-3 ... 1.4e-5, like dx^2."""
+    cuts = [-12.0, -L + OFFSET, L + OFFSET, 12.0]
+
+    def exact(s):
+        re = sum(quad(lambda x: ramp(x) * smooth(x) * math.cos(s * x), lo, hi, epsabs=1e-15,
+                      epsrel=1e-15, limit=200)[0] for lo, hi in zip(cuts[:-1], cuts[1:]))
+        im = sum(quad(lambda x: -ramp(x) * smooth(x) * math.sin(s * x), lo, hi, epsabs=1e-15,
+                      epsrel=1e-15, limit=200)[0] for lo, hi in zip(cuts[:-1], cuts[1:]))
+        return re + 1j * im
+
+    modes = [1, 3, 7]
+    plain, fixed = [], []
+    for n in (128, 256, 512, 1024):
+        x, dx = grid(n)
+        s = 2.0 * np.pi / (n * dx) * np.arange(n // 2 + 1)
+        fft = real_fft(n)
+        sampled = fft.forward(ramp(x) * smooth(x)) * (-1.0) ** np.arange(s.size) * dx
+        corr = on_grid(x, dx).product_correction(smooth(x), s, fft.forward)
+        ref = np.array([exact(s[k]) for k in modes])
+        plain.append(np.max(np.abs(sampled[modes] - ref)))
+        fixed.append(np.max(np.abs(sampled[modes] + corr[modes] - ref)))
+    assert plain[-1] > 1e-7
+    assert fixed[-1] < 1e-9
+    assert fixed[0] / fixed[-1] > 0.5 * 8.0**4
+
+
+def _ramp_scene(prop="surface_energy", rel=0.3, length_um=50.0, g_pa=1000.0):
+    mean = 0.04 if prop == "surface_energy" else g_pa
+    return StaticScene(50e-6, g_pa, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                       Gradient(prop, rel * mean, length_um * 1e-6, "linear"))
+
+
+def test_full_surface_energy_on_a_ramp_converges_at_fourth_order():
+    """E_total at fixed angles on one domain, 30 % of 40 mN/m, L = h, n = 3072 ... 24576:
+    measured differences 6.4e-6, 3.9e-7, 2.9e-8 (ratios 16, 14; those of a tanh profile:
+    14, 14); without the kink terms 8.9e-6, 1.5e-6, 5.2e-7 (ratios 6, 2.8)."""
+    from softdrop_cli.physics.statics import _Problem
+
+    problem = _Problem(_ramp_scene(), 1e-3, None, "full")
+    tl, tr = math.radians(62.0), math.radians(90.0)
+    e = [problem.fields(tl, tr, Grid(3072 * 2**j, 12 * 2**j)).energy_total for j in range(4)]
+    d = np.abs(np.diff(e))
+    assert np.all(d[:-1] / d[1:] > 10.0), d
+
+
+def test_full_surface_energy_equilibrium_on_a_ramp_within_its_estimate():
+    """Delta theta at tolerance 1e-6 against tolerance 1e-8, 30 % of 40 mN/m, L = h: measured
+    42.9921923 +- 3.6e-5 and 42.9921994 +- 5.2e-7 deg (before the kink terms 42.993 +- 0.038
+    and estimates halving with the grid).  The estimate bounds the difference and is within
+    the tolerance's reach (below 1e-4 deg)."""
+    scene = _ramp_scene()
+    coarse = solve_equilibrium(scene, tolerance=1e-6, gradient_model="full")
+    fine = solve_equilibrium(scene, tolerance=1e-8, gradient_model="full")
+    err = coarse.error_estimate["delta_theta_rad"]
+    assert coarse.status == fine.status == "ok"
+    assert abs(coarse.delta_theta_rad - fine.delta_theta_rad) <= err
+    assert math.degrees(err) < 1e-4
+    assert "note:" not in coarse.message
+
+
+def test_the_kinks_leave_smooth_profiles_alone():
+    """A smooth profile has no kink terms: the same numbers as without the machinery."""
+    from softdrop_cli.physics.statics import _Problem
+
+    scene = dataclasses.replace(_ramp_scene(), gradient=dataclasses.replace(
+        _ramp_scene().gradient, profile="tanh"))
+    problem = _Problem(scene, 1e-3, None, "full")
+    assert problem.graded.kinks == ()
+    assert problem.graded._profile_kinks(None) is None
