@@ -183,12 +183,12 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
                 r += hi - lo
             spec[:, -1] = 0.0
             phys = fft_f.inverse(spec)
-            corr = (profile_kinks.product_correction(phys, s_f, fft_f.forward)[:, :kk]
-                    if profile_kinks is not None else None)
+            weights = (profile_kinks.product_coefficients(phys)
+                       if profile_kinks is not None else None)
             phys *= g_f
             tau = fft_f.forward(phys)[:, :kk] * fac_out
-            if corr is not None:
-                tau += corr * (2.0 * a)
+            if weights is not None:
+                profile_kinks.add_product_correction(tau, weights, s_f, fft_f.forward, 2.0 * a)
             r = 0
             for c, i, lo, hi in piece:
                 dsts[c][i, :, lo:hi] = tau[r:r + hi - lo].T

@@ -104,14 +104,31 @@ class ProfileKinks:
     def product_correction(self, f, s, forward):
         """What to add to the sampled transform forward(g~ f) (-1)^k dx of a product with the
         profile, for samples f (..., n) of the smooth multiplier: (..., nk), Nyquist 0."""
-        c1, c2, c3 = self._product_spectra(s, forward)
+        return self.product_coefficients(f) @ self._product_spectra(s, forward)
+
+    def product_coefficients(self, f):
+        """The weights of the (K, 3) correction spectra for samples f (..., n): (..., 3K),
+        F, F' and F''/4 - p^2 F/12 at each x_j (small: keep them while f is overwritten)."""
         val, slope, curv = self.at_kinks(f)
-        third = 0.25 * curv - (self.widths**2 / 12.0) * val
-        return (np.einsum("...k,ks->...s", val, c1) + np.einsum("...k,ks->...s", slope, c2)
-                + np.einsum("...k,ks->...s", third, c3))
+        return np.concatenate([val, slope, 0.25 * curv - (self.widths**2 / 12.0) * val],
+                              axis=-1)
+
+    def add_product_correction(self, out, coefficients, s, forward, scale: float = 1.0,
+                               rows: int = 256):
+        """``out`` (..., m) += scale x the correction of ``product_coefficients`` on the first m
+        modes, in pieces of ``rows`` rows (the dense grids of the modulus model: one block
+        of every row was as large as the transform itself)."""
+        if not out.flags.c_contiguous:
+            raise ValueError("add_product_correction adds in place: out must be C-contiguous")
+        spectra = self._product_spectra(s, forward)[:, : out.shape[-1]]
+        flat_out = out.reshape(-1, out.shape[-1])
+        flat_c = coefficients.reshape(-1, coefficients.shape[-1])
+        for lo in range(0, flat_out.shape[0], rows):
+            flat_out[lo:lo + rows] += scale * (flat_c[lo:lo + rows] @ spectra)
 
     def _product_spectra(self, s, forward):
-        """J_j (exact - sampled transforms) of z_1, z_2, z_3 at each kink: (K, nk) each."""
+        """J_j (exact - sampled transforms) of z_1, z_2, z_3 at each kink: (3K, nk), the
+        three shapes' blocks one after the other."""
         if self._corrections is None:
             n = 2 * (s.size - 1)
             x = self.dx * (np.arange(n) - n // 2)
@@ -127,8 +144,8 @@ class ProfileKinks:
                 for m in range(3):
                     out[m, j] = jump * (exact[m] - sampled[m])
             out[:, :, -1] = 0.0
-            self._corrections = {"c": out}
-        return tuple(self._corrections["c"])
+            self._corrections = {"c": out.reshape(3 * self.positions.size, s.size)}
+        return self._corrections["c"]
 
     def trapezoid_correction(self, excess, amplitude: float) -> float:
         """(integral - trapezoid) of Upsilon e over the grid at the kinks, for Upsilon =

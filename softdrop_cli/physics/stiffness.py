@@ -1037,14 +1037,14 @@ def first_order_surface_fields(x, dx, s, loads_list, nd, profile, fft_factory, *
         spec[:, -1] = 0.0                              # Nyquist: real part ambiguous, dropped
         e0_x = _to_x(spec, fft_f.inverse, dx_f)
         del spec
-        corr = (profile_kinks.product_correction(e0_x, s_f, fft_f.forward)
-                if profile_kinks is not None else None)
+        weights = (profile_kinks.product_coefficients(e0_x)
+                   if profile_kinks is not None else None)
         e0_x *= g_f
         tau = fft_f.forward(e0_x)
         del e0_x
         tau *= sign_f
-        if corr is not None:                 # the profile's kinks (``profile_kinks``)
-            tau += 2.0 * corr
+        if weights is not None:              # the profile's kinks (``profile_kinks``)
+            profile_kinks.add_product_correction(tau, weights, s_f, fft_f.forward, 2.0)
         tau = tau.reshape(nb, 2, nz, nk_f)[..., :kk]
         t_zz = np.ascontiguousarray(tau[:, 0].transpose(0, 2, 1))       # (nb, kk, nz)
         t_xz = np.ascontiguousarray(tau[:, 1].transpose(0, 2, 1))
