@@ -154,3 +154,18 @@ def test_the_kinks_leave_smooth_profiles_alone():
     problem = _Problem(scene, 1e-3, None, "full")
     assert problem.graded.kinks == ()
     assert problem.graded._profile_kinks(None) is None
+
+
+def test_full_modulus_on_a_ramp_converges_at_third_order_or_better():
+    """E_total at fixed angles (85, 90 deg) on one domain, 70 % of 2 kPa, L = 20 um, n = 6144,
+    12288, 24576: measured differences 1.04e-5, 6.3e-7 (ratio 16.5; the model is third order,
+    docs/method.md 10); without the kink terms 1.09e-5, 1.6e-6 (ratio 6.7).  Equilibria:
+    5.9189832 +- 9.7e-6 deg at tolerance 1e-6 against the rounded-corner limit 5.91896-5.91897
+    (docs/method.md 9)."""
+    from softdrop_cli.physics.statics import _Problem
+
+    problem = _Problem(_ramp_scene("shear_modulus", 0.7, 20.0, 2000.0), 1e-4, None, "full")
+    tl, tr = math.radians(85.0), math.radians(90.0)
+    e = [problem.fields(tl, tr, Grid(6144 * 2**j, 24 * 2**j)).energy_total for j in range(3)]
+    d = np.abs(np.diff(e))
+    assert d[0] / d[1] > 10.0, d
