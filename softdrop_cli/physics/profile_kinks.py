@@ -92,7 +92,12 @@ class ProfileKinks:
             w_value[j] = inv[0]
             w_slope[j] = inv[1] / dx
             w_curv[j] = 2.0 * inv[2] / dx**2
-        widths = _DECAY / (half - np.abs(pos))
+        # the shapes' decay rate: fast enough to vanish at the seam, and at least 4 over the
+        # distance to the next jump, so that on a narrow ramp p does not follow the domain
+        # (on L = 1 um the domain check's wider domain changed p 2x and with it the O(dx^5)
+        # residual, which it read as a domain error)
+        gaps = np.array([min([abs(p - q) for q in pos if q != p] or [np.inf]) for p in pos])
+        widths = np.maximum(_DECAY / (half - np.abs(pos)), 4.0 / gaps)
         return cls(pos, jumps, index, w_value, w_slope, w_curv, node, theta, dx, widths)
 
     def at_kinks(self, f):
