@@ -255,9 +255,9 @@ PARAMETERS: tuple[Param, ...] = (
           "gradient length scale L", "paper: 50 um"),
     Param("gradient", "profile", str, NONE, Choice(("arctan", "tanh", "linear")), "arctan",
           "profile", "profile shape of the graded part (linear: its slope jumps at +-L are "
-          "corrected in the full models, fourth order; the first-order expansions and the "
-          "coarsest grids of loose tolerances sample them, dx^2 and erratic, said in the "
-          "message; docs/method.md 9, 17)",
+          "corrected in the full models and the surface energy's expansion; the modulus' "
+          "expansion, its moving model and the coarsest grids of loose tolerances sample "
+          "them, dx^2 and erratic, said in the message; docs/method.md 9, 17)",
           "paper: arctan"),
     # [viscoelastic]
     Param("viscoelastic", "relaxation_time_s", float, SECOND, _POS, 0.03, "relaxation_time_s",

@@ -185,3 +185,20 @@ def test_a_narrow_ramps_shapes_do_not_follow_the_domain():
     assert np.allclose(p1, 100.0) and np.allclose(p2, 100.0)
     wide = ProfileKinks.on_grid([(-20.0, 0.05), (20.0, -0.05)], x, dx, np.ones_like)
     assert np.all(wide.widths * (40.0 - 20.0) >= 40.0 - 1e-9)
+
+
+def test_first_order_surface_energy_on_a_ramp_converges():
+    """The paper's expansion on the ramp (30 % of 40 mN/m, L = h): Delta theta 42.1915338 and
+    42.1915267 deg at tolerances 1e-6 and 1e-7 (7.1e-6 apart; 6.3e-5 from 1e-5: its third
+    order), against 42.1980 and 42.1937 with the jumps sampled (erratic by 5e-3).  The
+    discretisation part of the estimate bounds the change; the modelling error (0.8 deg,
+    the full model's 42.99) is reported apart."""
+    scene = _ramp_scene()
+    runs = [solve_equilibrium(scene, tolerance=t, gradient_model="first_order") for t in
+            (1e-6, 1e-7)]
+    disc = [r.error_estimate["delta_theta_rad"] - r.model_error_estimate["delta_theta_rad"]
+            for r in runs]
+    change = abs(runs[0].delta_theta_rad - runs[1].delta_theta_rad)
+    assert change <= disc[0]
+    assert math.degrees(change) < 5e-5
+    assert math.degrees(runs[0].model_error_estimate["delta_theta_rad"]) > 0.5

@@ -18,7 +18,9 @@ pressure step gives a jump in curvature):
 
 The log-singular load l(x0) b K_0 changes the xi log xi coefficient of the slope by
 -g~(x0) b / sigma at first order; it is passed to the kink subtraction so that the corrected
-fields keep third-order convergence.  All loads are returned per unit amplitude a.
+fields keep third-order convergence.  All loads are returned per unit amplitude a.  The
+profile's own slope jumps (the linear ramp) are corrected in the sampled products
+(``profile_kinks``, docs/method.md 9).
 """
 
 from __future__ import annotations
@@ -45,11 +47,12 @@ class FirstOrderLoads:
 
 def graded_tension_loads(x, dx, s, loads0: ContactLoads, parts0: SingularParts, curv_u0_rem,
                          curv_w0_rem, g, g_left, g_right, sigma, k2, forward,
-                         cache: dict | None = None) -> FirstOrderLoads:
+                         cache: dict | None = None, kinks=None) -> FirstOrderLoads:
     """[BVP1_Y] loads for Upsilon = sigma + a g~(x), per unit a.
 
     ``curv_*0_rem`` are d_xx of the spectral remainders of u_0, w_0 on the grid x; ``g`` is g~ on
-    the grid, ``g_left``, ``g_right`` its values at -R, +R; ``forward`` the real FFT.
+    the grid, ``g_left``, ``g_right`` its values at -R, +R; ``forward`` the real FFT;
+    ``kinks`` the profile's slope jumps on the grid (``profile_kinks.ProfileKinks``) or None.
     """
     r = loads0.half_width
     alpha, beta = 0.5 * (g_right + g_left), (g_right - g_left) / (2.0 * r)
@@ -73,6 +76,10 @@ def graded_tension_loads(x, dx, s, loads0: ContactLoads, parts0: SingularParts, 
     sampled_u = k2 * ((g - ell) * reg_u + g * curv_u0_rem)
     phase = (-1.0) ** np.arange(s.size) * dx        # f^(s_k) = dx e^{-i s_k x_0} X_k, x_0 = -X/2
     spec = forward(np.stack([sampled_u, sampled_w])) * phase
+    if kinks is not None:                # the multipliers of g~ are smooth at its slope jumps
+        mult = np.stack([reg_u + curv_u0_rem, reg_w + pressure_step * inside
+                         + parts0.p_normal**2 * box_kink_value + curv_w0_rem])
+        spec = spec + kinks.product_correction(mult, s, forward) * np.array([[k2], [1.0]])
     b_u = tuple(-gv * k.log / sigma for gv, k in zip((g_left, g_right), parts0.u_lines))
     b_w = tuple(-gv * k.log / sigma for gv, k in zip((g_left, g_right), parts0.w_lines))
     return FirstOrderLoads(loads1, t_analytic + spec[0], n_analytic + spec[1], b_u, b_w)

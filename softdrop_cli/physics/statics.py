@@ -1343,9 +1343,9 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
                           tolerance: float) -> StaticState:
     """Say so in the message (in place; the status stays) when the Delta theta estimate is far
     above what the tolerance asks for, with the reason where it is known: the linear ramp's
-    slope jumps at x = +-L.  The full models correct them (``profile_kinks``) except on a grid
-    too coarse to separate a jump from a contact line (five nodes), and the first-order
-    expansions sample them (their products have kinks there: the error falls like dx^2 and
+    slope jumps at x = +-L.  The full models and the surface energy's expansion correct them
+    (``profile_kinks``) except on a grid too coarse to separate a jump from a contact line
+    (five nodes); the modulus' expansion and its moving model sample them (their products have kinks there: the error falls like dx^2 and
     erratically, with where +-L falls between the nodes)."""
     if state.status != "ok" or scene.gradient is None or scene.gradient.amplitude == 0.0:
         return state
@@ -1355,8 +1355,8 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     if not est_deg > COARSE_ESTIMATE_FACTOR * tolerance:
         return state
     why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
-           "contact line on the coarser grids, or in a first-order expansion, they are sampled, "
-           "not corrected (erratic O(dx^2) convergence there; a tighter tolerance, the full "
+           "contact line on the coarser grids, or in the modulus' first-order expansion, they "
+           "are sampled, not corrected (erratic O(dx^2) convergence there; a tighter tolerance, the full "
            "model or a smooth profile, arctan or tanh, converges to the tolerance)"
            if scene.gradient.profile == "linear"
            else "the grid rule's order of convergence does not hold on this scene's grids")

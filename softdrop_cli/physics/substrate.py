@@ -262,7 +262,7 @@ class GradedTension(Substrate):
     def _profile_kinks(self, g, shift: float = 0.0):
         """The profile's slope jumps on grid ``g`` (``profile_kinks.ProfileKinks``, or None:
         a smooth profile, or none left to treat), once per grid and shift."""
-        if not self.kinks or self.model != "full":
+        if not self.kinks:
             return None
         key = ("profile_kinks", self.kinks, float(shift))
         if key not in g.cache:
@@ -380,8 +380,10 @@ class GradedTension(Substrate):
         curv_u, curv_w = g.fft.inverse(curv)
         gx = self.profile(g.x + shift)
         g_lr = self.profile(np.array([-g.r, g.r]) + shift)
+        kinks = self._profile_kinks(g, shift)
         first = graded_tension_loads(g.x, g.dx, g.s, loads, parts, curv_u, curv_w, gx, g_lr[0],
-                                     g_lr[1], nd.sigma, nd.k2, g.fft.forward, g.cache)
+                                     g_lr[1], nd.sigma, nd.k2, g.fft.forward, g.cache,
+                                     kinks=kinks)
         loads = loads + first.loads.scaled(a)
         t_hat, n_hat = loads.transforms(g.s)
         t_hat = t_hat + a * first.t_extra
@@ -394,6 +396,7 @@ class GradedTension(Substrate):
         out = _uniform_energies(g, nd, loads, t_hat, n_hat, u_hat, w_hat, parts,
                                 nd.sigma + a * gx, rheology, modulus, volume)
         out.fourth_order = False
+        out.tension_kinks = None if kinks is None else (kinks, a)
         return out
 
     def unit_responses(self, g, nd, loads, *, settings=None, warm=None):
