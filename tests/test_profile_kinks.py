@@ -172,19 +172,24 @@ def test_full_modulus_on_a_ramp_converges_at_third_order_or_better():
 
 
 def test_a_narrow_ramps_shapes_do_not_follow_the_domain():
-    """The shapes' decay rate p is at least 4 over the distance between the jumps: on a ramp
-    much narrower than the domain the same p on a domain twice as wide (same spacing), so the
+    """The shapes' decay rate p is at least 4 over the distance between the jumps (where the
+    grid resolves it): on a ramp much narrower than the domain the same p on a domain twice as
+    wide (same spacing), so the
     domain check compares the same discretisation (with p = 40/(X/2 - |x_j|) alone it halved,
     and at L = 1 um the tolerance-1e-7 solve widened its domain for a residual, 58 s instead
     of 17 s); on a wide ramp p still makes the shapes vanish at the seam."""
     narrow = [(-0.02, 50.0), (0.02, -50.0)]
-    x, dx = grid(4096, half=40.0)
-    x2, _ = grid(8192, half=80.0)
+    x, dx = grid(65536, half=40.0)
+    x2, _ = grid(131072, half=80.0)
     p1 = ProfileKinks.on_grid(narrow, x, dx, np.ones_like).widths
     p2 = ProfileKinks.on_grid(narrow, x2, dx, np.ones_like).widths
     assert np.allclose(p1, 100.0) and np.allclose(p2, 100.0)
     wide = ProfileKinks.on_grid([(-20.0, 0.05), (20.0, -0.05)], x, dx, np.ones_like)
     assert np.all(wide.widths * (40.0 - 20.0) >= 40.0 - 1e-9)
+    # and resolved on a coarse grid: p dx <= 0.2 (the shapes must not alias themselves)
+    xc, dxc = grid(2048, half=40.0)
+    coarse = ProfileKinks.on_grid([(-0.2, 5.0), (0.2, -5.0)], xc, dxc, np.ones_like)
+    assert np.all(coarse.widths * dxc <= 0.2 + 1e-12)
 
 
 def test_first_order_surface_energy_on_a_ramp_converges():

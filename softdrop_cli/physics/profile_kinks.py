@@ -2,13 +2,13 @@
 
 A profile whose slope jumps at x_j (g~' right minus left = J_j) makes every sampled product
 g~ F a function with a kink there, J_j (F |xi|/2 + F' xi|xi|/2 + F'' |xi|^3/4) + O(xi^3|xi|)
-(xi = x - x_j, F and its derivatives at x_j), and the solid energy's integrand Upsilon e a function whose slope and second
-derivative jump.  Sampled, the kinks alias at O(dx^2) with a constant that depends on where
+(xi = x - x_j, F and its derivatives at x_j), and the solid energy's integrand Upsilon e a
+function whose first three derivatives jump.  Sampled, the kinks alias at O(dx^2) with a constant that depends on where
 x_j falls between the nodes, so the error jumps about as the grid moves with R = m dx; the
 derivatives in R of the energies then converge at first order only.
 
-``ProfileKinks`` holds, per kink on a grid, the interpolation of a sampled F at x_j (value and
-slope from the eight nearest nodes) and two corrections:
+``ProfileKinks`` holds, per kink on a grid, the interpolation of a sampled F at x_j (value,
+slope and curvature from the eight nearest nodes) and two corrections:
 
 * ``product_correction``: the kink parts of g~ F are replaced by
   J (F z_1 + F' z_2 + (F''/4 - p^2 F/12) z_3) with z_1 = -e^{-p|xi|}/(2p),
@@ -37,7 +37,7 @@ import numpy as np
 _NODES = 8          # interpolation stencil (nodes nearest x_j)
 _CLEAR = 5          # nodes between a kink and a contact line for its corrections (the
                     # stencil of 8 stays on one side of the line)
-_DECAY = 40.0       # p (X/2 - |x_j|): the shapes e^{-p|xi|} vanish at the seam to e^{-40}
+_DECAY = 40.0       # p (X/2 - |x_j|) >= 40: the shapes e^{-p|xi|} vanish at the seam
 
 
 @dataclass
@@ -95,9 +95,11 @@ class ProfileKinks:
         # the shapes' decay rate: fast enough to vanish at the seam, and at least 4 over the
         # distance to the next jump, so that on a narrow ramp p does not follow the domain
         # (on L = 1 um the domain check's wider domain changed p 2x and with it the O(dx^5)
-        # residual, which it read as a domain error)
+        # residual, which it read as a domain error), but resolved by the grid, p dx <= 0.2:
+        # the residual after the three terms is O((p dx)^4 dx^2), and unresolved shapes would
+        # alias themselves
         gaps = np.array([min([abs(p - q) for q in pos if q != p] or [np.inf]) for p in pos])
-        widths = np.maximum(_DECAY / (half - np.abs(pos)), 4.0 / gaps)
+        widths = np.maximum(_DECAY / (half - np.abs(pos)), np.minimum(4.0 / gaps, 0.2 / dx))
         return cls(pos, jumps, index, w_value, w_slope, w_curv, node, theta, dx, widths)
 
     def at_kinks(self, f):
