@@ -149,8 +149,10 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     fft_f = fft_factory(n_f)
     x_f = dx_f * (np.arange(n_f) - n_f // 2)
     g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
-    profile_kinks = (ProfileKinks.on_grid(kinks, x_f, dx_f, lambda xx: seam_window(xx, half, taper),
-                                          (-loads_list[0].half_width, loads_list[0].half_width))
+    r_lines = float(loads_list[0].half_width)
+    profile_kinks = (ProfileKinks.on_grid(kinks, x_f, dx_f,
+                                          lambda xx: seam_window(xx, half, taper),
+                                          (-r_lines, r_lines))
                      if kinks else None)
     phase_f = (-1.0) ** np.arange(s_f.size)
     pack = _Packing(kk, nzn)
@@ -208,7 +210,6 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
         return block - np.stack([pack.pack(ezz[i], exz[i]) for i in range(nl)])
 
     x0 = None
-    r_lines = float(loads_list[0].half_width)
     family = ("history", kk, nzn, nodes.delta, nl)      # this grid's solutions, by R
     if warm is not None:
         # the next coarser grid's solutions (same z nodes and loads, fewer modes)

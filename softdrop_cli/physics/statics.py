@@ -601,7 +601,8 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
     O(h^4 E^(5)), the same as the differences'), and the bound is its distance to the
     minimum of the cubic through the four points nearest t* (an O(h^3) one).  Measured on
     60 % of 40 mN/m (tolerance 1e-6, 20 curves): 394 -> 138 evaluations of E, with Newton
-    steps continued to the rounding of the differences before; t* the same to 1e-9 (Delta theta to 3e-10 deg)."""
+    steps continued to the rounding of the differences before; t* the same to 1e-9 (Delta
+    theta to 3e-10 deg)."""
     if symmetric:
         return 0.0, _state_on_basis(problem, b, 0.0)[0], 0.0
     h = _T_STEP
@@ -633,10 +634,12 @@ def _minimise_on_curve(problem: _Problem, b: LoadBasis, t0: float, symmetric: bo
     nodes = np.arange(-2, 3)
     quartic = np.polyfit(nodes, e, 4)
     xi = _polynomial_minimum(quartic, step / h)
+    if not abs(xi) <= 2.0:                 # off the stencil (not convex there): the Newton point
+        xi = step / h
     nearest = np.argsort(np.abs(nodes - xi))[:4]
     cubic = np.polyfit(nodes[nearest], np.asarray(e)[nearest], 3)
-    xi3 = _polynomial_minimum(cubic, xi)
-    return (j + xi) * h, float(np.polyval(quartic, xi)), abs(xi3 - xi) * h
+    bound = abs(_polynomial_minimum(cubic, xi) - xi) * h
+    return (j + xi) * h, float(np.polyval(quartic, xi)), bound if bound <= h else h
 
 
 def _polynomial_minimum(coef, xi: float) -> float:
@@ -644,7 +647,10 @@ def _polynomial_minimum(coef, xi: float) -> float:
     from ``xi``; the polynomials here are convex there)."""
     d1, d2 = np.polyder(coef), np.polyder(coef, 2)
     for _ in range(50):
-        dx = np.polyval(d1, xi) / np.polyval(d2, xi)
+        curv = np.polyval(d2, xi)
+        if not curv > 0.0:                   # not convex here: no minimum to walk to
+            return float("nan")
+        dx = np.polyval(d1, xi) / curv
         xi -= dx
         if abs(dx) < 1e-14:
             break
@@ -1345,8 +1351,9 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     above what the tolerance asks for, with the reason where it is known: the linear ramp's
     slope jumps at x = +-L.  The full models and the surface energy's expansion correct them
     (``profile_kinks``) except on a grid too coarse to separate a jump from a contact line
-    (five nodes); the modulus' expansion and its moving model sample them (their products have kinks there: the error falls like dx^2 and
-    erratically, with where +-L falls between the nodes)."""
+    (five nodes); the modulus' expansion and its moving model sample them (their products
+    have kinks there: the error falls like dx^2 and erratically, with where +-L falls between
+    the nodes)."""
     if state.status != "ok" or scene.gradient is None or scene.gradient.amplitude == 0.0:
         return state
     est = (state.error_estimate.get("delta_theta_rad", 0.0)
@@ -1356,8 +1363,9 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
         return state
     why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
            "contact line on the coarser grids, or in the modulus' first-order expansion, they "
-           "are sampled, not corrected (erratic O(dx^2) convergence there; a tighter tolerance, the full "
-           "model or a smooth profile, arctan or tanh, converges to the tolerance)"
+           "are sampled, not corrected (erratic O(dx^2) convergence there; a tighter "
+           "tolerance, the full model or a smooth profile, arctan or tanh, converges to the "
+           "tolerance)"
            if scene.gradient.profile == "linear"
            else "the grid rule's order of convergence does not hold on this scene's grids")
     state.message += (f"; note: the Delta theta error estimate {est_deg:.2g} deg is "
