@@ -132,7 +132,7 @@ def test_full_surface_energy_on_a_ramp_converges_at_fourth_order():
 
 def test_full_surface_energy_equilibrium_on_a_ramp_within_its_estimate():
     """Delta theta at tolerance 1e-6 against tolerance 1e-8, 30 % of 40 mN/m, L = h: measured
-    42.9921923 +- 3.6e-5 and 42.9921994 +- 5.2e-7 deg (before the kink terms 42.993 +- 0.038
+    42.9921925 +- 4.3e-5 and 42.9921994 +- 5.2e-7 deg (before the kink terms 42.993 +- 0.038
     and estimates halving with the grid).  The estimate bounds the difference and is within
     the tolerance's reach (below 1e-4 deg)."""
     scene = _ramp_scene()
