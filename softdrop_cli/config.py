@@ -282,8 +282,8 @@ PARAMETERS: tuple[Param, ...] = (
           "FFT threads", "our choice"),
     Param("numerics", "gradient_model", str, NONE, Choice(("auto", "first_order", "full")),
           "auto", "gradient_model",
-          "graded substrate: auto (first order only where its truncation is far below the "
-          "tolerance), first_order (the paper's expansion in a), full (all orders in a)",
+          "graded substrate: auto (the cheapest adequate model: the full one), first_order "
+          "(the paper's expansion in a), full (all orders in a)",
           "our choice"),
     # [model]
     Param("model", "energy", str, NONE, Choice(ENERGY_FUNCTIONALS), "paper", "energy",
@@ -395,8 +395,8 @@ class Numerics:
         FFT threads (>= 1).
     gradient_model : {"auto", "first_order", "full"}
         Graded substrates: "full" (all orders in the amplitude), "first_order" (the paper's
-        expansion, with its modelling error), "auto" (first order only where its truncation is
-        far below the tolerance).
+        expansion, with its modelling error), "auto" (the cheapest model whose error meets the
+        tolerance: the full model for every graded scene, docs/model.md 6.4).
 
     Raises
     ------

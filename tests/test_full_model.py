@@ -115,11 +115,13 @@ def test_first_order_modelling_error_bounds_the_truth(rel):
 
 def test_auto_gives_the_full_answer_where_first_order_would_not():
     """At 20 % the expansion is off by ~0.07 deg (far beyond tolerance 1e-5): auto uses the
-    full model; at a relative variation of 1e-4 it may use the expansion, whose answer is
-    then within its error of the full one."""
+    full model.  At a relative variation of 1e-4 the expansion would be adequate (its
+    truncation ~1e-8 relative), but it is not the cheaper model there (docs/model.md 6.4), so
+    auto still takes the full one; the expansion's own answer lies within the two errors."""
     assert resolve_gradient_model(scene(rel=0.2), "auto", 1e-5) == "full"
     assert resolve_gradient_model(scene(rel=0.0), "auto", 1e-5) == "uniform"
-    assert resolve_gradient_model(scene(rel=1e-4), "auto", 1e-5) == "first_order"
+    assert resolve_gradient_model(scene(rel=1e-4), "auto", 1e-5) == "full"
+    assert resolve_gradient_model(scene(rel=1e-4), "first_order", 1e-5) == "first_order"
     sc = scene(rel=0.2)
     auto = solve_equilibrium(sc, tolerance=1e-5)
     full = solve_equilibrium(sc, tolerance=1e-5, gradient_model="full")
@@ -129,10 +131,12 @@ def test_auto_gives_the_full_answer_where_first_order_would_not():
     assert abs(first.delta_theta_rad - full.delta_theta_rad) > 100 * full.error_estimate["delta_theta_rad"]
     tiny = scene(rel=1e-4)
     auto_t = solve_equilibrium(tiny, tolerance=1e-5)
-    full_t = solve_equilibrium(tiny, tolerance=1e-5, gradient_model="full")
-    assert auto_t.gradient_model_used == "first_order"
-    assert abs(auto_t.delta_theta_rad - full_t.delta_theta_rad) <= (
-        auto_t.error_estimate["delta_theta_rad"] + full_t.error_estimate["delta_theta_rad"])
+    first_t = solve_equilibrium(tiny, tolerance=1e-5, gradient_model="first_order",
+                                model_error=False)
+    assert auto_t.gradient_model_used == "full"
+    assert first_t.gradient_model_used == "first_order"
+    assert abs(auto_t.delta_theta_rad - first_t.delta_theta_rad) <= (
+        auto_t.error_estimate["delta_theta_rad"] + first_t.error_estimate["delta_theta_rad"])
 
 
 def test_the_load_basis_cache_is_bounded_and_changes_no_result(monkeypatch):

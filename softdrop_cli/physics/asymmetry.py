@@ -100,9 +100,8 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                        gradient_model: str = "auto") -> ThresholdResult:
     """Smallest a > 0 with |Delta theta(a)| = threshold (docs/model.md 8).
 
-    ``gradient_model`` as ``statics.solve_equilibrium``, per equilibrium (``auto`` may use the
-    expansion at the small amplitudes of the search and the full model at the answer; the
-    record's ``gradient_model_used`` is the answer's).  For an explicit "first_order" the
+    ``gradient_model`` as ``statics.solve_equilibrium``, per equilibrium (``auto``: the full
+    model; the record's ``gradient_model_used`` is the answer's).  For an explicit "first_order" the
     modelling error of the answer comes from a full-model equilibrium at that amplitude,
     carried to the amplitude through the local slope dDelta theta/da.
 

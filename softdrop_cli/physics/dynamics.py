@@ -178,9 +178,8 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         The static equilibrium to start from; its ``gradient_model_used`` then fixes the model
         of the moving droplet (the two must be the same model).
     gradient_model : {"auto", "first_order", "full"}
-        As ``statics.solve_equilibrium``: "auto" (``statics.resolve_gradient_model``) takes the
-        expansion only where its truncation is two orders below the tolerance.  The static
-        state is solved with the same model.
+        As ``statics.solve_equilibrium``: "auto" (``statics.resolve_gradient_model``) solves a
+        graded scene with the full model.  The static state is solved with the same model.
     rest : RestingState, optional
         The static equilibrium and driving force already computed (``resting_state`` with the
         same scene, tolerance and the model this call resolves to); a mismatch of the model
@@ -188,7 +187,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     model_error : bool
         For an explicitly requested first-order result: also solve the full model and report
         |first - full| plus the full result's own error as ``model_error_estimate`` (added to
-        ``error_estimate``); otherwise (and under ``auto``) the bound MODEL_BOUND (a/mean)^2 |value|
+        ``error_estimate``); with ``model_error=False`` the bound MODEL_BOUND (a/mean)^2 |value|
         (divided by n for the speed).
 
     Returns

@@ -142,8 +142,8 @@ def _failed(message: str, theta_l=float("nan"), theta_r=float("nan")) -> StaticS
 
 GRADIENT_MODELS = ("first_order", "full")
 GRADIENT_MODEL_CHOICES = ("auto",) + GRADIENT_MODELS
-AUTO_FIRST_ORDER = 1e-2      # auto: first order where (|a|/mean)^2 <= AUTO_FIRST_ORDER * tolerance
-MODEL_BOUND = 10.0           # ... and its model error is then at most MODEL_BOUND (|a|/mean)^2 |value|
+MODEL_BOUND = 10.0           # a first-order result without a full-model reference: its model
+                             # error is at most MODEL_BOUND (|a|/mean)^2 |value|
 
 
 def relative_variation(scene: StaticScene) -> float:
@@ -159,10 +159,15 @@ def resolve_gradient_model(scene: StaticScene, gradient_model: str, tolerance: f
     """The model a scene is solved with: "uniform" (no gradient, or a = 0: no gradient work
     at all), "first_order" (the paper's expansion) or "full" (all orders).
 
-    ``auto`` takes the expansion only where its truncation, O((a/mean)^2) relative, is two
-    orders below the tolerance ((|a|/mean)^2 <= 1e-2 tolerance), and the full model elsewhere.
-    The full model costs about as much as the expansion here (both are solved through the same
-    machinery), so the expansion is never chosen for speed at the price of accuracy.
+    ``auto`` takes the cheapest model whose error meets the tolerance.  The expansion meets it
+    only where its truncation, O((a/mean)^2) relative, is two orders below the tolerance
+    ((|a|/mean)^2 <= 1e-2 tolerance), and there it is not the cheaper one: its
+    quasi-Newton iteration on states (the expansion is not solved through load bases) and its
+    lower-order grids cost about as much as the full model or more (docs/model.md 6.4: 1.7x
+    at tolerance 1e-3 and within 15 % at 1e-5 on a graded modulus, 1.0-1.2x at 1e-4 and
+    3-4x at 1e-6 on a graded surface energy), with a larger error estimate each time.  So
+    ``auto`` solves every graded scene with the full model; the expansion is there for
+    reproduction (``first_order``, with its modelling error).
     """
     if gradient_model not in GRADIENT_MODEL_CHOICES:
         raise ValueError(f"gradient model {gradient_model!r}: allowed "
@@ -171,7 +176,7 @@ def resolve_gradient_model(scene: StaticScene, gradient_model: str, tolerance: f
     if rel == 0.0:
         return "uniform"
     if gradient_model == "auto":
-        return "first_order" if rel * rel <= AUTO_FIRST_ORDER * tolerance else "full"
+        return "full"
     return gradient_model
 
 
@@ -1263,9 +1268,8 @@ def _with_model_error(state: StaticState, reference: StaticState | None, rel: fl
     """Add the first-order model's modelling error to ``state`` (in place) and return it.
 
     With a full-model ``reference`` of the same scene (same tolerance): |first - full| plus
-    the reference's own discretisation error, key by key.  Without one (auto's expansion at
-    tiny amplitudes): the bound MODEL_BOUND (|a|/mean)^2 |value| (the truncation is
-    O((a/mean)^2) relative; the measured coefficients are below 2, see docs/method.md).
+    the reference's own discretisation error, key by key.  Without one (``model_error=False``):
+    the bound MODEL_BOUND (|a|/mean)^2 |value| (the truncation is O((a/mean)^2) relative; the measured coefficients are below 2, see docs/method.md).
     The estimate is added to ``error_estimate`` and kept on its own in
     ``model_error_estimate`` (same keys)."""
     state.gradient_model_used = used
@@ -1302,7 +1306,7 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     paper's expansion) or "full" (all orders in a); the record says which was used
     (``gradient_model_used``).  A first-order result carries its modelling error in
     ``model_error_estimate`` (added to ``error_estimate``): when asked for explicitly, from a
-    full-model solve of the same scene; with ``model_error=False`` (and under ``auto``) the
+    full-model solve of the same scene; with ``model_error=False`` the
     a-priori bound MODEL_BOUND (|a|/mean)^2 |value| instead, no second solve.
     Uniform layers and the full models go through load bases (``_equilibrium_on_bases``),
     the expansion through the quasi-Newton iteration on states.  ``initial``: angles to start
