@@ -683,26 +683,25 @@ def _tails(loads, g_lines, dg_lines, sigma, kappa, s_last, ds, kinds="ABCD"):
     A: 2 int int g~|eps0|^2 = -l0(u1)/2; B: 4 int int eps0:eps1 = l0(u1) - ST(u0, u1);
     C = A + B: B1 = l0(u1)/2 - ST(u0, u1); D: B2 = -ST(u1, u1)/2 (half-space u0 = T alpha/s...)."""
 
-    def pair_factory(kind):
-        def pair(s):
-            al, be = 1.0 / (2.0 + sigma * s), 1.0 / (2.0 + kappa * s)
-            out = []
-            for (x0, tl, nl), (_, ul, wl) in zip(_load_lines(loads, s),
-                                                asymptote_lines(s, loads, g_lines, dg_lines,
-                                                                sigma, kappa)):
-                if kind == "A":
-                    y = (-0.5 * tl, -0.5 * nl)
-                elif kind == "B":
-                    y = (2.0 * be * tl, 2.0 * al * nl)
-                elif kind == "C":
-                    y = (0.5 * (2.0 - kappa * s) * be * tl, 0.5 * (2.0 - sigma * s) * al * nl)
-                else:
-                    y = (-0.5 * kappa * s * s * ul, -0.5 * sigma * s * s * wl)
-                out.append((x0, (ul, wl), y))
-            return out
-        return pair
+    def pair(s):
+        # the kinds share the line factors X = (u1_l, w1_l): their Y factors are stacked on a
+        # leading axis, and ``_tail`` integrates them all at once
+        al, be = 1.0 / (2.0 + sigma * s), 1.0 / (2.0 + kappa * s)
+        out = []
+        for (x0, tl, nl), (_, ul, wl) in zip(_load_lines(loads, s),
+                                            asymptote_lines(s, loads, g_lines, dg_lines,
+                                                            sigma, kappa)):
+            ys = {"A": (-0.5 * tl, -0.5 * nl),
+                  "B": (2.0 * be * tl, 2.0 * al * nl),
+                  "C": (0.5 * (2.0 - kappa * s) * be * tl, 0.5 * (2.0 - sigma * s) * al * nl),
+                  "D": (-0.5 * kappa * s * s * ul, -0.5 * sigma * s * s * wl)}
+            y = tuple(np.stack([np.broadcast_to(ys[k][c], np.shape(s)) for k in kinds])
+                      for c in (0, 1))
+            out.append((x0, (ul, wl), y))
+        return out
 
-    return {k: _tail(pair_factory(k), s_last, ds) for k in kinds}
+    values = np.atleast_1d(_tail(pair, s_last, ds))
+    return {k: float(v) for k, v in zip(kinds, values)}
 
 
 # --------------------------------------------------------------------------------------------
