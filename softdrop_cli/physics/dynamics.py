@@ -37,7 +37,7 @@ import numpy as np
 
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
-from .state import Rheology
+from .state import Grid, Rheology
 from .statics import (MODEL_BOUND, StaticState, _Problem, driving_force, relative_variation,
                       resolve_gradient_model, solve_equilibrium)
 
@@ -45,6 +45,11 @@ DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
 SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
 SHIFT_STEP = 1e-3                        # central-difference step in X, units of h
 BRACKET = 0.2                            # half-width in log tau of the bracket around the guess
+# the moving fields' far field decays algebraically (the power-law modulus is |s|^n at s -> 0),
+# not exponentially as the domain rule assumes: the balance on the coarsest grid with twice
+# its domain measures the domain's error; what the further doublings add is at most this
+# factor times it for a tail decaying like 1/X (measured: 1/X to 1/X^1.4, docs/method.md 14)
+DOMAIN_TAIL_FACTOR = 2.0
 
 
 @dataclass
@@ -354,6 +359,12 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
     err_f = float(richardson_error(force, coarse[0][0], coarse[1][0])[0])
     err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1])[0])
+    coarsest = grid2.coarsened()
+    wide = drop.balance(tau, Grid(2 * coarsest.n, coarsest.m))
+    dom_f = DOMAIN_TAIL_FACTOR * abs(wide[0] - coarse[1][0])
+    dom_d = DOMAIN_TAIL_FACTOR * abs(wide[1] - coarse[1][1])
+    err_f += dom_f
+    err_d += dom_d
     # d(F - D)/d log tau from the two balances nearest the root on either side, when close
     near_below = max(x for x, hx in known.items() if hx > 0 and x <= root)
     near_above = min(x for x, hx in known.items() if hx < 0 and x >= root)
@@ -367,7 +378,11 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
               "energy_release_rate_W_m": v * scale * (err_f + abs(force) * err_log_tau),
               "dissipation_W_m": v * scale * (err_d + abs(drag) * err_log_tau),
               "delta_theta_rad": st.error_estimate["delta_theta_rad"]}
-    return out("moving", f"release = dissipation at v = {v * 1e6:.6g} um/s ({dissipation} dissipation)",
+    message = f"release = dissipation at v = {v * 1e6:.6g} um/s ({dissipation} dissipation)"
+    if dom_f + dom_d > 0.5 * (err_f + err_d):
+        message += ("; its error is mostly the periodic domain's (the moving fields decay "
+                    "algebraically beyond the droplet)")
+    return out("moving", message,
                v, direction, v * scale * force, v * scale * drag, dth, errors, st,
                problem.n_evaluations, v * scale * work)
 
