@@ -395,6 +395,7 @@ def test_a_domain_too_narrow_is_seen_through_r_and_widened(monkeypatch):
     assert rule.status == "ok" and "domain rule" not in rule.message
     monkeypatch.setattr(substrate.GradedTension, "far_field_power", 1.0)
     monkeypatch.setattr(statics, "MAX_WIDENINGS", 0)
+    monkeypatch.setattr(statics, "REFINEMENTS", 0)    # its large estimate: no second solve
     narrow = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full")
     error = abs(narrow.delta_theta_rad - rule.delta_theta_rad)
     assert error > 1e3 * math.radians(tol)                 # the narrow domain is wrong ...
@@ -432,6 +433,7 @@ def test_a_widening_beyond_the_memory_limit_keeps_the_solved_grid(monkeypatch):
     tol = 1e-5
     monkeypatch.setattr(substrate.GradedTension, "far_field_power", 1.0)
     monkeypatch.setattr(statics, "MAX_WIDENINGS", 0)
+    monkeypatch.setattr(statics, "REFINEMENTS", 0)    # its large estimate: no second solve
     keep = {}
     plain = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full", keep=keep)
     n_narrow = keep["problem"].grid.n

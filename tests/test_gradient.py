@@ -104,24 +104,34 @@ def test_no_threshold_in_range_is_a_status_not_a_nan():
     assert math.isnan(res.threshold_amplitude)
 
 
-def test_linear_ramp_estimate_far_above_the_tolerance_is_named():
+def test_linear_ramp_estimate_far_above_the_tolerance_is_solved_again_or_named(monkeypatch):
     """The linear ramp clip(x/L, -1, 1) has slope jumps at x = +-L.  The full model corrects
     them (``profile_kinks``, tests/test_profile_kinks.py), but not on a grid too coarse to
     separate them from a contact line: at 30 % of 40 mN/m, L = 20 um (0.17 h from the line),
     the coarsest grid of tolerance 1e-5 samples them and the Delta theta estimate is 0.047 deg
-    (a tanh profile: ~1e-4 deg; tolerance 1e-6: 3.6e-5 deg).  The message says so; the
-    estimate still bounds the change to the tolerance-1e-6 solve."""
+    (a tanh profile: ~1e-4 deg; tolerance 1e-6: 3.6e-5 deg), 4.7e3 x the tolerance.  So the
+    equilibrium is solved again at 1e-6 (the message says so) and agrees with the tolerance-1e-6
+    solve.  Without the second solve the message names the ramp, and the large estimate still
+    bounds the change."""
+    from softdrop_cli.physics import statics
+
     scene = dataclasses.replace(SCENE, gradient=Gradient("surface_energy", 0.3 * GAMMA_S,
                                                          20e-6, "linear"))
     coarse = solve_equilibrium(scene, tolerance=1e-5)
     fine = solve_equilibrium(scene, tolerance=1e-6)
     assert coarse.status == fine.status == "ok"
-    assert "linear profile's slope jumps" in coarse.message
-    assert abs(coarse.delta_theta_rad - fine.delta_theta_rad) <= coarse.error_estimate[
-        "delta_theta_rad"]
+    assert "solved again at tolerance 1e-06" in coarse.message
+    assert abs(coarse.delta_theta_rad - fine.delta_theta_rad) <= (
+        coarse.error_estimate["delta_theta_rad"] + fine.error_estimate["delta_theta_rad"])
+    assert math.degrees(coarse.error_estimate["delta_theta_rad"]) < 1e-4
     smooth = solve_equilibrium(dataclasses.replace(
         scene, gradient=dataclasses.replace(scene.gradient, profile="tanh")), tolerance=1e-5)
-    assert "note:" not in smooth.message
+    assert "note:" not in smooth.message and "solved again" not in smooth.message
+    monkeypatch.setattr(statics, "REFINEMENTS", 0)
+    once = solve_equilibrium(scene, tolerance=1e-5)
+    assert "linear profile's slope jumps" in once.message
+    assert abs(once.delta_theta_rad - fine.delta_theta_rad) <= once.error_estimate[
+        "delta_theta_rad"]
 
 
 def _peaked_asymmetry(monkeypatch, peak_deg):

@@ -207,3 +207,32 @@ def test_first_order_surface_energy_on_a_ramp_converges():
     assert change <= disc[0]
     assert math.degrees(change) < 5e-5
     assert math.degrees(runs[0].model_error_estimate["delta_theta_rad"]) > 0.5
+
+
+def test_an_estimate_far_above_the_tolerance_is_solved_again_tighter(monkeypatch):
+    """A ramp narrower than the droplet on a strongly wetting side (42.5 % of 59.5 mN/m,
+    L = 10.4 um, h = 36.8 um, G = 2.23 kPa, k^2 = 0.54: Delta theta ~157 deg, R ~ 6.8 um, the
+    slope jumps next to the contact lines).  At tolerance 1e-3 the coarsest grid cannot
+    separate jump and line: measured 154.44 +- 0.80 deg, 2.8 deg from the converged 157.2383
+    (its estimate 3.5x short, R 7.56 instead of 6.77 um).  An estimate above
+    COARSE_ESTIMATE_FACTOR x the tolerance makes ``solve_equilibrium`` solve again at a tenth
+    of it (157.23755 +- 0.011 deg), which the tolerance-1e-5 solve confirms within the two
+    estimates."""
+    from softdrop_cli.physics import statics
+
+    scene = StaticScene(36.839e-6, 2226.77, 0.0594587, 0.537962, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("surface_energy", 0.425498 * 0.0594587, 10.3677e-6, "linear"))
+    refined = solve_equilibrium(scene, tolerance=1e-3)
+    reference = solve_equilibrium(scene, tolerance=1e-5)
+    assert refined.status == reference.status == "ok"
+    assert "solved again at tolerance 0.0001" in refined.message
+    assert abs(refined.delta_theta_rad - reference.delta_theta_rad) <= (
+        refined.error_estimate["delta_theta_rad"] + reference.error_estimate["delta_theta_rad"])
+    assert math.degrees(refined.error_estimate["delta_theta_rad"]) <= (
+        statics.COARSE_ESTIMATE_FACTOR * 1e-3)
+    # without the second solve the answer is off by more than its own estimate
+    monkeypatch.setattr(statics, "REFINEMENTS", 0)
+    once = solve_equilibrium(scene, tolerance=1e-3)
+    assert "note: the Delta theta error estimate" in once.message
+    assert abs(once.delta_theta_rad - reference.delta_theta_rad) > (
+        once.error_estimate["delta_theta_rad"])

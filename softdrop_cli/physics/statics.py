@@ -1319,14 +1319,53 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
         used = resolve_gradient_model(scene, gradient_model, tolerance)
     except ValueError as exc:
         return _failed(str(exc))
-    kwargs = dict(tolerance=tolerance, angle_tolerance_rad=angle_tolerance_rad,
-                  fft_options=fft_options, max_iterations=max_iterations, initial=initial,
-                  hessian=hessian)
+    options = dict(angle_tolerance_rad=angle_tolerance_rad, fft_options=fft_options,
+                   max_iterations=max_iterations, gradient_model=gradient_model,
+                   model_error=model_error, used=used)
+    state = _solve_at(scene, tolerance, initial=initial, hessian=hessian, keep=keep, **options)
+    # a graded equilibrium whose Delta theta estimate is far above what the tolerance asks
+    # for is solved again at a tighter one (from its angles), at most REFINEMENTS times
+    solved_at = tolerance
+    for _ in range(REFINEMENTS):
+        est = _discretisation_estimate_deg(state)
+        if not (state.status == "ok" and used != "uniform"
+                and est > COARSE_ESTIMATE_FACTOR * tolerance
+                and solved_at * REFINE_FACTOR >= MIN_REFINED_TOLERANCE):
+            break
+        finer_keep = {} if keep is not None else None
+        finer = _solve_at(scene, solved_at * REFINE_FACTOR,
+                          initial=(state.theta_left_rad, state.theta_right_rad), hessian=None,
+                          keep=finer_keep, **options)
+        if finer.status != "ok":
+            break
+        solved_at *= REFINE_FACTOR
+        finer.wall_time_s += state.wall_time_s
+        finer.n_evaluations += state.n_evaluations
+        finer.message += (f"; solved again at tolerance {solved_at:g}: the Delta theta estimate "
+                          f"at {solved_at / REFINE_FACTOR:g} was {est:.2g} deg, "
+                          f"{est / tolerance:.2g} x the tolerance")
+        if keep is not None:
+            keep.update(finer_keep)
+        state = finer
+    return _note_coarse_estimate(state, scene, tolerance)
+
+
+def _discretisation_estimate_deg(state: StaticState) -> float:
+    """The Delta theta error estimate without the modelling part, in degrees."""
+    return math.degrees(state.error_estimate.get("delta_theta_rad", 0.0)
+                        - state.model_error_estimate.get("delta_theta_rad", 0.0))
+
+
+def _solve_at(scene: StaticScene, tolerance: float, *, initial, hessian, keep, used: str,
+              gradient_model: str, model_error: bool, **options) -> StaticState:
+    """One equilibrium of ``solve_equilibrium`` at one tolerance, with the first-order
+    model's modelling error; no refinement."""
+    kwargs = dict(options, tolerance=tolerance, initial=initial, hessian=hessian)
     model = "full" if used == "full" else "first_order"
     problem = None
     if keep is not None:
         try:
-            problem = keep["problem"] = _Problem(scene, tolerance, fft_options, model,
+            problem = keep["problem"] = _Problem(scene, tolerance, options["fft_options"], model,
                                                  cold_start=initial is None)
         except ValueError as exc:
             return _failed(str(exc))
@@ -1337,8 +1376,7 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
         reference = _solve_equilibrium_model(scene, gradient_model="full", **kwargs)
         state.wall_time_s += reference.wall_time_s
         state.n_evaluations += reference.n_evaluations
-    return _note_coarse_estimate(_with_model_error(state, reference, relative_variation(scene),
-                                                   used), scene, tolerance)
+    return _with_model_error(state, reference, relative_variation(scene), used)
 
 
 # a graded equilibrium's Delta theta estimate (discretisation part) beyond this many times the
@@ -1347,6 +1385,11 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
 # jumps were treated (``profile_kinks``), now 36 tol at 1e-6 and up to 5e3 tol at the loose
 # tolerances whose coarsest grid cannot treat them
 COARSE_ESTIMATE_FACTOR = 100.0
+# ... and is then solved again at REFINE_FACTOR x the tolerance, at most REFINEMENTS times and
+# not below MIN_REFINED_TOLERANCE (the message says what is left beyond that)
+REFINE_FACTOR = 0.1
+REFINEMENTS = 2
+MIN_REFINED_TOLERANCE = 1e-9
 
 
 def _note_coarse_estimate(state: StaticState, scene: StaticScene,
