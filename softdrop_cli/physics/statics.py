@@ -1388,7 +1388,7 @@ COARSE_ESTIMATE_FACTOR = 100.0
 # ... and is then solved again at REFINE_FACTOR x the tolerance, at most REFINEMENTS times and
 # not below MIN_REFINED_TOLERANCE (the message says what is left beyond that)
 REFINE_FACTOR = 0.1
-REFINEMENTS = 2
+REFINEMENTS = 1
 MIN_REFINED_TOLERANCE = 1e-9
 
 
