@@ -23,7 +23,9 @@ travelling layer, a graded modulus through ``stiffness_moving`` ([Eel_moving] an
 G~ kept; on a stiffness gradient the droplet moves toward the stiffer side in this model).
 The bracket: the slow-speed guess tau0 (F / D)^(1/n) +- ``BRACKET`` in log tau when it
 brackets the root (the fast end of the range is then never solved), else the whole range;
-about 6-8 balances per speed (docs/method.md 14).
+about 6-8 balances per speed (docs/method.md 14).  The moving fields decay algebraically
+beyond the droplet: F and D at the speed found are extrapolated from the coarsest grid with 1,
+2 and 4 times its domain to an infinite one, and the speed moved accordingly.
 """
 
 from __future__ import annotations
@@ -46,10 +48,15 @@ SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
 SHIFT_STEP = 1e-3                        # central-difference step in X, units of h
 BRACKET = 0.2                            # half-width in log tau of the bracket around the guess
 # the moving fields' far field decays algebraically (the power-law modulus is |s|^n at s -> 0),
-# not exponentially as the domain rule assumes: the balance on the coarsest grid with twice
-# its domain measures the domain's error; what the further doublings add is at most this
-# factor times it for a tail decaying like 1/X (measured: 1/X to 1/X^1.4, docs/method.md 14)
+# not exponentially as the domain rule assumes: the balances on the coarsest grid with 2 and 4
+# times its domain give the change of F and D per doubling (docs/method.md 14).  A change that
+# falls geometrically (ratio below DOMAIN_RATIO_MAX) is extrapolated, its extrapolated tail
+# the error; otherwise the 4X value is taken with DOMAIN_TAIL_FACTOR times its last change as
+# the error (a tail falling like 1/X).  An extrapolation that would move log v by more than
+# DOMAIN_SHIFT_MAX is not made: the whole change is then error
 DOMAIN_TAIL_FACTOR = 2.0
+DOMAIN_RATIO_MAX = 0.8
+DOMAIN_SHIFT_MAX = 0.2
 
 
 @dataclass
@@ -359,29 +366,63 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
     err_f = float(richardson_error(force, coarse[0][0], coarse[1][0])[0])
     err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1])[0])
-    coarsest = grid2.coarsened()
-    wide = drop.balance(tau, Grid(2 * coarsest.n, coarsest.m))
-    dom_f = DOMAIN_TAIL_FACTOR * abs(wide[0] - coarse[1][0])
-    dom_d = DOMAIN_TAIL_FACTOR * abs(wide[1] - coarse[1][1])
-    err_f += dom_f
-    err_d += dom_d
     # d(F - D)/d log tau from the two balances nearest the root on either side, when close
     near_below = max(x for x, hx in known.items() if hx > 0 and x <= root)
     near_above = min(x for x, hx in known.items() if hx < 0 and x >= root)
     if near_above - near_below <= 2.0 * BRACKET + 1e-12:   # their secant: good enough
         dh = (known[near_above] - known[near_below]) / (near_above - near_below)
+        pair = (balances.get(near_below), balances.get(near_above))
     else:
         eps = 1e-3
         dh = (h_of(root + eps) - h_of(root - eps)) / (2 * eps)
+        near_below, near_above = root - eps, root + eps
+        pair = (balances[near_below], balances[near_above])
+    # dF/d log tau (the rest of dh is -dD/d log tau), for the domain's shift of the root
+    df = ((pair[1][0] - pair[0][0]) / (near_above - near_below)
+          if pair[0] is not None and pair[1] is not None else 0.0)
+    # the periodic domain: the moving fields decay algebraically beyond the droplet (the
+    # power-law modulus is |s|^n at s -> 0), not exponentially as the domain rule assumes.
+    # F and D on the coarsest grid with 2 and 4 times its domain (same spacing) give the
+    # change per doubling; a geometric decay of it (ratio r, measured ~2^-(1+n): the images'
+    # interaction) is extrapolated, and the root moved by the extrapolated change of F - D
+    coarsest = grid2.coarsened()
+    base = coarse[1]
+    wide = [drop.balance(tau, Grid(k * coarsest.n, coarsest.m)) for k in (2, 4)]
+    shift, err_dom, extrapolated = [], [], True
+    for i in (0, 1):                                 # F, D
+        d1, d2 = wide[0][i] - base[i], wide[1][i] - wide[0][i]
+        ratio = d2 / d1 if d1 != 0.0 else math.nan
+        if 0.0 < ratio < DOMAIN_RATIO_MAX:
+            tail = d2 * ratio / (1.0 - ratio)
+            shift.append(d1 + d2 + tail)
+            err_dom.append(abs(tail))
+        else:                                        # no geometric decay seen: 4X's value
+            extrapolated = extrapolated and abs(d1) + abs(d2) < 1e-12 * abs(base[i])
+            shift.append(d1 + d2)
+            err_dom.append(DOMAIN_TAIL_FACTOR * abs(d2))
+    d_log_tau = -(shift[0] - shift[1]) / dh
+    if abs(d_log_tau) > DOMAIN_SHIFT_MAX:            # too far to move the root linearly
+        err_dom = [abs(shift[0]) + err_dom[0], abs(shift[1]) + err_dom[1]]
+        shift, d_log_tau, extrapolated = [0.0, 0.0], 0.0, False
+    dd = df - dh
+    force = force + shift[0] + df * d_log_tau
+    drag = drag + shift[1] + dd * d_log_tau
+    work = work + shift[1] + dd * d_log_tau          # the identity W = D holds per domain
+    v *= math.exp(d_log_tau)
+    err_f += err_dom[0]
+    err_d += err_dom[1]
     err_log_tau = (err_f + err_d + problem.edge_amplitude * abs(force)) / abs(dh)
     errors = {"velocity_m_s": v * err_log_tau,
               "energy_release_rate_W_m": v * scale * (err_f + abs(force) * err_log_tau),
               "dissipation_W_m": v * scale * (err_d + abs(drag) * err_log_tau),
               "delta_theta_rad": st.error_estimate["delta_theta_rad"]}
     message = f"release = dissipation at v = {v * 1e6:.6g} um/s ({dissipation} dissipation)"
-    if dom_f + dom_d > 0.5 * (err_f + err_d):
-        message += ("; its error is mostly the periodic domain's (the moving fields decay "
-                    "algebraically beyond the droplet)")
+    if abs(d_log_tau) > err_log_tau:
+        message += (f"; extrapolated to an infinite domain (the moving fields decay "
+                    f"algebraically beyond the droplet): {100 * math.expm1(d_log_tau):+.2g} %")
+    if err_dom[0] + err_dom[1] > 0.5 * (err_f + err_d):
+        message += ("; its error is mostly the periodic domain's"
+                    + ("" if extrapolated else " (no geometric decay to extrapolate)"))
     return out("moving", message,
                v, direction, v * scale * force, v * scale * drag, dth, errors, st,
                problem.n_evaluations, v * scale * work)
