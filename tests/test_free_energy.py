@@ -426,14 +426,19 @@ def test_free_energy_on_a_graded_modulus_is_unstable_not_a_failure(sign):
 def test_free_energy_edge_state_on_a_steep_gradient_is_unstable(sign):
     """60 % in gamma_s on 1 kPa (a = 24 mN/m, L = 50 um), full model: before the guard the search
     ran along the asymmetry to the edge of the droplet states (theta = 4.32, 173.81 deg,
-    R = 3.2 um) and called it "ok".  F's uniform layer has no stable resting droplet (a saddle)
-    and F curves down at the symmetric state of that R too, so no branch of equilibria leads
-    there from rest: status "unstable", no values.
+    R = 3.2 um) and called it "ok".  F curves down along the asymmetry at the symmetric state
+    of the droplet's R, on the gradient and on the uniform layer of the same means (a saddle),
+    so no branch of equilibria leads there from rest: status "unstable", no values.  Which
+    way the search ends depends on its path (with the seam taper's correction it runs off to
+    R = 0.028 h, Delta theta 175 deg, where no droplet has a minimum along the asymmetry;
+    without it, to the edge state above): either is reported with the curvature of the saddle
+    it names.
 
-    Oracle for the reported curvature (the uniform saddle's): the second difference of the
-    uniform layer's F along t = Delta theta at its stationary R, by direct state evaluation (no
-    load basis) at +-1 deg; measured -8.29e-7 J/m per rad^2, the message prints 3 digits,
-    hence the 1e-2 tolerance.  The mirror image (-a) says the same."""
+    Oracle for the reported curvature: the second difference of F along t = Delta theta at the
+    R the message names, on the layer it names (the uniform one, or the gradient), by direct
+    state evaluation (no load basis) at +-1 deg; measured -8.29e-7 (uniform) and -8.52e-7 J/m
+    per rad^2 (gradient), the message prints 3 digits, hence the 1e-2 tolerance.  The mirror
+    image (-a) says the same."""
     from softdrop_cli.physics.basis import angles_at
     from softdrop_cli.physics.statics import evaluate_state
 
@@ -441,16 +446,22 @@ def test_free_energy_edge_state_on_a_steep_gradient_is_unstable(sign):
                              gradient=Gradient("surface_energy", sign * 0.024, 50e-6))
     st = solve_equilibrium(sc, tolerance=1e-3, gradient_model="full")
     assert st.status == "unstable", st.message
-    assert "edge of the droplet states" in st.message and "uniform layer" in st.message
     assert math.isnan(st.theta_left_rad) and math.isnan(st.contact_half_width_m)
+    assert "curves down along the asymmetry" in st.message
     reported = float(re.search(r"d2E/dDelta_theta2 = (\S+) J/m", st.message).group(1))
-    uniform = dataclasses.replace(sc, gradient=None)
-    saddle = solve_equilibrium(uniform, tolerance=1e-3)
-    assert saddle.status == "unstable"
     h = PAPER.thickness_m
-    r = saddle.contact_half_width_m / h
+    uniform = dataclasses.replace(sc, gradient=None)
+    if "edge of the droplet states" in st.message:
+        assert "uniform layer" in st.message
+        saddle = solve_equilibrium(uniform, tolerance=1e-3)
+        assert saddle.status == "unstable"
+        layer, r = uniform, saddle.contact_half_width_m / h
+    else:
+        assert "found no minimum along the asymmetry" in st.message
+        layer = sc
+        r = float(re.search(r"at the symmetric state \(R = (\S+) h\)", st.message).group(1))
     d = math.radians(1.0)
-    f = [evaluate_state(uniform, *angles_at(r, t, PAPER.area_m2 / h**2),
+    f = [evaluate_state(layer, *angles_at(r, t, PAPER.area_m2 / h**2),
                         tolerance=1e-3).free_energy_J_m for t in (-d, 0.0, d)]
     direct = (f[0] - 2.0 * f[1] + f[2]) / d**2
     assert direct < 0

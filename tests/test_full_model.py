@@ -383,17 +383,17 @@ MINUS_80_TANH = StaticScene(H, 1000.0, 0.04, 1.0, AREA, GAMMA,
 
 def test_a_domain_too_narrow_is_seen_through_r_and_widened(monkeypatch):
     """The domain check measures the shift of the minimum in R as well as along the asymmetry,
-    and a shift above the tolerance widens the domain.  With the far field only to tolerance^1
-    (half the rule's domain), at -80 % of 40 mN/m (tanh, L = 30 um), Delta theta moved by
-    6.9e-3 deg, nearly all of it through R*: the shift at fixed R alone saw 2e-5 deg.  Oracle:
-    the rule's own domain (far field to tolerance^2), whose result holds to 2e-8 deg against
-    the far field to tolerance^3 and tolerance^4."""
+    and a shift above the tolerance widens the domain.  Without the seam taper's correction
+    (``seam_energy_weight``) the solid energy is linear in the far field, and on the rule's
+    domain (far field to the tolerance) at -80 % of 40 mN/m (tanh, L = 30 um) Delta theta moved
+    by 6.9e-3 deg, nearly all of it through R*: the shift at fixed R alone saw 2e-5 deg.
+    Oracle: the corrected rule (``test_the_seam_correction_...``)."""
     from softdrop_cli.physics import statics, substrate
 
     tol = 1e-6
     rule = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full")
     assert rule.status == "ok" and "domain rule" not in rule.message
-    monkeypatch.setattr(substrate.GradedTension, "far_field_power", 1.0)
+    monkeypatch.setattr(substrate.GradedTension, "_seam_weight", lambda self, g, shift=0.0: None)
     monkeypatch.setattr(statics, "MAX_WIDENINGS", 0)
     monkeypatch.setattr(statics, "REFINEMENTS", 0)    # its large estimate: no second solve
     narrow = solve_equilibrium(MINUS_80_TANH, tolerance=tol, gradient_model="full")
@@ -405,6 +405,33 @@ def test_a_domain_too_narrow_is_seen_through_r_and_widened(monkeypatch):
     assert widened.status == "ok" and "2 x the domain rule's width" in widened.message
     assert abs(widened.delta_theta_rad - rule.delta_theta_rad) <= (
         widened.error_estimate["delta_theta_rad"] + rule.error_estimate["delta_theta_rad"])
+
+
+@pytest.mark.parametrize("sc, g_tol", [(MINUS_80_TANH, 1e-6),
+                                        (scene(1000.0, "surface_energy", 0.6), 1e-6)])
+def test_the_seam_correction_lets_the_far_field_decay_to_the_tolerance_only(monkeypatch, sc,
+                                                                             g_tol):
+    """The full model tapers g~ to 0 over 2 h before the seam; the solid energy's linear part
+    -a int (g~ w)' u then holds the taper's slope times the far field.  With that replaced by
+    the infinite line's -a int g~' u (``seam_energy_weight``) the fields need to decay to the
+    tolerance, not its square: the rule's domain is half as wide.  Oracle: the uncorrected
+    energy on the domain of before (far field to tolerance^2, which held to 2e-8 deg against
+    tolerance^3 and tolerance^4 at -80 %); the corrected energy on that wide domain too."""
+    from softdrop_cli.physics import substrate
+
+    keep = {}
+    rule = solve_equilibrium(sc, tolerance=g_tol, gradient_model="full", keep=keep)
+    n_rule = keep["problem"].grid.n
+    monkeypatch.setattr(substrate.GradedTension, "far_field_power", 2.0)
+    wide = solve_equilibrium(sc, tolerance=g_tol, gradient_model="full", keep=keep)
+    assert keep["problem"].grid.n > n_rule
+    monkeypatch.setattr(substrate.GradedTension, "_seam_weight", lambda self, g, shift=0.0: None)
+    before = solve_equilibrium(sc, tolerance=g_tol, gradient_model="full")
+    for st in (rule, wide, before):
+        assert st.status == "ok" and "domain rule" not in st.message
+    for st in (rule, wide):
+        assert abs(st.delta_theta_rad - before.delta_theta_rad) <= (
+            st.error_estimate["delta_theta_rad"] + before.error_estimate["delta_theta_rad"])
 
 
 @pytest.mark.parametrize("prop, g_pa, rel, tol", [("surface_energy", 1000.0, 0.5, 1e-5),
@@ -431,7 +458,7 @@ def test_a_widening_beyond_the_memory_limit_keeps_the_solved_grid(monkeypatch):
     from softdrop_cli.physics import statics, substrate
 
     tol = 1e-5
-    monkeypatch.setattr(substrate.GradedTension, "far_field_power", 1.0)
+    monkeypatch.setattr(substrate.GradedTension, "_seam_weight", lambda self, g, shift=0.0: None)
     monkeypatch.setattr(statics, "MAX_WIDENINGS", 0)
     monkeypatch.setattr(statics, "REFINEMENTS", 0)    # its large estimate: no second solve
     keep = {}

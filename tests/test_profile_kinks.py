@@ -214,7 +214,8 @@ def test_an_estimate_far_above_the_tolerance_is_solved_again_tighter(monkeypatch
     L = 10.4 um, h = 36.8 um, G = 2.23 kPa, k^2 = 0.54: Delta theta ~157 deg, R ~ 6.8 um, the
     slope jumps next to the contact lines).  At tolerance 1e-3 the coarsest grid cannot
     separate jump and line: measured 154.44 +- 0.80 deg, 2.8 deg from the converged 157.2383
-    (its estimate 3.5x short, R 7.56 instead of 6.77 um).  An estimate above
+    (its estimate 3.5x short, R 7.56 instead of 6.77 um; with the seam correction's domain
+    156.60 +- 0.87).  An estimate above
     COARSE_ESTIMATE_FACTOR x the tolerance makes ``solve_equilibrium`` solve again at a tenth
     of it (157.23755 +- 0.011 deg), which the tolerance-1e-5 solve confirms within the two
     estimates."""
@@ -230,9 +231,11 @@ def test_an_estimate_far_above_the_tolerance_is_solved_again_tighter(monkeypatch
         refined.error_estimate["delta_theta_rad"] + reference.error_estimate["delta_theta_rad"])
     assert math.degrees(refined.error_estimate["delta_theta_rad"]) <= (
         statics.COARSE_ESTIMATE_FACTOR * 1e-3)
-    # without the second solve the answer is off by more than its own estimate
+    # without the second solve the answer is off by hundreds of tolerances (0.64 deg with the
+    # seam correction's narrower domain, within its estimate of 0.87; 2.8 deg before it,
+    # outside its estimate of 0.80)
     monkeypatch.setattr(statics, "REFINEMENTS", 0)
     once = solve_equilibrium(scene, tolerance=1e-3)
     assert "note: the Delta theta error estimate" in once.message
     assert abs(once.delta_theta_rad - reference.delta_theta_rad) > (
-        once.error_estimate["delta_theta_rad"])
+        statics.COARSE_ESTIMATE_FACTOR * math.radians(1e-3))

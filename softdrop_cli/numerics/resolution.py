@@ -133,8 +133,9 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
     property (the O(a) loads vary on it), infinite for a uniform scene.  ``decay_sigma``,
     ``decay_kappa``: the tensions that set the decay of the fields beyond the droplet (default
     sigma, kappa; a graded surface energy decays most slowly where the tension is largest).
-    ``far_field_power``: 2 where an energy depends linearly on the far field (a graded surface
-    energy's solid energy holds int Upsilon' u dx), so the fields must decay to tolerance^2.
+    ``far_field_power``: 2 where an energy depends linearly on the far field (the first-order
+    surface energy's solid energy holds int Upsilon' u dx across its seam jump), so the fields
+    must decay to tolerance^2 (the full model corrects that term: 1).
     ``convergence`` = (order, constant) of the model's error in dx (``Substrate.convergence``).
     """
     if not (0.0 < tolerance < 1.0):

@@ -153,6 +153,7 @@ class LoadBasis:
     work: np.ndarray | None = None        # (5, 5): W = c^T M c, M_ij = l_i(v_j) (``work``)
     fourth_order: bool = True             # the solid energy's end terms (``energy``)
     tension_kinks: object = None          # (ProfileKinks, a): the solid energy's kink terms
+    seam_linear: np.ndarray | None = None  # (5,): dx sum(a omega u_j), the seam's correction
     _kink_matrix: np.ndarray | None = field(default=None, init=False, repr=False)
 
     @property
@@ -182,6 +183,8 @@ class LoadBasis:
             [(ju_l / 2.0, jw_l / 2.0), (ju_r / 2.0, jw_r / 2.0)],
             [((bu_l, bw_l), (-bu_l, -bw_l)), ((bu_r, bw_r), (-bu_r, -bw_r))], self.fourth_order,
             tension_kinks=self.tension_kinks)
+        if self.seam_linear is not None:
+            e_s += float(c @ self.seam_linear)
         if not whole:
             return e_el, e_s, float("nan")
         u, w = comb[0], comb[1]
@@ -314,9 +317,10 @@ def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_fact
         work[:, j] = load_functionals(fields[j, 0], fields[j, 1], line_nodes, box)
     if combination is not None:                  # the combined load's functionals of its field
         work = np.array([[float(np.asarray(combination, dtype=float) @ work[:, 0])]])
+    seam = None if unit.seam_weight is None else dx * (fields[:, 0, :] @ unit.seam_weight)
     return LoadBasis(r, n, m, dx, x, s, fields, spectra, [it[5] for it in items], quad,
                      tension, iterations, work=work, fourth_order=unit.fourth_order,
-                     tension_kinks=unit.tension_kinks)
+                     tension_kinks=unit.tension_kinks, seam_linear=seam)
 
 
 __all__ = ["UNIT_LOADS", "unit_loads", "load_coefficients", "combine_parts", "angles_at",

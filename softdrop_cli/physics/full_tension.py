@@ -60,6 +60,37 @@ def seam_tapered_profile(profile, x, half_width_domain: float, half_width: float
     return np.asarray(profile(x), dtype=float) * seam_window(x, half_width_domain, taper)
 
 
+def seam_energy_weight(profile, slope, x, half_width_domain: float, half_width: float):
+    """The weight omega = (g~ w)' - g~' on the grid x (w the seam window of
+    ``seam_tapered_profile``; ``slope`` g~', or None: central differences of ``profile``).
+
+    The solid energy's linear part, int Upsilon u_x dx = -int Upsilon' u dx on the periodic
+    domain, holds -a int (g~ w)' u: the taper's slope times the far field, linear in the edge
+    amplitude (the images' and the decaying fields' alike).  On the infinite line the same term
+    is -a int g~' u, which the profile's own decay makes small.  E_solid + a dx sum(omega u)
+    is that form (docs/method.md 9): without it the fields had to decay to tolerance^2 at the
+    seam, a domain twice as wide (measured at -80 % of 40 mN/m, tanh L = 30 um, tolerance
+    1e-6: Delta theta moved 6.9e-3 deg from the rule's domain to half of it; with the weight
+    1.2e-7 deg, estimate 7.8e-6 deg)."""
+    from .stiffness import seam_window, seam_window_slope
+
+    x = np.asarray(x, dtype=float)
+    taper = seam_taper(half_width_domain, half_width)
+    w = seam_window(x, half_width_domain, taper)
+    dw = seam_window_slope(x, half_width_domain, taper)
+    on = w < 1.0                                 # the taper and the seam node
+    omega = np.zeros_like(x)
+    xs = x[on]
+    if slope is not None:
+        dg = np.asarray(slope(xs), dtype=float)
+    else:
+        eps = 1e-4 * max(taper, 1e-3)
+        dg = (np.asarray(profile(xs + eps), dtype=float)
+              - np.asarray(profile(xs - eps), dtype=float)) / (2.0 * eps)
+    omega[on] = np.asarray(profile(xs), dtype=float) * dw[on] + dg * (w[on] - 1.0)
+    return omega
+
+
 def seam_taper(half_width_domain: float, half_width: float) -> float:
     """The width of ``seam_tapered_profile``'s taper: 2 h, at most a tenth of X/2 and half the
     gap between the contact line and the seam."""
@@ -382,7 +413,7 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
 
 __all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",
            "solve_full_tension_many",
-           "box_quadratic_transform", "seam_tapered_profile"]
+           "box_quadratic_transform", "seam_tapered_profile", "seam_energy_weight"]
 
 
 def _kink_lines(parts: SingularParts, s):

@@ -168,6 +168,8 @@ def evaluate(nd: Nondim, theta_left: float, theta_right: float, grid: Grid, fft_
     e_s = solid_surface_energy(dx, u_x, w_x, resp.tension, line_nodes, parts.half_jumps(),
                                parts.log_coefficients(), resp.fourth_order,
                                tension_kinks=resp.tension_kinks)
+    if resp.seam_weight is not None:               # the seam taper's linear term, corrected
+        e_s += dx * float(resp.seam_weight @ u)
     e_liq = nd.gamma * arc.arc_length
     try:
         e_liq_def = nd.gamma * deformed_liquid_arc(x, u, w, line_nodes, nd.area, u_x, parts)[0]

@@ -829,6 +829,19 @@ def seam_window(x, half_width: float, width: float):
     return a / (a + b)
 
 
+def seam_window_slope(x, half_width: float, width: float):
+    """d/dx of ``seam_window``: nonzero only on the taper, half_width - width < |x| < half_width."""
+    x = np.asarray(x, dtype=float)
+    if width <= 0.0:
+        return np.zeros_like(x)
+    t = (half_width - np.abs(x)) / width
+    inside = (t > 0.0) & (t < 1.0)
+    tt = np.where(inside, t, 0.5)
+    a, b = np.exp(-1.0 / tt), np.exp(-1.0 / (1.0 - tt))
+    dw_dt = a * b * (1.0 / tt**2 + 1.0 / (1.0 - tt) ** 2) / (a + b) ** 2
+    return np.where(inside, -np.sign(x) * dw_dt / width, 0.0)
+
+
 def stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, g, forward, inverse, *,
                           nz: int | None = None, delta_scale: float = DEFAULT_DELTA_SCALE,
                           interior: bool = True, pad: int | None = None, dg_lines=None,

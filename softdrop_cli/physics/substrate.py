@@ -29,8 +29,8 @@ from . import energy, layer
 from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
                            elastic_energy_modulus_many, full_modulus_correction,
                            full_modulus_corrections)
-from .full_tension import (elastic_energy_local, elastic_energy_local_many, seam_taper,
-                           seam_tapered_profile,
+from .full_tension import (elastic_energy_local, elastic_energy_local_many,
+                           seam_energy_weight, seam_taper, seam_tapered_profile,
                            solve_full_tension, solve_full_tension_many)
 from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
@@ -93,6 +93,7 @@ class LayerResponse:
     drag_work: float = 0.0
     fourth_order: bool = True     # the solid energy's end terms to xi^2 log^2 xi
     tension_kinks: object = None  # (ProfileKinks, a): the solid energy's kink corrections
+    seam_weight: np.ndarray | None = None  # a omega: E_solid += dx sum(a omega u) (seam taper)
 
 
 @dataclass
@@ -109,6 +110,7 @@ class UnitResponses:
     quadratic: object = None      # () -> Q directly, when the variant has it cheaper
     fourth_order: bool = True
     tension_kinks: object = None  # (ProfileKinks, a): the solid energy's kink corrections
+    seam_weight: np.ndarray | None = None  # a omega: E_solid += dx sum(a omega u) (seam taper)
 
 
 class Substrate:
@@ -315,11 +317,24 @@ class GradedTension(Substrate):
         fine = min(self.contact_tensions(nd, half_width))
         return fine, nd.sigma + abs(self.amplitude), fine
 
-    # the solid energy holds int Upsilon' u dx, linear in the far field: the fields must decay
-    # to tolerance^2 there (measured: at 60 % the domain of the tolerance-1e-6 grid moved
-    # Delta theta by 1.4e-4 deg)
-    far_field_power = 2.0
+    # the solid energy holds int Upsilon' u dx, linear in the far field.  The full model's
+    # seam taper is corrected (``seam_energy_weight``: the infinite line's -a int g~' u in place
+    # of the taper's -a int (g~ w)' u), so its fields need to decay to the tolerance only, as
+    # the uniform layer's (measured at -80 % tanh, tolerance 1e-6: Delta theta 1.2e-7 deg from
+    # the domain of before, twice as wide; docs/method.md 9).  The first-order expansion keeps
+    # the untapered profile, whose seam jump holds the same linear term: decay to
+    # tolerance^2 (at 60 % the domain of the tolerance-1e-6 grid moved Delta theta 1.4e-4 deg)
+    @property
+    def far_field_power(self) -> float:
+        return 1.0 if self.model == "full" else 2.0
+
     far_field_linear = True
+
+    def _seam_weight(self, g, shift: float = 0.0):
+        """a omega on the grid (``full_tension.seam_energy_weight``) of the shifted profile."""
+        slope = None if self.slope is None else (lambda xx: self.slope(xx + shift))
+        return self.amplitude * seam_energy_weight(lambda xx: self.profile(xx + shift), slope,
+                                                   g.x, 0.5 * g.big_x, g.r)
 
     @property
     def solves_single_loads(self) -> bool:
@@ -354,7 +369,8 @@ class GradedTension(Substrate):
             k_u, k_w = full.parts.spectra(g.s)
             u_hat, w_hat = k_u + full.rem_u, k_w + full.rem_w
             out = LayerResponse(loads, t_hat, n_hat, u_hat, w_hat, full.parts, nd.sigma + a * gx,
-                                0.0, tension_kinks=None if kinks is None else (kinks, a))
+                                0.0, tension_kinks=None if kinks is None else (kinks, a),
+                                seam_weight=self._seam_weight(g, shift))
             if rheology is not None:
                 tensions = (nd.sigma + a * g_lr[0], nd.sigma + a * g_lr[1])
                 out.energy_elastic, out.drag_paper, out.drag_work = \
@@ -430,7 +446,8 @@ class GradedTension(Substrate):
                                              g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations,
                              fourth_order=self.full_fourth_order,
-                             tension_kinks=None if kinks is None else (kinks, a))
+                             tension_kinks=None if kinks is None else (kinks, a),
+                             seam_weight=self._seam_weight(g))
 
 
 #: the full modulus model's grid rule (``numerics.resolution``): third order, with the error
