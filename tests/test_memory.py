@@ -41,6 +41,16 @@ def test_a_scene_too_large_for_memory_fails_at_once_with_its_need(monkeypatch):
     assert need_gb == pytest.approx((points * 8192 + 200 * 2**20) / 2**30, abs=0.06)
     assert "more than the 1 GB this solve may use" in st.message
     assert "loosen numerics.tolerance" in st.message
+    # the tightest tolerance (a power of ten) whose grid fits is named, with its grid: none
+    # here (1e-2 does not fit in 1 GB either); with 4 GB, 1e-3 at tolerance 1e-4
+    assert "which fit" not in st.message
+    monkeypatch.setattr(memory, "memory_available_bytes", lambda: 4 * 2**30)
+    st = solve_equilibrium(near_rigid(), tolerance=1e-4)
+    looser = re.search(r"\(tolerance (\S+) needs (\d+) grid points, which fit", st.message)
+    assert st.status == "failed" and looser, st.message
+    tol, n_loose = float(looser.group(1)), int(looser.group(2))
+    assert tol == pytest.approx(1e-3) and n_loose == points
+    assert memory.memory_problem(n_loose, 8192, "x") is None
 
 
 def test_concurrent_solves_share_the_available_memory(monkeypatch):

@@ -260,17 +260,31 @@ class _Problem:
                   else math.inf)
         sig_fine, sig_decay, _ = self.substrate.tension_range(nd, r90)
         far_power = self.substrate.far_field_power
+        def rule(tol):
+            return choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tol,
+                                     domain_factor=factor, profile_length=length,
+                                     decay_sigma=sig_decay, decay_kappa=self.nd.k2 * sig_decay,
+                                     far_field_power=far_power,
+                                     convergence=self.substrate.convergence)
+
+        per_point = self.substrate.memory_per_point_bytes
         for _ in range(4):
-            self.resolution = choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tolerance,
-                                                domain_factor=factor, profile_length=length,
-                                                decay_sigma=sig_decay,
-                                                decay_kappa=self.nd.k2 * sig_decay,
-                                                far_field_power=far_power,
-                                                convergence=self.substrate.convergence)
-            # before any work: a grid this process cannot hold ends the solve here, clearly
-            memory = memory_problem(self.resolution.n, self.substrate.memory_per_point_bytes,
+            self.resolution = rule(tolerance)
+            # before any work: a grid this process cannot hold ends the solve here, clearly,
+            # with the tightest tolerance (a power of ten) whose grid it can hold
+            memory = memory_problem(self.resolution.n, per_point,
                                     f"the scene (tolerance {tolerance:g})")
             if memory:
+                for k in range(1, 6):
+                    looser = tolerance * 10.0**k
+                    if looser >= 0.1:
+                        break
+                    n_loose = rule(looser).n
+                    if memory_problem(n_loose, per_point, "") is None:
+                        memory += (f" (tolerance {looser:.0e} needs {n_loose} grid points, "
+                                   "which fit; the grid follows the elastocapillary lengths, "
+                                   "docs/method.md 5)")
+                        break
                 raise ValueError(memory)
             if self.uses_bases:
                 # the periodic images are a property of the domain: probe it on the grid with a
