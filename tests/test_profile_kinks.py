@@ -239,3 +239,41 @@ def test_an_estimate_far_above_the_tolerance_is_solved_again_tighter(monkeypatch
     assert "note: the Delta theta error estimate" in once.message
     assert abs(once.delta_theta_rad - reference.delta_theta_rad) > (
         statics.COARSE_ESTIMATE_FACTOR * math.radians(1e-3))
+
+
+@pytest.mark.parametrize("kind, g_pa, rel", [("surface_energy", 1000.0, 0.3),
+                                             ("shear_modulus", 5000.0, 0.5)])
+def test_the_driving_force_on_a_ramp_moves_the_slope_jumps_with_the_profile(kind, g_pa, rel):
+    """The driving force -dE/dX moves the droplet by X relative to the profile, g~(x + X):
+    the slope jumps go to x_j - X with it.  On the load bases they stayed at x_j, and the
+    corrections' own motion was missing from dE/dX: on a ramp of L = 20 um the force was off
+    by 22 % (30 % of 40 mN/m on 1 kPa, within its estimate of 40 %), 36 % (50 % of 5 kPa) and
+    0.19 % (70 % of 2 kPa, 1.6x its estimate).  Oracle: the same central difference through
+    the direct state evaluation (``state.evaluate`` with ``shift``: no load basis, the
+    profile and its jumps moved by the substrate itself), both with GMRES to 1e-13 (at the
+    modulus' own 1e-7 they differ by 1.2e-6 relative); and for the surface energy the force
+    at tolerance 1e-7 within the two estimates."""
+    from softdrop_cli.physics.statics import DRIVING_SHIFT, _energy_shifted, driving_force
+
+    mean = 0.04 if kind == "surface_energy" else g_pa
+    sc = StaticScene(50e-6, g_pa, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                     Gradient(kind, rel * mean, 20e-6, "linear"))
+    keep = {}
+    st = solve_equilibrium(sc, tolerance=1e-3 if kind == "shear_modulus" else 1e-5, keep=keep)
+    assert st.status == "ok" and st.gradient_model_used == "full"
+    problem = keep["problem"]
+    tl, tr, x = st.theta_left_rad, st.theta_right_rad, DRIVING_SHIFT
+    problem.solver_tol = 1e-13      # both paths' GMRES to the direct evaluation's residual
+    problem.warm.clear()
+    bases = [_energy_shifted(problem, problem.grid, tl, tr, s) for s in (x, -x)]
+    direct = [problem.fields(tl, tr, problem.grid, shift=s).functional(problem.functional)
+              for s in (x, -x)]
+    f_bases, f_direct = (-(e[0] - e[1]) / (2.0 * x) for e in (bases, direct))
+    assert f_bases == pytest.approx(f_direct, rel=1e-8)      # measured 0 and 9e-12
+    if kind == "surface_energy":
+        f, err = driving_force(sc, st, problem=problem)
+        keep = {}
+        tight = solve_equilibrium(sc, tolerance=1e-7, keep=keep)
+        f_t, err_t = driving_force(sc, tight, problem=keep["problem"])
+        assert abs(f - f_t) <= err + err_t
+        assert err < 0.1 * abs(f)

@@ -1481,9 +1481,11 @@ def _energy_shifted(problem: _Problem, grid: Grid, theta_l: float, theta_r: floa
         return problem.fields(theta_l, theta_r, grid, shift=shift).functional(problem.functional)
     nd = problem.nd
     base, base_slope = problem.graded.profile, problem.graded.slope
+    # the profile's slope jumps move with it (g~(x + X) has them at x_j - X)
     graded = dataclasses.replace(
         problem.graded, profile=lambda x: base(np.asarray(x) + shift),
-        slope=None if base_slope is None else (lambda x: base_slope(np.asarray(x) + shift)))
+        slope=None if base_slope is None else (lambda x: base_slope(np.asarray(x) + shift)),
+        kinks=tuple((xj - shift, jump) for xj, jump in problem.graded.kinks))
     arc = droplet_arc(theta_l, theta_r, nd.area, nd.gamma)
     settings = BasisSettings(grid.n, grid.m, problem.kink_tension, problem.solver_tol,
                              problem.modulus_nodes())
