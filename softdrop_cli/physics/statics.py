@@ -260,6 +260,7 @@ class _Problem:
                   else math.inf)
         sig_fine, sig_decay, _ = self.substrate.tension_range(nd, r90)
         far_power = self.substrate.far_field_power
+
         def rule(tol):
             return choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tol,
                                      domain_factor=factor, profile_length=length,
