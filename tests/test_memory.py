@@ -115,7 +115,7 @@ def _peak(kind, g_pa, tol):
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc (Linux)")
 @pytest.mark.parametrize("kind,g_pa,tol", [
     ("uniform", 1e5, 1e-6),                                             # 262144 points
-    pytest.param("surface_energy", 1e5, 3e-4, marks=pytest.mark.slow),   # 98304 points, full
+    pytest.param("surface_energy", 1e5, 3e-5, marks=pytest.mark.slow),   # 98304 points, full
 ])
 def test_the_memory_estimate_bounds_what_a_solve_takes(kind, g_pa, tol):
     """Peak resident memory of a solve in a fresh process (above what it held before): below
