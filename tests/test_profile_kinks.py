@@ -277,3 +277,29 @@ def test_the_driving_force_on_a_ramp_moves_the_slope_jumps_with_the_profile(kind
         f_t, err_t = driving_force(sc, tight, problem=keep["problem"])
         assert abs(f - f_t) <= err + err_t
         assert err < 0.1 * abs(f)
+
+
+@pytest.mark.slow
+def test_the_driving_force_estimate_carries_the_angles_error_on_a_hard_ramp():
+    """The force is evaluated at the state's angles, not at the exact equilibrium: its error
+    holds what the angles' errors carry (``statics._force_angles_error``).  On a ramp whose
+    corners sit ~4 um from the contact lines (49.5 % of 54.8 mN/m, 3.63 kPa, h = 74 um,
+    k^2 = 0.47, L = 12.8 um) the force at tolerance 1e-3 was 4.15e-5 N/m off the tolerance-1e-6
+    value, against a grids' estimate of 2.8e-5; with the angles' term 2.2e-4.  Oracle: the
+    tolerance-1e-6 force, and the 1e-3 angles re-evaluated on its numerics (the share of the
+    error the angles hold, 4.0e-6 N/m, below the term)."""
+    from softdrop_cli.physics.statics import driving_force
+
+    sc = StaticScene(74e-6, 3630.0, 0.0548, 0.47, 600 * math.pi * 1e-12, 0.064,
+                     Gradient("surface_energy", 0.495 * 0.0548, 12.8e-6, "linear"))
+    loose, tight = {}, {}
+    s3 = solve_equilibrium(sc, tolerance=1e-3, keep=loose)
+    s6 = solve_equilibrium(sc, tolerance=1e-6, keep=tight)
+    f3, e3 = driving_force(sc, s3, problem=loose["problem"])
+    f6, e6 = driving_force(sc, s6, problem=tight["problem"])
+    assert abs(f3 - f6) <= e3 + e6
+    mixed = dataclasses.replace(s6, theta_left_rad=s3.theta_left_rad,
+                                theta_right_rad=s3.theta_right_rad)
+    fm, _ = driving_force(sc, mixed, problem=tight["problem"])
+    assert abs(fm - f6) > e6                   # the angles' share is real ...
+    assert abs(fm - f6) <= e3                  # ... and inside the loose estimate

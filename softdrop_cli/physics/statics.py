@@ -1558,10 +1558,48 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
                   - _energy_shifted(problem, coarsest, tl, tr, -2.0 * DRIVING_SHIFT)) / (
         4.0 * DRIVING_SHIFT)
     step_err = abs(wide_step - values[2]) / 3.0
+    angles_err = _force_angles_error(problem, coarsest, state, values[2])
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
     err = (float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
-           + step_err)
+           + step_err + angles_err)
     return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
+
+
+def _force_angles_error(problem: _Problem, grid: Grid, state: StaticState,
+                        force: float) -> float:
+    """What the errors of the state's angles carry into its driving force (nondimensional):
+    sum_i |dF/dtheta_i| err(theta_i), the slopes from one-sided differences over the angles'
+    own error estimates (at least ``_ANGLE_STEP_MIN``) on the coarsest grid, whose force is
+    ``force``.  The force is evaluated at the state's angles, not at the exact equilibrium:
+    on a ramp whose corners sit 4 um from the contact lines (49.5 % of 54.8 mN/m, 3.63 kPa,
+    tolerance 1e-3) the angles moved the force by 4.0e-6 N/m of the 4.2e-5 it was off, and
+    the grids' estimate (2.8e-5) fell 1.5x short without this term (docs/method.md 12)."""
+    tl, tr = state.theta_left_rad, state.theta_right_rad
+    err = 0.0
+    for key, unit in (("theta_left_rad", (1.0, 0.0)), ("theta_right_rad", (0.0, 1.0))):
+        # the discretisation's share: a first-order state's modelling error reaches the force
+        # through ``state_model_force_error``
+        e = (float(state.error_estimate.get(key, 0.0))
+             - float(state.model_error_estimate.get(key, 0.0)))
+        if not (math.isfinite(e) and e > 0.0):
+            continue
+        d = min(max(e, _ANGLE_STEP_MIN), _ANGLE_STEP_MAX)
+        theta = tl if unit[0] else tr
+        if theta + d >= math.pi - _ANGLE_STEP_MAX:          # step into the droplet states
+            d = -d
+        tl_d, tr_d = tl + d * unit[0], tr + d * unit[1]
+        moved = -(_energy_shifted(problem, grid, tl_d, tr_d, DRIVING_SHIFT)
+                  - _energy_shifted(problem, grid, tl_d, tr_d, -DRIVING_SHIFT)) / (
+            2.0 * DRIVING_SHIFT)
+        err += abs(moved - force) / abs(d) * e
+    return err
+
+
+#: the angle steps of ``_force_angles_error`` (rad): below the smallest the difference of two
+#: central differences in X would be rounding; the largest keeps the slope local (a larger
+#: error is carried by the slope over it)
+_ANGLE_STEP_MIN = 1e-5
+_ANGLE_STEP_MAX = 1e-2
 
 
 def state_model_force_error(state: StaticState, force: float) -> float:
