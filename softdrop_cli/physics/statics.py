@@ -1284,7 +1284,8 @@ def _with_model_error(state: StaticState, reference: StaticState | None, rel: fl
 
     With a full-model ``reference`` of the same scene (same tolerance): |first - full| plus
     the reference's own discretisation error, key by key.  Without one (``model_error=False``):
-    the bound MODEL_BOUND (|a|/mean)^2 |value| (the truncation is O((a/mean)^2) relative; the measured coefficients are below 2, see docs/method.md).
+    the bound MODEL_BOUND (|a|/mean)^2 |value| (the truncation is O((a/mean)^2) relative; the
+    measured coefficients are below 2, see docs/method.md).
     The estimate is added to ``error_estimate`` and kept on its own in
     ``model_error_estimate`` (same keys)."""
     state.gradient_model_used = used
@@ -1342,7 +1343,7 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     # for is solved again at a tighter one (from its angles), at most REFINEMENTS times
     solved_at = tolerance
     for _ in range(REFINEMENTS):
-        est = _discretisation_estimate_deg(state)
+        est = math.degrees(_discretisation_estimate(state, "delta_theta_rad"))
         if not (state.status == "ok" and used != "uniform"
                 and est > COARSE_ESTIMATE_FACTOR * tolerance
                 and solved_at * REFINE_FACTOR >= MIN_REFINED_TOLERANCE):
@@ -1365,10 +1366,10 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     return _note_coarse_estimate(state, scene, tolerance)
 
 
-def _discretisation_estimate_deg(state: StaticState) -> float:
-    """The Delta theta error estimate without the modelling part, in degrees."""
-    return math.degrees(state.error_estimate.get("delta_theta_rad", 0.0)
-                        - state.model_error_estimate.get("delta_theta_rad", 0.0))
+def _discretisation_estimate(state: StaticState, key: str) -> float:
+    """The error estimate of ``key`` without the first-order modelling part."""
+    return (float(state.error_estimate.get(key, 0.0))
+            - float(state.model_error_estimate.get(key, 0.0)))
 
 
 def _solve_at(scene: StaticScene, tolerance: float, *, initial, hessian, keep, used: str,
@@ -1418,9 +1419,7 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     the nodes)."""
     if state.status != "ok" or scene.gradient is None or scene.gradient.amplitude == 0.0:
         return state
-    est = (state.error_estimate.get("delta_theta_rad", 0.0)
-           - state.model_error_estimate.get("delta_theta_rad", 0.0))
-    est_deg = math.degrees(est)
+    est_deg = math.degrees(_discretisation_estimate(state, "delta_theta_rad"))
     if not est_deg > COARSE_ESTIMATE_FACTOR * tolerance:
         return state
     why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
@@ -1554,15 +1553,20 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     # on the coarsest grid from the difference over 2X (a third of F(2X) - F(X)); with a
     # profile of L = 5 um it was 4.6e-6 of F, 2.4x the grids' estimate
     coarsest = problem.grid.coarsened().coarsened()
-    wide_step = -(_energy_shifted(problem, coarsest, tl, tr, 2.0 * DRIVING_SHIFT)
-                  - _energy_shifted(problem, coarsest, tl, tr, -2.0 * DRIVING_SHIFT)) / (
-        4.0 * DRIVING_SHIFT)
+    wide_step = _force_by_shifts(problem, coarsest, tl, tr, 2.0 * DRIVING_SHIFT)
     step_err = abs(wide_step - values[2]) / 3.0
     angles_err = _force_angles_error(problem, coarsest, state, values[2])
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
     err = (float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
            + step_err + angles_err)
     return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
+
+
+def _force_by_shifts(problem: _Problem, grid: Grid, theta_l: float, theta_r: float,
+                     step: float) -> float:
+    """-dE/dX by the central difference over X = +-``step`` (nondimensional), angles held."""
+    return -(_energy_shifted(problem, grid, theta_l, theta_r, step)
+             - _energy_shifted(problem, grid, theta_l, theta_r, -step)) / (2.0 * step)
 
 
 def _force_angles_error(problem: _Problem, grid: Grid, state: StaticState,
@@ -1579,8 +1583,7 @@ def _force_angles_error(problem: _Problem, grid: Grid, state: StaticState,
     for key, unit in (("theta_left_rad", (1.0, 0.0)), ("theta_right_rad", (0.0, 1.0))):
         # the discretisation's share: a first-order state's modelling error reaches the force
         # through ``state_model_force_error``
-        e = (float(state.error_estimate.get(key, 0.0))
-             - float(state.model_error_estimate.get(key, 0.0)))
+        e = _discretisation_estimate(state, key)
         if not (math.isfinite(e) and e > 0.0):
             continue
         d = min(max(e, _ANGLE_STEP_MIN), _ANGLE_STEP_MAX)
@@ -1588,9 +1591,7 @@ def _force_angles_error(problem: _Problem, grid: Grid, state: StaticState,
         if theta + d >= math.pi - _ANGLE_STEP_MAX:          # step into the droplet states
             d = -d
         tl_d, tr_d = tl + d * unit[0], tr + d * unit[1]
-        moved = -(_energy_shifted(problem, grid, tl_d, tr_d, DRIVING_SHIFT)
-                  - _energy_shifted(problem, grid, tl_d, tr_d, -DRIVING_SHIFT)) / (
-            2.0 * DRIVING_SHIFT)
+        moved = _force_by_shifts(problem, grid, tl_d, tr_d, DRIVING_SHIFT)
         err += abs(moved - force) / abs(d) * e
     return err
 
