@@ -81,6 +81,25 @@ def test_load_basis_reproduces_the_direct_state(graded):
     assert e_s == pytest.approx(direct.energy_solid, rel=1e-12, abs=1e-15)
 
 
+def test_the_gram_quadratic_form_is_the_polarised_one(monkeypatch):
+    """The graded surface energy's basis takes Q from one Gram product of the kept modes and
+    the polarised tails (``full_tension.elastic_energy_local_matrix``); the 15 energies of
+    summed responses (``basis.polarised``) give the same Q to round-off (measured 2e-16 and
+    6e-16 of max |Q| on the coarsest and the finest grid of 60 % at tolerance 1e-6)."""
+    from softdrop_cli.physics import substrate
+
+    nd = nondim(1000.0)
+    model = GradedTension(0.6 * nd.sigma, ARCTAN, "full")
+    arc = droplet_arc(*THETA, nd.area, nd.gamma)
+    quads = []
+    for gram in (True, False):
+        monkeypatch.setattr(substrate, "GRAM_QUADRATIC", gram)
+        quads.append(build_basis(nd, model, arc.half_width,
+                                 BasisSettings(1536, 24, solver_tol=1e-13), real_fft).quadratic)
+    assert np.max(np.abs(quads[0] - quads[1])) < 1e-13 * np.max(np.abs(quads[1]))
+    assert np.allclose(quads[0], quads[0].T, rtol=0, atol=0)
+
+
 def test_zero_amplitude_is_the_uniform_solution_and_mirror_mirrors():
     uniform = solve_equilibrium(dataclasses.replace(scene(), gradient=None), tolerance=1e-4)
     zero = solve_equilibrium(scene(rel=0.0), tolerance=1e-4, gradient_model="full")

@@ -412,7 +412,7 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
 
 
 __all__ = ["TensionProduct", "tension_product", "FullTensionField", "solve_full_tension",
-           "solve_full_tension_many",
+           "solve_full_tension_many", "elastic_energy_local_matrix",
            "box_quadratic_transform", "seam_tapered_profile", "seam_energy_weight"]
 
 
@@ -446,6 +446,64 @@ def elastic_energy_local(ds, s, u_hat, w_hat, parts: SingularParts, n_modes: int
     oscillating cross terms between the lines on complex rays).
     """
     return float(elastic_energy_local_many(ds, s, [u_hat], [w_hat], [parts], n_modes)[0])
+
+
+def elastic_energy_local_matrix(ds, s, u_hats, w_hats, parts_list, n_modes: int):
+    """The quadratic form of ``elastic_energy_local`` over k fields: Q (k x k) with
+    E_el(sum_j c_j v_j) = c^T Q c.  The kept modes' sum is bilinear: all pairs in one
+    product (its symmetric part); the analytic tails (quadratic in the kink coefficients) by
+    polarisation over the k + k(k-1)/2 sums of kink sets in one vectorised pass.  Equal to
+    ``basis.polarised`` of ``elastic_energy_local_many`` to round-off (tests/test_full_model.py),
+    without its 15 spectra sums and bodies."""
+    from .stiffness import _tail
+
+    s = s[:n_modes]
+    c_tt, c_tn, c_nn = layer.surface_compliance(s[1:])
+    det = c_tt * c_nn + c_tn * c_tn
+    u = np.array([np.asarray(v)[:n_modes] for v in u_hats])
+    w = np.array([np.asarray(v)[:n_modes] for v in w_hats])
+    tu = (c_nn * u[:, 1:] - c_tn * w[:, 1:]) / det
+    tw = (c_tn * u[:, 1:] + c_tt * w[:, 1:]) / det
+    body = np.real(np.conj(u[:, 1:]) @ tu.T + np.conj(w[:, 1:]) @ tw.T)
+    body += 0.5 * np.real(np.outer(np.conj(u[:, 0]), u[:, 0]))
+    body *= ds / (2.0 * np.pi)
+    body = 0.5 * (body + body.T)
+    k = len(parts_list)
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    mix = np.zeros((k + len(pairs), k))
+    mix[np.arange(k), np.arange(k)] = 1.0
+    for row, (i, j) in enumerate(pairs, start=k):
+        mix[row, i] = mix[row, j] = 1.0
+    stacked = _mixed_parts(parts_list, mix)
+
+    def pair(sv):
+        return [(x0, (ul, wl), (sv * ul, sv * wl)) for x0, ul, wl in _kink_lines(stacked, sv)]
+
+    values = np.atleast_1d(_tail(pair, s[-1], ds))
+    diag = values[:k]
+    tails = np.diag(diag)
+    for (i, j), v in zip(pairs, values[k:]):
+        tails[i, j] = tails[j, i] = 0.5 * (v - diag[i] - diag[j])
+    return body + tails
+
+
+def _mixed_parts(parts_list, mix) -> SingularParts:
+    """The kink sets sum_j mix[r, j] parts_j, r = 0..rows-1, as one ``SingularParts`` with
+    array-valued coefficients (shape (rows, 1)), as ``basis.stacked_parts``."""
+    from .surface import LineKink
+
+    p0 = parts_list[0]
+
+    def lines(attr, i):
+        ks = [getattr(p, attr)[i] for p in parts_list]
+        coef = mix @ np.array([[kk.jump, kk.log, kk.c4] for kk in ks])      # (rows, 3)
+        return LineKink(ks[0].x0, coef[:, 0:1], coef[:, 1:2], coef[:, 2:3])
+
+    box = mix @ np.array([[p.box0, p.box1] for p in parts_list])
+    return SingularParts(p0.p_normal, p0.p_tangential,
+                         (lines("w_lines", 0), lines("w_lines", 1)),
+                         (lines("u_lines", 0), lines("u_lines", 1)), p0.half_width,
+                         box[:, 0:1], box[:, 1:2])
 
 
 def elastic_energy_local_many(ds, s, u_hats, w_hats, parts_list, n_modes: int):

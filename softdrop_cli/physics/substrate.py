@@ -30,7 +30,7 @@ from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
                            elastic_energy_modulus_many, full_modulus_correction,
                            full_modulus_corrections)
 from .full_tension import (elastic_energy_local, elastic_energy_local_many,
-                           seam_energy_weight, seam_taper, seam_tapered_profile,
+                           elastic_energy_local_matrix, seam_energy_weight, seam_taper, seam_tapered_profile,
                            solve_full_tension, solve_full_tension_many)
 from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
@@ -94,6 +94,12 @@ class LayerResponse:
     fourth_order: bool = True     # the solid energy's end terms to xi^2 log^2 xi
     tension_kinks: object = None  # (ProfileKinks, a): the solid energy's kink corrections
     seam_weight: np.ndarray | None = None  # a omega: E_solid += dx sum(a omega u) (seam taper)
+
+
+#: the graded surface energy's bases take their quadratic form from one Gram product and the
+#: tails' polarisation (``full_tension.elastic_energy_local_matrix``) instead of 15 energies of
+#: summed responses (``basis.polarised``, kept as the tests' oracle)
+GRAM_QUADRATIC = True
 
 
 @dataclass
@@ -444,7 +450,13 @@ class GradedTension(Substrate):
             return elastic_energy_local_many(g.ds, g.s, [c[3] for c in combos],
                                              [c[4] for c in combos], [c[5] for c in combos],
                                              g.nk - 1)
+
+        def quadratic():
+            return elastic_energy_local_matrix(g.ds, g.s, [it[3] for it in items],
+                                               [it[4] for it in items], [it[5] for it in items],
+                                               g.nk - 1)
         return UnitResponses(items, energy_of, many, nd.sigma + a * gx, iterations,
+                             quadratic=quadratic if GRAM_QUADRATIC else None,
                              fourth_order=self.full_fourth_order,
                              tension_kinks=None if kinks is None else (kinks, a),
                              seam_weight=self._seam_weight(g))
