@@ -164,6 +164,29 @@ def test_velocity_hard_cases_finite_or_clear_status(g_pa, t_v, n):
         assert res.message
 
 
+def test_a_balance_beyond_the_speed_range_says_which_end():
+    """95 % of 40 mN/m, t_v = 1 us, n = 0.9: the release rate still exceeds the dissipation
+    at 1e4 um/s, the top of the solved range, so the status is no_root and the message says
+    the balance lies above it.  Oracles: the balance at the top of the range, computed
+    directly, has release > dissipation; with n = 0.1 the dissipation, ~ (v t_v/h)^n per
+    unit v, is far larger at these small v t_v/h (2e-4 at the top), and the speed
+    (1279 um/s) lies inside the range."""
+    from softdrop_cli.physics.dynamics import SPEED_RANGE_M_S
+
+    sc = dataclasses.replace(SCENE, gradient=dataclasses.replace(SCENE.gradient,
+                                                                 amplitude=0.95 * UPS))
+    res = droplet_velocity(sc, relaxation_time_s=1e-6, exponent=0.9, tolerance=1e-4)
+    assert res.status == "no_root"
+    assert "above the speed range" in res.message, res.message
+    problem = _Problem(sc, 1e-4, None, "full")
+    drop = TravellingDroplet(problem, res.static.theta_left_rad, res.static.theta_right_rad,
+                             0.9, 2.0)
+    f, d = drop.balance(SPEED_RANGE_M_S[1] * 1e-6 / sc.thickness_m)
+    assert f > d > 0
+    slow = droplet_velocity(sc, relaxation_time_s=1e-6, exponent=0.1, tolerance=1e-4)
+    assert slow.status == "moving" and slow.velocity_m_s < SPEED_RANGE_M_S[1]
+
+
 def test_static_driving_force_is_the_slow_limit_of_the_release_rate():
     """driving_force_N_m = -dE_total/dX at rest (the force the asymmetry stands for) is the
     limit of the moving droplet's release rate per unit speed as v -> 0 (same model, same

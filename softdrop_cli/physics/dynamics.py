@@ -368,10 +368,20 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     h_lo = known[lo]
     if not (h_lo > 0 and any(v < 0 for v in known.values())):
         h_hi = h_of(hi)
-        return out("no_root", f"release - dissipation does not change sign for v in "
-                   f"[{SPEED_RANGE_M_S[0] * 1e6:g}, {SPEED_RANGE_M_S[1] * 1e6:g}] um/s "
-                   f"(ends {h_lo:.3g}, {h_hi:.3g})", direction=direction, dth=dth, st=st,
-                   n=problem.n_evaluations)
+        lo_um, hi_um = SPEED_RANGE_M_S[0] * 1e6, SPEED_RANGE_M_S[1] * 1e6
+        if h_lo > 0 and h_hi > 0:
+            why = (f"the release rate exceeds the dissipation at every speed up to {hi_um:g} "
+                   f"um/s: the balance lies above the speed range (v t_v/h = "
+                   f"{taus[1]:.3g} there; a longer relaxation time or a smaller exponent "
+                   "slows the droplet)")
+        elif h_lo <= 0 and h_hi <= 0:
+            why = (f"the dissipation exceeds the release rate already at {lo_um:g} um/s: "
+                   "the balance lies below the speed range")
+        else:
+            why = "release - dissipation changes sign the wrong way (it grows with v)"
+        return out("no_root", f"no balance for v in [{lo_um:g}, {hi_um:g}] um/s: {why} "
+                   f"(release - dissipation at the ends, units G h: {h_lo:.3g}, {h_hi:.3g})",
+                   direction=direction, dth=dth, st=st, n=problem.n_evaluations)
     # the first sign change in log tau: the smallest balance below zero and the largest one
     # above zero before it (h_lo > 0 at the slow end, so there is one)
     above = min(x for x, hx in known.items() if hx < 0)
