@@ -51,6 +51,24 @@ def test_a_scene_too_large_for_memory_fails_at_once_with_its_need(monkeypatch):
     tol, n_loose = float(looser.group(1)), int(looser.group(2))
     assert tol == pytest.approx(1e-3) and n_loose == points
     assert memory.memory_problem(n_loose, 8192, "x") is None
+    # the scale that sets the spacing: the smaller tension at the contact lines (between 70 %
+    # and 100 % of 40 mN/m at 30 %) over 2 G h = 100 N/m
+    scale = re.search(r"the grid's spacing follows the elastocapillary length Upsilon/2G = "
+                      r"(\S+) h", st.message)
+    assert scale and 0.7 * 4e-4 <= float(scale.group(1)) <= 4e-4, st.message
+
+
+def test_a_memory_failure_names_the_gradients_length_when_it_sets_the_grid(monkeypatch):
+    """A stiffness gradient of L = 1 um on h = 50 um: the spacing follows L (0.02 h), not the
+    elastocapillary length (Upsilon/2G = 0.08 h on 5 kPa)."""
+    monkeypatch.setattr(memory, "memory_available_bytes", lambda: 2**30)
+    monkeypatch.delenv(memory.SOLVES_ENV, raising=False)
+    sc = StaticScene(50e-6, 5000.0, 0.04, 1.0, AREA, 0.064,
+                     Gradient("shear_modulus", 0.3 * 5000.0, 1e-6))
+    st = solve_equilibrium(sc, tolerance=1e-6)
+    assert st.status == "failed" and st.n_evaluations == 0
+    assert "the grid's spacing follows the gradient's length L = 0.02 h" in st.message, \
+        st.message
 
 
 def test_concurrent_solves_share_the_available_memory(monkeypatch):

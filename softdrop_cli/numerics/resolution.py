@@ -152,8 +152,23 @@ def choose_resolution(sigma: float, kappa: float, half_width: float, tolerance: 
     if n_needed > max_points:
         raise ValueError(
             f"the scene needs {n_needed} grid points (limit {max_points}) for tolerance "
-            f"{tolerance:g}: its smallest length scale is {scale:.3g} h (elastocapillary length "
-            f"Upsilon/2G = {sigma / 2:.3g} h, contact half-width {half_width:.3g} h) on a domain of "
-            f"{2 * half_x:.3g} h; loosen numerics.tolerance")
+            f"{tolerance:g}: its smallest length scale is "
+            f"{smallest_scale_name(sigma, kappa, half_width, profile_length)} (elastocapillary "
+            f"length Upsilon/2G = {sigma / 2:.3g} h, contact half-width {half_width:.3g} h) on "
+            f"a domain of {2 * half_x:.3g} h; loosen numerics.tolerance")
     n = fast_size(n_needed)
     return Resolution(n, m, scale, n * dx / 2.0)
+
+
+def smallest_scale_name(sigma: float, kappa: float, half_width: float,
+                        profile_length: float = math.inf) -> str:
+    """Which of ``choose_resolution``'s length scales sets the grid spacing, in words with
+    its value (in h): the elastocapillary lengths, the contact half-width, the layer or the
+    gradient's length L."""
+    scales = [(sigma / 2.0, "the elastocapillary length Upsilon/2G"),
+              (kappa / 2.0, "the tangential elastocapillary length k^2 Upsilon/2G"),
+              (half_width, "the contact half-width R"),
+              (1.0, "the layer thickness h"),
+              (profile_length, "the gradient's length L")]
+    value, name = min(scales, key=lambda c: c[0])
+    return f"{name} = {value:.3g} h"

@@ -48,7 +48,7 @@ from ..numerics.fft import real_fft
 from ..numerics.krylov import single_blas_thread
 from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
-from ..numerics.resolution import choose_resolution, richardson_error
+from ..numerics.resolution import choose_resolution, richardson_error, smallest_scale_name
 from scipy.optimize import brentq
 
 from .geometry import droplet_arc
@@ -276,17 +276,18 @@ class _Problem:
             memory = memory_problem(self.resolution.n, per_point,
                                     f"the scene (tolerance {tolerance:g})")
             if memory:
+                scale = smallest_scale_name(sig_fine, self.nd.k2 * sig_fine, r90, length)
+                fits = ""
                 for k in range(1, 6):
                     looser = tolerance * 10.0**k
                     if looser >= 0.1:
                         break
                     n_loose = rule(looser).n
                     if memory_problem(n_loose, per_point, "") is None:
-                        memory += (f" (tolerance {looser:.0e} needs {n_loose} grid points, "
-                                   "which fit; the grid follows the elastocapillary lengths, "
-                                   "docs/method.md 5)")
+                        fits = f"tolerance {looser:.0e} needs {n_loose} grid points, which fit; "
                         break
-                raise ValueError(memory)
+                raise ValueError(f"{memory} ({fits}the grid's spacing follows {scale}, "
+                                 "docs/method.md 5)")
             if self.uses_bases:
                 # the periodic images are a property of the domain: probe it on the grid with a
                 # quarter of the points (the first grid the minimiser uses anyway)
