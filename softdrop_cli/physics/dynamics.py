@@ -40,9 +40,9 @@ import numpy as np
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
 from .state import Grid, Rheology
-from .statics import (_ANGLE_STEP_MAX, _ANGLE_STEP_MIN, MODEL_BOUND, StaticState, _Problem,
-                      _discretisation_estimate, driving_force, relative_variation,
-                      resolve_gradient_model, solve_equilibrium)
+from .statics import (MODEL_BOUND, StaticState, _discretisation_estimate, _Problem,
+                      angles_error, driving_force, relative_variation, resolve_gradient_model,
+                      solve_equilibrium)
 
 DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
 SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
@@ -152,31 +152,6 @@ class TravellingDroplet:
         e0 = self.problem.fields(*self.angles, rheology=rh).functional(fn)
         e1 = self.problem.fields(*self.angles, rheology=rh, shift=dx).functional(fn)
         return -(e1 - e0) / dx
-
-
-def _balance_angles_error(problem: _Problem, drop: TravellingDroplet, tau: float, grid: Grid,
-                          base, errors) -> float:
-    """What the errors of the static angles carry into the balance F - D at ``tau``
-    (nondimensional, units G h): sum_i |d(F - D)/d theta_i| err(theta_i), the slopes from
-    one-sided differences over the angles' own estimates (``errors``, in the order of
-    ``drop.angles``; at least ``_ANGLE_STEP_MIN``) on ``grid``, whose balance is ``base``.
-    The droplet moves at the resting state's angles, so the velocity holds their error
-    through the release rate (docs/method.md 14) as the static driving force does
-    (``statics._force_angles_error``)."""
-    tl, tr = drop.angles
-    h0 = base[0] - base[1]
-    err = 0.0
-    for i, e in enumerate(errors):
-        if not (math.isfinite(e) and e > 0.0):
-            continue
-        d = min(max(e, _ANGLE_STEP_MIN), _ANGLE_STEP_MAX)
-        theta = (tl, tr)[i]
-        if theta + d >= math.pi - _ANGLE_STEP_MAX:          # step into the droplet states
-            d = -d
-        moved = TravellingDroplet(problem, tl + d * (i == 0), tr + d * (i == 1),
-                                  drop.exponent, drop.factor, drop.step).balance(tau, grid)
-        err += abs((moved[0] - moved[1]) - h0) / abs(d) * e
-    return err
 
 
 # keys of a velocity record that carry a modelling error (the first-order model)
@@ -448,9 +423,14 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     err_f += err_dom[0]
     err_d += err_dom[1]
     # the droplet moves at the static angles, and their errors move the balance too
+    # (sum_i |d(F - D)/d theta_i| err(theta_i) on the coarsest grid, docs/method.md 14)
     errs = [_discretisation_estimate(st, k) for k in ("theta_left_rad", "theta_right_rad")]
-    err_angles = _balance_angles_error(problem, drop, tau, coarsest, base,
-                                       errs[::direction])
+
+    def balance_at(tl, tr):
+        f_, d_ = TravellingDroplet(problem, tl, tr, exponent, factor).balance(tau, coarsest)
+        return f_ - d_
+
+    err_angles = angles_error(balance_at, drop.angles, errs[::direction], base[0] - base[1])
     err_log_tau = (err_f + err_d + err_angles + problem.edge_amplitude * abs(force)) / abs(dh)
     errors = {"velocity_m_s": v * err_log_tau,
               "energy_release_rate_W_m": v * scale * (err_f + abs(force) * err_log_tau),

@@ -1573,31 +1573,39 @@ def _force_by_shifts(problem: _Problem, grid: Grid, theta_l: float, theta_r: flo
 def _force_angles_error(problem: _Problem, grid: Grid, state: StaticState,
                         force: float) -> float:
     """What the errors of the state's angles carry into its driving force (nondimensional):
-    sum_i |dF/dtheta_i| err(theta_i), the slopes from one-sided differences over the angles'
-    own error estimates (at least ``_ANGLE_STEP_MIN``) on the coarsest grid, whose force is
+    ``angles_error`` of the force by central shifts on the coarsest grid, whose force is
     ``force``.  The force is evaluated at the state's angles, not at the exact equilibrium:
     on a ramp whose corners sit 4 um from the contact lines (49.5 % of 54.8 mN/m, 3.63 kPa,
     tolerance 1e-3) the angles moved the force by 4.0e-6 N/m of the 4.2e-5 it was off, and
     the grids' estimate (2.8e-5) fell 1.5x short without this term (docs/method.md 12)."""
-    tl, tr = state.theta_left_rad, state.theta_right_rad
+    # the discretisation's share: a first-order state's modelling error reaches the force
+    # through ``state_model_force_error``
+    errors = [_discretisation_estimate(state, k) for k in ("theta_left_rad", "theta_right_rad")]
+    return angles_error(lambda tl, tr: _force_by_shifts(problem, grid, tl, tr, DRIVING_SHIFT),
+                        (state.theta_left_rad, state.theta_right_rad), errors, force)
+
+
+def angles_error(value_at, angles, errors, base: float) -> float:
+    """sum_i |d value/d theta_i| err(theta_i) for a quantity computed at the angles
+    ``angles`` = (theta_l, theta_r) [rad] whose errors are ``errors``: slopes from one-sided
+    differences ``value_at(theta_l', theta_r')`` - ``base`` (``base`` = the value at
+    ``angles``) over steps of the angle's own error, held in [``_ANGLE_STEP_MIN``,
+    ``_ANGLE_STEP_MAX``] and taken inward next to pi.  The static driving force
+    (``_force_angles_error``) and the speed (``dynamics``) are evaluated at the resting
+    state's angles and carry their errors this way."""
     err = 0.0
-    for key, unit in (("theta_left_rad", (1.0, 0.0)), ("theta_right_rad", (0.0, 1.0))):
-        # the discretisation's share: a first-order state's modelling error reaches the force
-        # through ``state_model_force_error``
-        e = _discretisation_estimate(state, key)
+    for i, e in enumerate(errors):
         if not (math.isfinite(e) and e > 0.0):
             continue
         d = min(max(e, _ANGLE_STEP_MIN), _ANGLE_STEP_MAX)
-        theta = tl if unit[0] else tr
-        if theta + d >= math.pi - _ANGLE_STEP_MAX:          # step into the droplet states
+        if angles[i] + d >= math.pi - _ANGLE_STEP_MAX:          # step into the droplet states
             d = -d
-        tl_d, tr_d = tl + d * unit[0], tr + d * unit[1]
-        moved = _force_by_shifts(problem, grid, tl_d, tr_d, DRIVING_SHIFT)
-        err += abs(moved - force) / abs(d) * e
+        moved = value_at(angles[0] + d * (i == 0), angles[1] + d * (i == 1))
+        err += abs(moved - base) / abs(d) * e
     return err
 
 
-#: the angle steps of ``_force_angles_error`` (rad): below the smallest the difference of two
+#: the angle steps of ``angles_error`` (rad): below the smallest the difference of two
 #: central differences in X would be rounding; the largest keeps the slope local (a larger
 #: error is carried by the slope over it)
 _ANGLE_STEP_MIN = 1e-5
