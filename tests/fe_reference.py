@@ -229,6 +229,29 @@ class _Nd:
         return self.sigma + self.amp * g, self.amp * gp
 
     @property
+    def decay_length(self) -> float:
+        """The longest decay length of the fields beyond the droplet (layer units), from the
+        thin-layer limits of a tensioned surface on the bonded incompressible layer: the
+        tangential mode (shear stiffness G/h against k^2 Upsilon s^2) decays over
+        sqrt(k^2 Upsilon / (G h)) h, the normal one (3 G/(h^3 s^2) against Upsilon s^2) over
+        sqrt(2) (Upsilon / (3 G h))^(1/4) h; the softest modulus and the largest tension
+        anywhere; times 1.4, the ratio of the measured decay (0.63 / h on the 60 %
+        surface-energy scene) to that limit there."""
+        ymax = self.sigma + (abs(self.amp) if self.prop == "surface_energy" else 0.0)
+        gmin = 1.0 - (abs(self.amp) if self.prop == "shear_modulus" else 0.0)
+        tension = ymax / gmin
+        return 1.4 * max(math.sqrt(self.k2 * tension), math.sqrt(2.0) * (tension / 3.0) ** 0.25)
+
+    @property
+    def domain_c(self) -> float:
+        """The default lateral margin (``MeshSpec.domain_c``): 30 h, the paper's scenes' value
+        (19 decay lengths of 1.6 h there), or 19 decay lengths where they are longer.  Found
+        by a random threshold audit: 63 % of 295 Pa, 46.7 mN/m, h = 23 um, k^2 = 2.1 (decay
+        length 8.7 h by this rule) gave Delta theta = -1.80340 deg at c = 30 and -1.799948,
+        -1.799947 at c = 60 and 120 (level 0); the full model's -1.8000000 was right."""
+        return max(30.0, 19.0 * self.decay_length)
+
+    @property
     def elastocapillary(self) -> float:
         """Smallest elastocapillary length min Upsilon / (2 max G) (layer units)."""
         ymin = self.sigma - (abs(self.amp) if self.prop == "surface_energy" else 0.0)
@@ -261,12 +284,14 @@ class MeshSpec:
         domain_c: lateral half-width = R_ref + domain_c * h (u = w = 0 at the lateral ends);
             the truncation error of Delta theta decays like exp(-0.63 c) on the 60 % surface-
             energy scene (1.3e-3 deg at c = 10, 1e-4 at 14, ~3e-6 at 20): c = 30 is ~1e-8 deg.
+            None (default): ``_Nd.domain_c``, 30 or, on layers whose surface tension makes
+            the fields decay more slowly, 19 of their longest decay lengths.
     """
 
     h0: float = 0.25
     grading: float = 0.5
     far_cap: float = 1.0
-    domain_c: float = 30.0
+    domain_c: float | None = None
 
 
 def _graded_nodes(a, b, h_start, growth, h_max):
@@ -581,7 +606,8 @@ class FeModel:
         h = scene.thickness_m
         self.r_ref = (r_ref / h if r_ref is not None
                       else _arc(math.pi / 2, math.pi / 2, self.nd.area)[2])
-        self.half_width = self.r_ref + spec.domain_c
+        self.half_width = self.r_ref + (spec.domain_c if spec.domain_c is not None
+                                        else self.nd.domain_c)
         self.p_ref, self.t = _reference_mesh(self.r_ref, self.half_width, level, self.nd, spec)
         self._cache: dict[float, _Response] = {}
         self._lu_near = None
