@@ -114,3 +114,30 @@ def test_full_model_against_finite_elements_off_the_papers_axes(kind):
     got = math.degrees(full.delta_theta_rad)
     est = math.degrees(full.error_estimate["delta_theta_rad"])
     assert abs(got - ref) <= ref_err + est, (got, ref, ref_err, est)
+
+
+@pytest.mark.slow           # ~30 s: three FE solves and a stiffness equilibrium at 1e-5
+def test_a_soft_tensioned_layer_needs_the_wider_finite_element_margin():
+    """A threshold state from a random audit (63 % of 295 Pa, 46.7 mN/m, h = 23 um, k^2 = 2.1,
+    tanh L = 14 um: the surface tension is 18.5 G h on the soft side, the fields decay over
+    ~9 h).  FE levels -1 and 0 with the reference's decay-length margin (166 h) agree with
+    the full model within their difference plus its estimate (measured: -1.7992168,
+    -1.7999471; the full model -1.8000000 at 1e-5 and 1e-6); the old fixed margin of 30 h
+    puts FE level 0 at -1.80340, 4.7x that bar away (3.4e-3 deg against 7.3e-4)."""
+    from softdrop_cli.physics.params import Gradient, StaticScene
+
+    scene = StaticScene(2.3222411498519743e-05, 295.12420936069327, 0.04667672499209283,
+                        2.1016281134503623, 3.759415301002758e-09, 0.07096695737744632,
+                        Gradient("shear_modulus", 186.44626653214112, 1.3656016850547028e-05,
+                                 "tanh"))
+    assert fr._Nd.of(scene).domain_c > 150.0
+    start = (math.radians(94.4411), math.radians(92.6411))
+    coarse, fine = (fr.fe_equilibrium(scene, level=lv, start=start) for lv in (-1, 0))
+    bar = abs(fine.delta_theta_rad - coarse.delta_theta_rad)
+    full = solve_equilibrium(scene, tolerance=1e-5)
+    assert full.status == "ok", full.message
+    gap = abs(full.delta_theta_rad - fine.delta_theta_rad)
+    assert gap <= bar + full.error_estimate["delta_theta_rad"]
+    narrow = fr.fe_equilibrium(scene, level=0, spec=fr.MeshSpec(domain_c=30.0), start=start)
+    assert abs(full.delta_theta_rad - narrow.delta_theta_rad) > 3.0 * (
+        bar + full.error_estimate["delta_theta_rad"])
