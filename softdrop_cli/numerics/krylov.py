@@ -155,7 +155,10 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
         m = min(restart, max_iter - count)
         # system-major: basis[i] is system i's Krylov basis, so the Gram-Schmidt products are
         # one stacked matrix product per step (batched BLAS), not an einsum
-        basis = np.zeros((k, m + 1, size))
+        # rows are written before they are read (row j + 1 at step j, for every system): empty,
+        # not zeros, which memset the whole restart depth (2.0 ms for 5 x 61 rows of 12286,
+        # against 0.07 ms; the fine grid of 60 % surface energy at 1e-6 solves in ~3 ms)
+        basis = np.empty((k, m + 1, size))
         safe = np.where(beta > 0, beta, 1.0)
         basis[:, 0] = r / safe[:, None]
         hess = np.zeros((k, m + 1, m))
