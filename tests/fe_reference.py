@@ -31,7 +31,13 @@ Method
   so the mesh is exactly mirror-symmetric: a -> -a gives Delta theta -> -Delta theta to the
   minimiser's tolerance.  The contact points are vertices; the pressure step ends there.
 * One topology for every R: vertex abscissae are mapped piecewise-linearly (+-R_ref -> +-R,
-  +-X/2 fixed), so E_total is a smooth function of the angles.
+  +-X/2 fixed), so E_total is a smooth function of the angles.  A linear ramp's corners
+  x = +-L are a fixed vertical line of element edges too (``_Nd.corners``; a knot of the map),
+  so that no quadrature straddles the slope jump of G(x) or Upsilon(x): straddling made the
+  ramps converge like the element size and erratically (0.01 deg off at level 2 on a -84.5 %
+  surface-energy ramp).
+* The lateral margin X/2 - R_ref is 19 of the fields' decay lengths, at least 30 h
+  (``_Nd.domain_c``).
 * At fixed R the fields are linear in the five loads (f_l, f_r, n_l, n_r, Pi): one
   factorisation (SuperLU, MMD on A^T + A, no pivoting, of the system regularised by -1e-6 M_p in
   its pressure block; iterative refinement against the exact matrix to round-off), five
@@ -228,6 +234,12 @@ class _Nd:
         g, gp = _profile(self.profile, x, self.length)
         return self.sigma + self.amp * g, self.amp * gp
 
+    def corners(self, half_width: float) -> tuple:
+        """|x| of the profile's slope jumps inside the domain (a linear ramp's L), else ()."""
+        if self.prop == "none" or self.profile != "linear" or not 0.0 < self.length < half_width:
+            return ()
+        return (self.length,)
+
     @property
     def decay_length(self) -> float:
         """The longest decay length of the fields beyond the droplet (layer units), from the
@@ -318,6 +330,16 @@ def _reference_mesh(r0: float, half_width: float, level: int, nd: _Nd, spec: Mes
     x_in = np.linspace(0.0, r0, n_in + 1)
     x_out = _graded_nodes(r0, half_width, min(spec.h0, 0.25), 1.25, spec.far_cap)
     xs = np.concatenate([x_in, x_out[1:]])
+    # the profile's corners (a linear ramp's x = L) as a vertical line of element edges, so
+    # that no element or top facet straddles a slope jump of G(x) or Upsilon(x): quadrature
+    # across a jump converged like the element size (tenth session: Delta theta on a ramp
+    # moved by 1e-2 deg from level 1 to 2 and back)
+    for xc in nd.corners(half_width):
+        gap = 0.3 * np.min(np.diff(xs))
+        if abs(xc - r0) < gap:
+            continue                     # no room beside the contact point's vertex
+        drop = (np.abs(xs - xc) < gap) & (xs != r0) & (xs != 0.0) & (xs != half_width)
+        xs = np.sort(np.append(xs[~drop], xc))
     zs = np.linspace(0.0, 1.0, 5)
     mesh = MeshTri.init_tensor(xs, zs)
 
@@ -360,12 +382,16 @@ def _reference_mesh(r0: float, half_width: float, level: int, nd: _Nd, spec: Mes
     return p_all, t_all
 
 
-def _map_x(xi, r0, r, half_width):
-    """Piecewise-linear map of reference abscissae: +-r0 -> +-r, +-X/2 fixed."""
-    a = np.abs(xi)
-    inner = a <= r0
-    out = np.where(inner, a * (r / r0), r + (a - r0) * (half_width - r) / (half_width - r0))
-    return np.sign(xi) * out
+def _map_x(xi, r0, r, half_width, corners=()):
+    """Piecewise-linear map of reference abscissae: +-r0 -> +-r, +-X/2 and the profile's
+    ``corners`` (|x| > 0) fixed.  A corner between r0 and r would fold the map: ValueError."""
+    for xc in corners:
+        if (xc - r0) * (xc - r) <= 0.0:
+            raise ValueError(f"the contact line crosses the profile's corner at {xc:g} h "
+                             f"(reference R {r0:g} h, R {r:g} h): build the mesh nearer R")
+    knots_ref = np.array(sorted([0.0, r0, half_width, *corners]))
+    knots = np.array(sorted([0.0, r, half_width, *corners]))
+    return np.sign(xi) * np.interp(np.abs(xi), knots_ref, knots)
 
 
 # ------------------------------------------------------------------------------------------
@@ -389,7 +415,7 @@ class _Response:
         t0 = time.perf_counter()
         self.r = r
         p = p_ref.copy()
-        p[0] = _map_x(p_ref[0], r0, r, half_width)
+        p[0] = _map_x(p_ref[0], r0, r, half_width, nd.corners(half_width))
         mesh = MeshTri(p, t)
         ev, ep = ElementVector(ElementTriP2()), ElementTriP1()
         order = 2 if nd.prop != "shear_modulus" else 4

@@ -141,3 +141,30 @@ def test_a_soft_tensioned_layer_needs_the_wider_finite_element_margin():
     narrow = fr.fe_equilibrium(scene, level=0, spec=fr.MeshSpec(domain_c=30.0), start=start)
     assert abs(full.delta_theta_rad - narrow.delta_theta_rad) > 3.0 * (
         bar + full.error_estimate["delta_theta_rad"])
+
+
+@pytest.mark.slow           # ~25 s: three FE solves and two equilibria
+def test_a_linear_ramp_against_finite_elements_with_vertices_at_its_corners():
+    """A random-audit ramp: -84.5 % of 40.2 mN/m, linear L = 86 um, on 110 Pa, h = 11.5 um,
+    k^2 = 0.30 (theta_l 125 deg, theta_r 63 deg).  The reference puts element edges on the
+    ramp's corners x = +-L (``_Nd.corners``); without them its Gauss rules straddled the
+    slope jump of Upsilon and Delta theta went -61.39248, -61.39186, -61.38033, -61.38407
+    at levels -1 .. 2, 0.01 deg off.  With them: -61.3707112, -61.3700640, -61.3700093
+    (order 3.6), and the full model -61.3700040 +- 1.1e-7 at tolerance 1e-8 (solved again at
+    1e-9), -61.3700225 +- 3.8e-3 at 1e-6.  Asserted: FE levels -1 and 0 against the full
+    model at tolerance 1e-7 within the FE levels' difference plus its estimate."""
+    from softdrop_cli.physics.params import Gradient, StaticScene
+
+    scene = StaticScene(1.1493694669232853e-05, 109.60900524590889, 0.04023130182685631,
+                        0.29544362296097215, 1.379965655170089e-09, 0.051342837349166136,
+                        Gradient("surface_energy", -0.8450615172635136 * 0.04023130182685631,
+                                 8.58715364520645e-05, "linear"))
+    nd = fr._Nd.of(scene)
+    assert nd.corners(100.0) == (nd.length,)
+    start = (math.radians(124.7664), math.radians(63.3964))
+    coarse, fine = (fr.fe_equilibrium(scene, level=lv, start=start) for lv in (-1, 0))
+    bar = abs(fine.delta_theta_rad - coarse.delta_theta_rad)
+    full = solve_equilibrium(scene, tolerance=1e-7)
+    assert full.status == "ok", full.message
+    assert abs(full.delta_theta_rad - fine.delta_theta_rad) <= (
+        bar + full.error_estimate["delta_theta_rad"])
