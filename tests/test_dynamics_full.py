@@ -120,7 +120,9 @@ def test_velocity_auto_is_full_and_mirrored():
     auto = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-3)
     assert auto.status == "moving" and auto.gradient_model_used == "full"
     assert auto.static.gradient_model_used == "full"
-    assert auto.model_error_estimate["velocity_m_s"] == 0.0
+    # the full model has no modelling error in any of its values (the record's keys all 0)
+    assert set(auto.model_error_estimate) == set(auto.error_estimate)
+    assert all(v == 0.0 for v in auto.model_error_estimate.values())
     assert 0 < auto.error_estimate["velocity_m_s"] < 1e-2 * auto.velocity_m_s
     assert auto.dissipation_work_rate_W_m == pytest.approx(auto.dissipation_W_m, rel=1e-9)
     back = droplet_velocity(se_scene(-0.2), relaxation_time_s=0.03, exponent=N, tolerance=1e-3)

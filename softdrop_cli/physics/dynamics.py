@@ -253,6 +253,8 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
             model[key] = abs(mine - other) if math.isfinite(other) else math.nan
         else:
             model[key] = _model_bound(used, rel, exponent, mine)
+    if used != "first_order":        # no expansion: no modelling error in any of its values
+        model.update({k: 0.0 for k in res.error_estimate if k not in model})
     if reference is not None and reference.status != res.status:
         res.message += f"; the full model gives {reference.status}: {reference.message}"
     res.model_error_estimate = model
