@@ -64,6 +64,9 @@ from .substrate import GradedModulus, GradedTension, substrate_of
 
 HESSIAN_STEP = 2e-3            # rad
 GRADIENT_STEP = 1e-5           # rad
+#: the full modulus model's domain rule doubles the domain only while a doubling changes the
+#: probe's elastic energy by more than the tolerance (``_Problem._choose_grid``)
+DOMAIN_BY_ENERGY = True
 BASES_PER_GRID = 4             # load bases kept per grid (``_Problem.basis``)
 DEFAULT_ANGLE_TOLERANCE = math.radians(1e-6)
 MAX_WIDENINGS = 2              # domain doublings when the domain check fails (``_solve_equilibrium_model``)
@@ -269,6 +272,9 @@ class _Problem:
                                      convergence=self.substrate.convergence)
 
         per_point = self.substrate.memory_per_point_bytes
+        by_energy = (DOMAIN_BY_ENERGY and isinstance(self.graded, GradedModulus)
+                     and self.graded.model == "full")
+        previous = None
         for _ in range(4):
             self.resolution = rule(tolerance)
             # before any work: a grid this process cannot hold ends the solve here, clearly,
@@ -297,7 +303,21 @@ class _Problem:
                 c = load_coefficients(math.pi / 2, math.pi / 2, self.nd.gamma,
                                       droplet_arc(math.pi / 2, math.pi / 2, self.nd.area,
                                                   self.nd.gamma).pressure)
-                edge = b.energies(c)[2]
+                e_el, _, edge = b.energies(c)
+                if by_energy and previous is not None:
+                    # the full modulus model's fields hold an offset at the seam that falls
+                    # only like 1/X (it halves per doubling; the energies and the angles move
+                    # far less, docs/method.md 5): the doubling is judged by the probe's
+                    # energy, and a change below the tolerance keeps the narrower domain
+                    change = abs(e_el - previous[0]) / max(abs(previous[0]), 1e-300)
+                    if change <= tolerance:
+                        self.resolution, factor = previous[1], previous[2]
+                        self.bases.clear()
+                        self.bases[previous[3]] = previous[4]
+                        edge = change
+                        break
+                grid2 = self.grid.coarsened().coarsened()
+                previous = (e_el, self.resolution, factor, (grid2.n, grid2.m, float(probe)), b)
             else:
                 edge = self.fields(math.pi / 2, math.pi / 2).edge_amplitude
             if edge < tolerance:
