@@ -603,3 +603,24 @@ def test_curve_minimum_is_the_root_of_a_finer_derivative(prop, g_pa, start):
     # and from a start on the minimum's lattice spacing: the same point
     again = _minimise_on_curve(problem, b, t_star + 3e-4, False)
     assert abs(again[0] - t_star) <= bound + again[2] + 1e-11
+
+
+def test_the_modulus_domain_rule_keeps_a_domain_whose_doubling_leaves_the_energy(monkeypatch):
+    """70 % of 2 kPa (arctan, L = 20 um), tolerance 1e-3: the full modulus model's seam
+    offset (falling like 1/X) made the edge test double the domain twice (4096 points); the
+    probe's energy changes by 5e-5 of itself per doubling, so the rule's domain is kept (1024
+    points).  Oracle: the equilibrium on the four times wider domain, and the converged
+    2.590149 deg (tolerance 1e-4 on 8 x the domain): both within the kept solve's estimate
+    (measured 2.591001 +- 5.8e-3 against 2.590969 +- 3.5e-3)."""
+    from softdrop_cli.physics import statics
+
+    sc = StaticScene(H, 2000.0, 0.04, 1.0, AREA, GAMMA,
+                     Gradient("shear_modulus", 1400.0, 20e-6, "arctan"))
+    kept = solve_equilibrium(sc, tolerance=1e-3)
+    monkeypatch.setattr(statics, "DOMAIN_BY_ENERGY", False)
+    wide = solve_equilibrium(sc, tolerance=1e-3)
+    assert kept.status == wide.status == "ok"
+    assert kept.grid_points * 4 == wide.grid_points
+    est = kept.error_estimate["delta_theta_rad"]
+    assert abs(kept.delta_theta_rad - wide.delta_theta_rad) <= est
+    assert abs(kept.delta_theta_rad - math.radians(2.590149)) <= est
