@@ -30,8 +30,8 @@ from .full_modulus import (MODULUS_COARSENING, elastic_energy_modulus,
                            elastic_energy_modulus_many, full_modulus_correction,
                            full_modulus_corrections)
 from .full_tension import (elastic_energy_local, elastic_energy_local_many,
-                           elastic_energy_local_matrix, seam_energy_weight, seam_taper, seam_tapered_profile,
-                           solve_full_tension, solve_full_tension_many)
+                           elastic_energy_local_matrix, seam_energy_weight, seam_taper,
+                           seam_tapered_profile, solve_full_tension, solve_full_tension_many)
 from .loads import ContactLoads, line_phases
 from .perturbation import graded_tension_loads
 from .profile_kinks import ProfileKinks
