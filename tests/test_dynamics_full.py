@@ -158,6 +158,13 @@ def test_velocity_first_order_carries_its_measured_model_error():
     model = first.model_error_estimate["velocity_m_s"]
     assert gap <= model <= gap + 2 * full.error_estimate["velocity_m_s"] + 1e-12
     assert first.error_estimate["velocity_m_s"] >= model
+    # the resting values too (measured: Delta theta 0.0501 deg off, model 0.0504 deg; the
+    # driving force 8.80e-6 N/m off, model 8.82e-6), replacing the a-priori bound in the
+    # estimate (there 0.134 rad and 1.8e-4 N/m)
+    for key in ("delta_theta_rad", "driving_force_N_m"):
+        off = abs(getattr(first, key) - getattr(full, key))
+        assert off <= first.model_error_estimate[key] <= off + 2 * full.error_estimate[key]
+        assert first.error_estimate[key] >= first.model_error_estimate[key]
     # the a-priori bound (no full solve) is above the measured distance too
     bound = droplet_velocity(se_scene(0.2), relaxation_time_s=0.03, exponent=N,
                              tolerance=1e-4, gradient_model="first_order", model_error=False,

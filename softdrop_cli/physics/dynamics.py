@@ -42,7 +42,7 @@ from .params import StaticScene
 from .state import Grid, Rheology
 from .statics import (MODEL_BOUND, StaticState, _discretisation_estimate, _Problem,
                       angles_error, driving_force, relative_variation, resolve_gradient_model,
-                      solve_equilibrium)
+                      solve_equilibrium, state_model_force_error)
 
 DISSIPATION_FACTOR = {"full": 2.0, "paper": 1.0}
 SPEED_RANGE_M_S = (1e-12, 1e-2)          # 1e-6 .. 1e4 um/s
@@ -253,13 +253,42 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
             model[key] = abs(mine - other) if math.isfinite(other) else math.nan
         else:
             model[key] = _model_bound(used, rel, exponent, mine)
-    if used != "first_order":        # no expansion: no modelling error in any of its values
-        model.update({k: 0.0 for k in res.error_estimate if k not in model})
     if reference is not None and reference.status != res.status:
         res.message += f"; the full model gives {reference.status}: {reference.message}"
-    res.model_error_estimate = model
     res.error_estimate = {k: v + model.get(k, 0.0) for k, v in res.error_estimate.items()}
+    if used != "first_order":        # no expansion: no modelling error in any of its values
+        model.update({k: 0.0 for k in res.error_estimate if k not in model})
+    else:
+        model.update(_resting_model_errors(res, reference))
+    res.model_error_estimate = model
     return res
+
+
+def _resting_model_errors(res: VelocityResult, reference: VelocityResult | None) -> dict:
+    """A first-order velocity's modelling errors of its resting values, Delta theta and the
+    driving force (in ``res.error_estimate`` already: the resting state's a-priori bound,
+    ``statics.MODEL_BOUND`` and ``statics.state_model_force_error``).  With a full-model
+    ``reference`` of the same scene: |first - full| plus the reference's own error, which
+    replaces the bound inside ``res.error_estimate`` (in place)."""
+    st = res.static
+    if st is None or st.status != "ok":
+        return {}
+    prior = {"delta_theta_rad": float(st.model_error_estimate.get("delta_theta_rad", 0.0)),
+             "driving_force_N_m": state_model_force_error(st, res.driving_force_N_m)}
+    out = {}
+    for key, bound in prior.items():
+        if key not in res.error_estimate or not math.isfinite(res.error_estimate[key]):
+            continue
+        mine = getattr(res, key)
+        other = getattr(reference, key) if reference is not None else math.nan
+        if (reference is not None and reference.static is not None
+                and reference.static.status == "ok" and math.isfinite(other)):
+            measured = abs(mine - other) + reference.error_estimate.get(key, 0.0)
+            res.error_estimate[key] += measured - bound
+            out[key] = measured
+        else:
+            out[key] = bound
+    return out
 
 
 def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, exponent: float,
