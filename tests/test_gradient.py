@@ -94,6 +94,34 @@ def test_threshold_reaches_the_target_and_reports_units():
     assert all(d < math.radians(1.8) for d in below)
 
 
+def test_the_threshold_bracket_at_a_looser_tolerance_finds_the_same_amplitude(monkeypatch):
+    """The full model's bracket is found at 100 x the tolerance where an equilibrium's side
+    of the threshold is certain there (|Delta theta| - 1.8 deg above twice its estimate):
+    only the regula falsi runs at the requested tolerance.  Oracle: the search with every
+    equilibrium at the requested tolerance; the two amplitudes agree within their estimates,
+    and the bracket's equilibria did run at 1e-4.  (Measured on a soft stiffness layer, 63 %
+    of 295 Pa at tolerance 1e-6: 97 s instead of 149 s, the amplitudes 8e-9 Pa apart against
+    an estimate of 6.3e-6 Pa.)"""
+    from softdrop_cli.physics import asymmetry, statics
+
+    tolerances = []
+    solve = statics.solve_equilibrium
+
+    def spy(scene, **kw):
+        tolerances.append(kw["tolerance"])
+        return solve(scene, **kw)
+
+    monkeypatch.setattr(asymmetry, "solve_equilibrium", spy)
+    two = threshold_gradient(SCENE, 1.8, tolerance=TOL)
+    assert TOL * asymmetry.MARCHING_FACTOR in tolerances and TOL in tolerances
+    monkeypatch.setattr(asymmetry, "MARCHING_FACTOR", 1.0)
+    one = threshold_gradient(SCENE, 1.8, tolerance=TOL)
+    assert two.status == one.status == "ok"
+    assert abs(two.threshold_amplitude - one.threshold_amplitude) <= (
+        two.error_estimate["threshold_amplitude"] + one.error_estimate["threshold_amplitude"])
+    assert "not monotone" not in two.message
+
+
 def test_no_threshold_in_range_is_a_status_not_a_nan():
     """A gradient spread over L = 50 mm >> R varies by 4e-4 of a across the droplet: even
     |a| -> mean stays below 1.8 deg."""

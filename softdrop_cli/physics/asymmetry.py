@@ -30,6 +30,11 @@ from .statics import StaticState, solve_equilibrium
 
 SEARCH_MAX_FULL = 0.95            # threshold search: largest |a|/mean with the full model
 SEARCH_MAX_FIRST_ORDER = 1.0 - 1e-3   # ... and with the paper's expansion
+#: the threshold search's bracket at MARCHING_FACTOR x the tolerance (when that tolerance is at
+#: most MARCHING_MAX_TOLERANCE; the full models): an equilibrium there whose |Delta theta| lies
+#: more than twice its estimate from the threshold decides the side (``threshold_gradient``)
+MARCHING_FACTOR = 100.0
+MARCHING_MAX_TOLERANCE = 1e-5
 
 
 def mean_of(scene: StaticScene) -> float:
@@ -128,9 +133,14 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
     samples: list[tuple[float, StaticState]] = []
     warm: dict = {}
 
-    def dtheta(a):
+    # the bracket is found at a looser tolerance where that decides the side (the full models,
+    # tight tolerances): only the regula falsi inside it needs the requested one
+    loose = (MARCHING_FACTOR * tolerance
+             if gradient_model != "first_order" and tolerance <= MARCHING_MAX_TOLERANCE else None)
+
+    def dtheta(a, tol=tolerance):
         nonlocal warm
-        st = solve_equilibrium(with_amplitude(scene, a), tolerance=tolerance, fft_options=fft_options,
+        st = solve_equilibrium(with_amplitude(scene, a), tolerance=tol, fft_options=fft_options,
                                gradient_model=gradient_model, model_error=False, **warm)
         if st.status == "unstable":      # the functional, not the search: no equilibrium
             raise _NoEquilibrium(f"no equilibrium at a = {a:g}: {st.message}")
@@ -139,6 +149,16 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
         warm = {"initial": (st.theta_left_rad, st.theta_right_rad), "hessian": st._hessian}
         samples.append((a, st))
         return abs(st.delta_theta_rad) - target, st
+
+    def side(a):
+        """``dtheta`` for the bracket: at the looser tolerance when |Delta theta| - target is
+        more than its error estimate there (the side is certain), else at the requested one."""
+        if loose is None:
+            return dtheta(a)
+        f, st = dtheta(a, loose)
+        if abs(f) > 2.0 * st.error_estimate.get("delta_theta_rad", math.inf):
+            return f, st
+        return dtheta(a)
 
     def result(status, message, a=nan, st=None, a_err=nan, model=None):
         dth = st.delta_theta_rad if st else nan
@@ -159,14 +179,14 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
 
     try:
         a_lo = 0.01 * mean
-        f_lo, st_lo = dtheta(a_lo)
+        f_lo, st_lo = side(a_lo)
         if f_lo >= 0:        # already above threshold at 1 %: bisect down towards 0
             a_hi, f_hi, st_hi = a_lo, f_lo, st_lo
             a_lo, f_lo = 0.0, -target
         else:
             slope = (f_lo + target) / a_lo                   # |Delta theta| per unit a
             guess = min(target / slope if slope > 0 else a_max, a_max)
-            f_g, st_g = dtheta(guess)
+            f_g, st_g = side(guess)
             looked_between = False
             while f_g < 0:                                   # not yet: march up (secant, capped)
                 a_prev, f_prev = a_lo, f_lo
@@ -178,7 +198,7 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                     # saying there is no threshold
                     looked_between = True
                     mid = 0.5 * (a_prev + a_max)
-                    f_m, st_m = dtheta(mid)
+                    f_m, st_m = side(mid)
                     if f_m >= 0:                              # a bracket below the jump
                         a_lo, f_lo = a_prev, f_prev
                         guess, f_g, st_g = mid, f_m, st_m
@@ -194,7 +214,7 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
                 slope = (f_g + target) / guess
                 step = -f_g / slope if slope > 0 else guess
                 guess = min(guess + 1.2 * step + 1e-3 * mean, 2.0 * guess, a_max)
-                f_g, st_g = dtheta(guess)
+                f_g, st_g = side(guess)
                 if len(samples) >= max_solves:
                     return result("failed", f"no bracket after {max_solves} equilibria")
             a_hi, f_hi, st_hi = guess, f_g, st_g
@@ -227,7 +247,10 @@ def threshold_gradient(scene: StaticScene, threshold_deg: float = 1.8, *, tolera
         slope = (f_hi - f_lo) / (a_hi - a_lo) if a_hi > a_lo else nan
         err_dth = st_star.error_estimate.get("delta_theta_rad", nan)
         a_err = (abs(f_star) + err_dth) / abs(slope) if slope else nan
-        monotone = all(abs(s1.delta_theta_rad) <= abs(s2.delta_theta_rad) + s2.error_estimate.get("delta_theta_rad", 0)
+        # (the bracket's samples may be at the looser tolerance: both estimates count)
+        monotone = all(abs(s1.delta_theta_rad) <= abs(s2.delta_theta_rad)
+                       + s1.error_estimate.get("delta_theta_rad", 0)
+                       + s2.error_estimate.get("delta_theta_rad", 0)
                        for (a1, s1), (a2, s2) in zip(sorted(samples, key=lambda p: p[0]),
                                                      sorted(samples, key=lambda p: p[0])[1:]))
         msg = f"|Delta theta| = {threshold_deg:g} deg at a = {a_star:.6g} after {len(samples)} equilibria"
