@@ -244,20 +244,26 @@ def polarised(energy_of, items, many=None, add=None, blocks=None):
 def stacked_parts(parts: list[SingularParts]) -> SingularParts:
     """Several kink sets as one with array-valued coefficients (shape (len, 1)), so that their
     spectra broadcast to (len, ns): the tails of many energies in one vectorised pass."""
-    p0 = parts[0]
+    return mixed_parts(parts, np.eye(len(parts)))
 
-    def col(values):
-        return np.array(values, dtype=float)[:, None]
+
+def mixed_parts(parts: list[SingularParts], mix) -> SingularParts:
+    """The kink sets sum_j mix[r, j] parts_j, r = 0..rows-1, as one ``SingularParts`` with
+    array-valued coefficients (shape (rows, 1)); ``stacked_parts`` is mix = identity (exact:
+    the products with 0 and 1 add nothing)."""
+    mix = np.asarray(mix, dtype=float)
+    p0 = parts[0]
 
     def lines(attr, i):
         ks = [getattr(p, attr)[i] for p in parts]
-        return LineKink(ks[0].x0, col([k.jump for k in ks]), col([k.log for k in ks]),
-                        col([k.c4 for k in ks]))
+        coef = mix @ np.array([[k.jump, k.log, k.c4] for k in ks], dtype=float)   # (rows, 3)
+        return LineKink(ks[0].x0, coef[:, 0:1], coef[:, 1:2], coef[:, 2:3])
 
+    box = mix @ np.array([[p.box0, p.box1] for p in parts], dtype=float)
     return SingularParts(p0.p_normal, p0.p_tangential,
                          (lines("w_lines", 0), lines("w_lines", 1)),
                          (lines("u_lines", 0), lines("u_lines", 1)), p0.half_width,
-                         col([p.box0 for p in parts]), col([p.box1 for p in parts]))
+                         box[:, 0:1], box[:, 1:2])
 
 
 def build_basis(nd, graded, half_width: float, settings: BasisSettings, fft_factory,

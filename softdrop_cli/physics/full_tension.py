@@ -448,6 +448,14 @@ def elastic_energy_local(ds, s, u_hat, w_hat, parts: SingularParts, n_modes: int
     return float(elastic_energy_local_many(ds, s, [u_hat], [w_hat], [parts], n_modes)[0])
 
 
+def _surface_tractions(s, u_hat, w_hat):
+    """The bare layer's surface tractions K(s) v^ of the displacement spectra (u^, w^) at
+    s > 0 (K = C^-1, ``layer.surface_compliance``); u^, w^ may carry leading axes."""
+    c_tt, c_tn, c_nn = layer.surface_compliance(s)
+    det = c_tt * c_nn + c_tn * c_tn
+    return (c_nn * u_hat - c_tn * w_hat) / det, (c_tn * u_hat + c_tt * w_hat) / det
+
+
 def elastic_energy_local_matrix(ds, s, u_hats, w_hats, parts_list, n_modes: int):
     """The quadratic form of ``elastic_energy_local`` over k fields: Q (k x k) with
     E_el(sum_j c_j v_j) = c^T Q c.  The kept modes' sum is bilinear: all pairs in one
@@ -455,15 +463,13 @@ def elastic_energy_local_matrix(ds, s, u_hats, w_hats, parts_list, n_modes: int)
     polarisation over the k + k(k-1)/2 sums of kink sets in one vectorised pass.  Equal to
     ``basis.polarised`` of ``elastic_energy_local_many`` to round-off (tests/test_full_model.py),
     without its 15 spectra sums and bodies."""
+    from .basis import mixed_parts
     from .stiffness import _tail
 
     s = s[:n_modes]
-    c_tt, c_tn, c_nn = layer.surface_compliance(s[1:])
-    det = c_tt * c_nn + c_tn * c_tn
     u = np.array([np.asarray(v)[:n_modes] for v in u_hats])
     w = np.array([np.asarray(v)[:n_modes] for v in w_hats])
-    tu = (c_nn * u[:, 1:] - c_tn * w[:, 1:]) / det
-    tw = (c_tn * u[:, 1:] + c_tt * w[:, 1:]) / det
+    tu, tw = _surface_tractions(s[1:], u[:, 1:], w[:, 1:])
     body = np.real(np.conj(u[:, 1:]) @ tu.T + np.conj(w[:, 1:]) @ tw.T)
     body += 0.5 * np.real(np.outer(np.conj(u[:, 0]), u[:, 0]))
     body *= ds / (2.0 * np.pi)
@@ -474,7 +480,7 @@ def elastic_energy_local_matrix(ds, s, u_hats, w_hats, parts_list, n_modes: int)
     mix[np.arange(k), np.arange(k)] = 1.0
     for row, (i, j) in enumerate(pairs, start=k):
         mix[row, i] = mix[row, j] = 1.0
-    stacked = _mixed_parts(parts_list, mix)
+    stacked = mixed_parts(parts_list, mix)
 
     def pair(sv):
         return [(x0, (ul, wl), (sv * ul, sv * wl)) for x0, ul, wl in _kink_lines(stacked, sv)]
@@ -487,38 +493,16 @@ def elastic_energy_local_matrix(ds, s, u_hats, w_hats, parts_list, n_modes: int)
     return body + tails
 
 
-def _mixed_parts(parts_list, mix) -> SingularParts:
-    """The kink sets sum_j mix[r, j] parts_j, r = 0..rows-1, as one ``SingularParts`` with
-    array-valued coefficients (shape (rows, 1)), as ``basis.stacked_parts``."""
-    from .surface import LineKink
-
-    p0 = parts_list[0]
-
-    def lines(attr, i):
-        ks = [getattr(p, attr)[i] for p in parts_list]
-        coef = mix @ np.array([[kk.jump, kk.log, kk.c4] for kk in ks])      # (rows, 3)
-        return LineKink(ks[0].x0, coef[:, 0:1], coef[:, 1:2], coef[:, 2:3])
-
-    box = mix @ np.array([[p.box0, p.box1] for p in parts_list])
-    return SingularParts(p0.p_normal, p0.p_tangential,
-                         (lines("w_lines", 0), lines("w_lines", 1)),
-                         (lines("u_lines", 0), lines("u_lines", 1)), p0.half_width,
-                         box[:, 0:1], box[:, 1:2])
-
-
 def elastic_energy_local_many(ds, s, u_hats, w_hats, parts_list, n_modes: int):
     """``elastic_energy_local`` of several fields at once (one vectorised tail)."""
     from .basis import stacked_parts
     from .stiffness import _tail
 
     s = s[:n_modes]
-    c_tt, c_tn, c_nn = layer.surface_compliance(s[1:])
-    det = c_tt * c_nn + c_tn * c_tn
     bodies = []
     for u_hat, w_hat in zip(u_hats, w_hats):
         u_hat, w_hat = u_hat[:n_modes], w_hat[:n_modes]
-        tu = (c_nn * u_hat[1:] - c_tn * w_hat[1:]) / det
-        tw = (c_tn * u_hat[1:] + c_tt * w_hat[1:]) / det
+        tu, tw = _surface_tractions(s[1:], u_hat[1:], w_hat[1:])
         dens = np.real(np.conj(u_hat[1:]) * tu + np.conj(w_hat[1:]) * tw) / (2.0 * np.pi)
         bodies.append(ds * (0.5 * abs(u_hat[0]) ** 2 / (2.0 * np.pi) + np.sum(dens)))
     stacked = stacked_parts(parts_list)

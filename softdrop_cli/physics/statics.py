@@ -263,7 +263,6 @@ class _Problem:
                   else math.inf)
         sig_fine, sig_decay, _ = self.substrate.tension_range(nd, r90)
         far_power = self.substrate.far_field_power
-
         def rule(tol):
             return choose_resolution(sig_fine, self.nd.k2 * sig_fine, r90, tol,
                                      domain_factor=factor, profile_length=length,
@@ -311,13 +310,10 @@ class _Problem:
                     # energy, and a change below the tolerance keeps the narrower domain
                     change = abs(e_el - previous[0]) / max(abs(previous[0]), 1e-300)
                     if change <= tolerance:
-                        self.resolution, factor = previous[1], previous[2]
-                        self.bases.clear()
-                        self.bases[previous[3]] = previous[4]
+                        _, self.resolution, factor, self.bases = previous
                         edge = change
                         break
-                grid2 = self.grid.coarsened().coarsened()
-                previous = (e_el, self.resolution, factor, (grid2.n, grid2.m, float(probe)), b)
+                previous = (e_el, self.resolution, factor, OrderedDict(self.bases))
             else:
                 edge = self.fields(math.pi / 2, math.pi / 2).edge_amplitude
             if edge < tolerance:
