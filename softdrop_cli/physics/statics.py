@@ -49,7 +49,7 @@ from ..numerics.krylov import single_blas_thread
 from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
 from ..numerics.resolution import choose_resolution, richardson_error, smallest_scale_name
-from scipy.optimize import brentq
+from ..numerics.roots import bracketed_root
 
 from .geometry import droplet_arc
 from .loads import ContactLoads
@@ -752,7 +752,7 @@ def _model_minimum(nd: Nondim, pts, window=None):
         return dl + extra
 
     big_lo, big_hi = (2.0 * angles_at(r, 0.0, nd.area)[0] for r in (lo, hi))
-    big = brentq(slope_at, big_hi, big_lo, xtol=1e-15 * big_lo, rtol=1e-15, maxiter=200)
+    big = bracketed_root(slope_at, big_hi, big_lo, xtol=1e-15 * big_lo, rtol=1e-15, maxiter=200)
     return float(min(max(_liquid_at(nd, big)[0], lo), hi))
 
 

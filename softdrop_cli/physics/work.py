@@ -33,6 +33,8 @@ import math
 import numpy as np
 from scipy import special
 
+from ..numerics.roots import bracketed_root
+
 from .energy import split_trapezoid
 from .loads import ContactLoads
 from .functionals import energy_functional
@@ -162,8 +164,6 @@ def deformed_liquid_arc(x, u, w, line_nodes, area: float, u_x=None,
     liquid energy the free energy's -W stands for to first order in the displacement
     (docs/model.md 7.1).  Raises ValueError when no such arc exists.
     """
-    from scipy.optimize import brentq
-
     jl, jr = line_nodes
     xl, xr = x[jl] + u[jl], x[jr] + u[jr]
     zl, zr = float(w[jl]), float(w[jr])
@@ -183,7 +183,7 @@ def deformed_liquid_arc(x, u, w, line_nodes, area: float, u_x=None,
     def f(th):
         return (th - math.sin(th)) / (8.0 * math.sin(0.5 * th) ** 2) - target
 
-    th = brentq(f, 1e-8, 2.0 * math.pi - 1e-8, xtol=1e-15, rtol=1e-15, maxiter=200)
+    th = bracketed_root(f, 1e-8, 2.0 * math.pi - 1e-8, xtol=1e-15, rtol=1e-15, maxiter=200)
     return chord * th / (2.0 * math.sin(0.5 * th)), float(below)
 
 
