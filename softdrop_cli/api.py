@@ -186,9 +186,10 @@ def equilibrium(scene: Scene, *, numerics: Numerics | None = None,
     if start is not None:
         kwargs.update(initial=(start.raw.theta_left_rad, start.raw.theta_right_rad),
                       hessian=getattr(start.raw, "_hessian", None))
+    statics = _statics()          # loaded before the clock starts, as in the other calls
     t0 = time.perf_counter()
     with _collecting() as found:
-        state = _statics().solve_equilibrium(static, **kwargs)
+        state = statics.solve_equilibrium(static, **kwargs)
     return StateRecord(state, scene, "equilibrium", time.perf_counter() - t0, found)
 
 
@@ -214,9 +215,10 @@ def evaluate(scene: Scene, theta_left_deg: float, theta_right_deg: float, *,
     angles = (math.radians(config.validate_angle_deg(theta_left_deg, "theta_left_deg")),
               math.radians(config.validate_angle_deg(theta_right_deg, "theta_right_deg")))
     static = scene.static_scene()
+    statics = _statics()
     t0 = time.perf_counter()
     with _collecting() as found:
-        state = _statics().evaluate_state(static, *angles, **scene.numerics.solver_options())
+        state = statics.evaluate_state(static, *angles, **scene.numerics.solver_options())
     return StateRecord(state, scene, "evaluate", time.perf_counter() - t0, found)
 
 

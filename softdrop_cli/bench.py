@@ -396,6 +396,33 @@ def _cold_equilibrium(scene, repeats: int = 1, **kw):
     return st, best
 
 
+#: the first call of a new process, after its imports, as ``softdrop scene FILE --json``
+#: makes it (its wall_time_s); printed in seconds
+_UNIFORM_FRESH = """
+import softdrop_cli as sd, softdrop_cli.physics.statics
+print(sd.equilibrium(sd.paper_scene(tolerance=1e-6)).wall_time_s)
+"""
+_PAPER_FRESH = """
+import math, time, scipy.optimize
+from softdrop_cli.bench import paper_procedure_equilibrium
+from softdrop_cli.physics.params import StaticScene
+scene = StaticScene(50e-6, 1000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064)
+t0 = time.perf_counter()
+paper_procedure_equilibrium(scene)
+print(time.perf_counter() - t0)
+"""
+
+
+def _first_call_in_new_process(code: str) -> float:
+    """Run ``code`` in a new interpreter (this one's) and return the float it prints last."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    return float(out.stdout.split()[-1])
+
+
 @register("models")
 def bench_models(*, quick: bool = False) -> list[Row]:
     """The full model's cost: against the paper's procedure and against a uniform layer.
@@ -404,7 +431,9 @@ def bench_models(*, quick: bool = False) -> list[Row]:
     ``paper_procedure_equilibrium``) on the uniform paper scene; 'uniform 1e-6' our uniform
     equilibrium at tolerance 1e-6, everything a call costs (plans rebuilt); 'time x' is the
     paper procedure's time over ours (target >= 40); each the best of three calls (one with
-    ``quick``).  'surface energy 60 %': the full model at
+    ``quick``); the rows 'new process' time the first call of a new interpreter after its
+    imports, as ``softdrop scene FILE --json`` reports it (its ``wall_time_s``), the paper's
+    procedure likewise.  'surface energy 60 %': the full model at
     60 % of 40 mN/m on 1 kPa, tolerance 1e-6 (Delta theta to ~1e-5 deg), 'time x' over the
     uniform equilibrium at the same tolerance (target <= 3).  Errors against tolerance-1e-8
     (uniform: 1e-10) references; est = the solver's own estimate.
@@ -430,6 +459,14 @@ def bench_models(*, quick: bool = False) -> list[Row]:
                  "err_deg": abs(math.degrees(ours.theta_left_rad - ref_u.theta_left_rad)),
                  "est_deg": math.degrees(ours.error_estimate["theta_left_rad"]),
                  "time x": t_paper / t_ours})
+    # as a user calls it: the first call of a new process, its modules imported (both sides)
+    t_paper_fresh = min(_first_call_in_new_process(_PAPER_FRESH) for _ in range(repeats))
+    t_fresh = min(_first_call_in_new_process(_UNIFORM_FRESH) for _ in range(repeats))
+    rows.append({"what": "paper procedure, new process", "time_s": t_paper_fresh,
+                 "evaluations": nfev, "err_deg": "", "est_deg": "", "time x": 1.0})
+    rows.append({"what": "uniform 1e-6, new process", "time_s": t_fresh,
+                 "evaluations": ours.n_evaluations, "err_deg": "", "est_deg": "",
+                 "time x": t_paper_fresh / t_fresh})
     graded = dataclasses.replace(uniform, gradient=Gradient("surface_energy", 0.024, 50e-6))
     ref_g, _ = _cold_equilibrium(graded, tolerance=1e-8, gradient_model="full")
     full, t_full = _cold_equilibrium(graded, repeats, tolerance=1e-6, gradient_model="full")
