@@ -402,6 +402,12 @@ _UNIFORM_FRESH = """
 import softdrop_cli as sd, softdrop_cli.physics.statics
 print(sd.equilibrium(sd.paper_scene(tolerance=1e-6)).wall_time_s)
 """
+_GRADED_FRESH = """
+import softdrop_cli as sd, softdrop_cli.physics.statics
+scene = sd.paper_scene(tolerance=1e-6, gradient_model="full",
+                       gradient=sd.Gradient("surface_energy", relative_variation=0.6))
+print(sd.equilibrium(scene).wall_time_s)
+"""
 _PAPER_FRESH = """
 import math, time, scipy.optimize
 from softdrop_cli.bench import paper_procedure_equilibrium
@@ -435,7 +441,9 @@ def bench_models(*, quick: bool = False) -> list[Row]:
     imports, as ``softdrop scene FILE --json`` reports it (its ``wall_time_s``), the paper's
     procedure likewise.  'surface energy 60 %': the full model at
     60 % of 40 mN/m on 1 kPa, tolerance 1e-6 (Delta theta to ~1e-5 deg), 'time x' over the
-    uniform equilibrium at the same tolerance (target <= 3).  Errors against tolerance-1e-8
+    uniform equilibrium at the same tolerance (target <= 3; its 'new process' row over the
+    uniform one's: there the first call's fixed costs, ~0.1 s, dilute the ratio, so the warm
+    row is the one that measures the model).  Errors against tolerance-1e-8
     (uniform: 1e-10) references; est = the solver's own estimate.
     """
     import math
@@ -475,6 +483,10 @@ def bench_models(*, quick: bool = False) -> list[Row]:
                  "err_deg": abs(math.degrees(full.delta_theta_rad - ref_g.delta_theta_rad)),
                  "est_deg": math.degrees(full.error_estimate["delta_theta_rad"]),
                  "time x": t_full / t_ours})
+    t_graded_fresh = min(_first_call_in_new_process(_GRADED_FRESH) for _ in range(repeats))
+    rows.append({"what": "surface energy 60 % full 1e-6, new process", "time_s": t_graded_fresh,
+                 "evaluations": full.n_evaluations, "err_deg": "", "est_deg": "",
+                 "time x": t_graded_fresh / t_fresh})
     rows += _stiffness_against_fe(quick)
     return rows
 
