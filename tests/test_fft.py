@@ -254,6 +254,34 @@ def test_fallback_to_scipy_when_pyfftw_missing(monkeypatch, rng):
     assert backend_info()["pyfftw_version"] is None
 
 
+_SKIP_CHECK = """
+import sys, numpy as np
+{before}
+from softdrop_cli.numerics.fft import RealFFT, _get_pyfftw
+assert _get_pyfftw() is not None
+print(sorted(m for m in ("dask.array.fft", "scipy.fftpack") if m in sys.modules))
+x = np.random.default_rng(1).standard_normal(96)
+assert np.allclose(RealFFT(96).forward(x), np.fft.rfft(x), rtol=0, atol=1e-12)
+import scipy.fftpack, dask.array.fft                 # both still import normally after it
+assert np.allclose(scipy.fftpack.fft(x), np.fft.fft(x), rtol=0, atol=1e-12)
+print("ok")
+"""
+
+
+@pytest.mark.parametrize("before, loaded", [("", "[]"),
+                                            ("import scipy.fftpack", "['scipy.fftpack']")])
+def test_pyfftw_import_skips_unused_interfaces(before, loaded):
+    """pyFFTW is imported without the dask and scipy.fftpack interfaces it would load (0.6 s
+    and 35 ms of a process; ``fft._import_pyfftw_core``), in a new interpreter; a module the
+    process had imported already stays, and both import normally afterwards."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _SKIP_CHECK.format(before=before)],
+                         capture_output=True, text=True, check=True).stdout.split("\n")
+    assert out[0] == loaded and out[1] == "ok"
+
+
 # --------------------------------------------------------------------------
 # continuous-transform convention and Parseval
 # --------------------------------------------------------------------------

@@ -116,22 +116,38 @@ def _get_pyfftw():
     return _pyfftw_module
 
 
+#: modules pyfftw's package __init__ imports for interfaces softdrop never uses, each guarded
+#: there by its own ``except ImportError`` (``_import_pyfftw_core``)
+_PYFFTW_SKIPPED = ("dask.array.fft", "scipy.fftpack")
+
+
 def _import_pyfftw_core():
-    """``import pyfftw`` without its optional dask interface.
+    """``import pyfftw`` without its optional dask and scipy.fftpack interfaces.
 
     pyfftw's package __init__ imports ``pyfftw.interfaces``, which imports ``dask.array.fft``
-    whenever dask is installed (it is, with distributed): 0.6 s of every process start spent on
-    modules softdrop never uses (measured: a cold equilibrium 1.06 s, of which 0.61 s that
-    import).  Marking ``dask.array.fft`` as absent for the duration of the import makes pyfftw
-    skip that interface (its own ``except ImportError``); nothing else changes, and a dask that
-    was already imported is left alone.
+    whenever dask is installed (it is, with distributed) and ``scipy.fftpack`` (which imports
+    ``scipy.fft``): modules softdrop never uses, imported in every process that solves
+    (measured: dask's 0.61 s of a 1.06 s cold equilibrium; scipy.fftpack's 35 ms of pyfftw's
+    48 ms once scipy.special is loaded, against a uniform equilibrium of 0.04-0.06 s).  Marking
+    them absent for the duration of the import makes pyfftw skip those interfaces (its own
+    ``except ImportError``); nothing else changes, a module that was already imported is left
+    alone, and both import normally afterwards (the scipy backend imports ``scipy.fft`` itself).
     """
     import sys
 
-    if "pyfftw" in sys.modules or "dask.array.fft" in sys.modules:
+    if "pyfftw" in sys.modules:
         import pyfftw  # noqa: PLC0415
 
         return pyfftw
+    blocked = [name for name in _PYFFTW_SKIPPED if name not in sys.modules]
+    for name in blocked:
+        sys.modules[name] = None                  # import of it raises ImportError
+    try:
+        import pyfftw  # noqa: PLC0415
+    finally:
+        for name in blocked:
+            del sys.modules[name]
+    return pyfftw
     sys.modules["dask.array.fft"] = None          # import of it raises ImportError
     try:
         import pyfftw  # noqa: PLC0415
