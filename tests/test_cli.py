@@ -117,6 +117,29 @@ def fake(monkeypatch):
     return statics
 
 
+@pytest.mark.parametrize("call", ["equilibrium", "evaluate"])
+def test_wall_time_counts_the_solve_not_the_solvers_import(monkeypatch, call):
+    """``wall_time_s`` starts once the solver module is loaded (a fake clock: loading it takes
+    100 ticks, the solve 3), as threshold, asymmetry and velocity time themselves."""
+    clock = {"t": 0.0}
+    statics = FakeStatics()
+
+    def load():
+        clock["t"] += 100.0          # the import
+        return statics
+
+    def solve(*args, **kwargs):
+        clock["t"] += 3.0
+        return statics.state
+
+    statics.solve_equilibrium = statics.evaluate_state = solve
+    monkeypatch.setattr(api, "_statics", load)
+    monkeypatch.setattr(api.time, "perf_counter", lambda: clock["t"])
+    scene = api.load_scene(DEFAULT)
+    rec = api.equilibrium(scene) if call == "equilibrium" else api.evaluate(scene, 80.0, 90.0)
+    assert rec.wall_time_s == 3.0
+
+
 # --------------------------------------------------------------------------- validate
 
 
