@@ -203,6 +203,7 @@ class _Nd:
     length: float       # L / h
     profile: str
     conservative: bool = False   # True: d_x(Upsilon d_x w) instead of the paper's Upsilon w_xx
+    shift: float = 0.0           # the droplet moved by X relative to the gradient: g(x + X)
 
     @classmethod
     def of(cls, scene: StaticScene) -> "_Nd":
@@ -225,19 +226,21 @@ class _Nd:
         """G(x) / G_mean."""
         if self.prop != "shear_modulus":
             return np.ones_like(x)
-        return 1.0 + self.amp * _profile(self.profile, x, self.length)[0]
+        return 1.0 + self.amp * _profile(self.profile, x + self.shift, self.length)[0]
 
     def tension(self, x):
         """(Upsilon(x), Upsilon'(x)) in units of G h (per h for the derivative)."""
         if self.prop != "surface_energy":
             return np.full_like(x, self.sigma), np.zeros_like(x)
-        g, gp = _profile(self.profile, x, self.length)
+        g, gp = _profile(self.profile, x + self.shift, self.length)
         return self.sigma + self.amp * g, self.amp * gp
 
     def corners(self, half_width: float) -> tuple:
         """|x| of the profile's slope jumps inside the domain (a linear ramp's L), else ()."""
         if self.prop == "none" or self.profile != "linear" or not 0.0 < self.length < half_width:
             return ()
+        if self.shift != 0.0:
+            raise ValueError("a shifted linear ramp's corners are not symmetric: not supported")
         return (self.length,)
 
     @property
@@ -626,10 +629,10 @@ class FeModel:
     """
 
     def __init__(self, scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),
-                 r_ref: float | None = None, conservative: bool = False):
+                 r_ref: float | None = None, conservative: bool = False, shift_m: float = 0.0):
         self.scene, self.level, self.spec = scene, level, spec
-        self.nd = replace(_Nd.of(scene), conservative=conservative)
         h = scene.thickness_m
+        self.nd = replace(_Nd.of(scene), conservative=conservative, shift=shift_m / h)
         self.r_ref = (r_ref / h if r_ref is not None
                       else _arc(math.pi / 2, math.pi / 2, self.nd.area)[2])
         self.half_width = self.r_ref + (spec.domain_c if spec.domain_c is not None
@@ -793,6 +796,20 @@ def fe_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float,
     st = model.state(theta_left_rad, theta_right_rad)
     st.wall_time_s = time.perf_counter() - t0
     return st
+
+
+def fe_driving_force(scene: StaticScene, theta_left_rad: float, theta_right_rad: float,
+                     level: float = 1, spec: MeshSpec = MeshSpec(),
+                     shift_m: float | None = None) -> float:
+    """The force along +x on the droplet at fixed angles [N/m]: -dE_total/dX with the droplet
+    moved by X relative to the gradient (the profile evaluated at x + X), by the central
+    difference over X = +-``shift_m`` (default 1e-3 h) on one mesh (built for the state's R;
+    the profile moves, the mesh does not, so its discretisation error is smooth in X)."""
+    shift = 1e-3 * scene.thickness_m if shift_m is None else shift_m
+    r_m = _arc(theta_left_rad, theta_right_rad, scene.area_m2)[2]
+    e = [FeModel(scene, level, spec, r_ref=r_m, shift_m=sgn * shift)
+         .state(theta_left_rad, theta_right_rad).energy_total_J_m for sgn in (1.0, -1.0)]
+    return -(e[0] - e[1]) / (2.0 * shift)
 
 
 def fe_equilibrium(scene: StaticScene, level: float = 1, spec: MeshSpec = MeshSpec(),

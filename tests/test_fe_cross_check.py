@@ -19,7 +19,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 import fe_reference as fr  # noqa: E402
-from softdrop_cli.physics.statics import solve_equilibrium  # noqa: E402
+from softdrop_cli.physics.statics import driving_force, solve_equilibrium  # noqa: E402
 
 # converged FE values (fe_reference docstring, domain R + 30 h), deg: (Delta theta, error)
 FE_CONVERGED = {
@@ -168,3 +168,31 @@ def test_a_linear_ramp_against_finite_elements_with_vertices_at_its_corners():
     assert full.status == "ok", full.message
     assert abs(full.delta_theta_rad - fine.delta_theta_rad) <= (
         bar + full.error_estimate["delta_theta_rad"])
+
+
+@pytest.mark.parametrize("kind, rel, tol", [
+    ("surface_energy", 0.6, 1e-6),
+    pytest.param("stiffness", 0.5, 1e-4, marks=pytest.mark.slow),      # ~60 s
+])
+def test_driving_force_against_finite_elements(kind, rel, tol):
+    """The static driving force -dE_total/dX [N/m] at the full model's equilibrium angles (the
+    force the velocity's balance starts from, ``statics.driving_force``) against the FE's
+    central difference over X = +-1e-3 h at the same angles (``fe_reference.fe_driving_force``:
+    the profile moves, the mesh does not), levels -1, 0, 1 and Richardson's extrapolation.
+    Measured (eleventh session): 60 % of 40 mN/m, FE 1.5441049, 1.5443026, 1.5443179,
+    1.5443190e-3 at levels -1 ... 2 (order 3.7) against softdrop's 1.5443201e-3 +- 1.3e-8 N/m;
+    50 % of 5 kPa, FE 8.5470205, 8.5466210, 8.5465779e-4 (order 3.2, -> 8.546573e-4) against
+    8.5465718e-4 +- 6.5e-10 (tolerance 1e-5)."""
+    scene = fr.paper_scene(kind, rel)
+    keep: dict = {}
+    state = solve_equilibrium(scene, tolerance=tol, gradient_model="full", keep=keep)
+    assert state.status == "ok", state.message
+    force, force_err = driving_force(scene, state, tolerance=tol, problem=keep["problem"])
+    fe = [fr.fe_driving_force(scene, state.theta_left_rad, state.theta_right_rad, level)
+          for level in (-1, 0, 1)]
+    order, fe_err, fe_value = fr._richardson(fe, 2.0)
+    assert order > 2.5                        # the FE converges at its order (3.2-3.7 seen)
+    assert abs(force - fe_value) <= force_err + fe_err
+    # a check that can fail: the bars resolve the force to 1e-4 of itself (9e-6 and 2.9e-5
+    # measured; the first-order model's force is 15 % and 6 % off here: 1.3109e-3, 8.0098e-4)
+    assert force_err + fe_err < 1e-4 * abs(force)
