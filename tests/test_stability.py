@@ -113,3 +113,49 @@ def test_no_speed_without_a_resting_state():
     res = droplet_velocity(sc, relaxation_time_s=0.03, exponent=2.0 / 3.0, tolerance=1e-3)
     assert res.status == "unstable", res.message
     assert "no static equilibrium to move from" in res.message and math.isnan(res.velocity_m_s)
+
+
+def _capped_gmres(monkeypatch, module):
+    """The full model's GMRES in ``module`` stopped after one product (a Krylov solve that
+    stalls, as the modulus' does at -94 % of a linear ramp on a thick layer, below)."""
+    from softdrop_cli.numerics import krylov
+
+    def one_product(apply, b, x0=None, **kwargs):
+        kwargs["max_iter"] = 1
+        return krylov.gmres_batch(apply, b, x0, **kwargs)
+
+    monkeypatch.setattr(module, "gmres_batch", one_product)
+
+
+def test_a_stalled_krylov_solve_is_a_status_not_an_exception(monkeypatch):
+    """Equilibrium and state evaluation say "not_converged", the speed "failed", each with
+    the Krylov solver's message (it was a RuntimeError out of the API)."""
+    from softdrop_cli.physics import full_tension
+    from softdrop_cli.physics.dynamics import droplet_velocity
+
+    graded = scene(1.0, 1e3, Gradient("surface_energy", 0.024, 50e-6))
+    _capped_gmres(monkeypatch, full_tension)
+    st = solve_equilibrium(graded, tolerance=1e-3, gradient_model="full")
+    assert st.status == "not_converged"
+    assert "GMRES for the graded surface tension did not converge" in st.message
+    assert math.isnan(st.delta_theta_rad)
+    ev = evaluate_state(graded, 1.4, 1.8, tolerance=1e-3, gradient_model="full")
+    assert ev.status == "not_converged" and "GMRES" in ev.message
+    v = droplet_velocity(graded, relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-3)
+    assert v.status == "failed" and "GMRES" in v.message and math.isnan(v.velocity_m_s)
+    # the uniform layer has no Krylov solve: untouched
+    assert solve_equilibrium(scene(1.0, 1e3), tolerance=1e-3).status == "ok"
+
+
+@pytest.mark.slow          # ~60 s
+def test_a_stalling_modulus_solve_ends_with_a_clear_status():
+    """Found by a random audit (seed 2612): -94.4 % of 6.1 kPa as a linear ramp of L = 262 um
+    on h = 261 um, so that G is 0.056 of its mean over the half of the domain beyond L.  The
+    modulus' GMRES stalls near a residual of 1e-6 (7e-7 after 400 products without restarts)
+    against the 1e-7 the tolerance asks; the arctan profile of the same scene converges
+    (-0.0787 deg in 112 s at tolerance 1e-4)."""
+    sc = StaticScene(260.7e-6, 6094.0, 0.0314, 0.88, 2198e-12, 0.0453,
+                     Gradient("shear_modulus", -0.944 * 6094.0, 262.3e-6, "linear"))
+    st = solve_equilibrium(sc, tolerance=1e-3)
+    assert st.status == "not_converged"
+    assert "GMRES for the graded modulus did not converge" in st.message

@@ -20,6 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 
 
+class KrylovNotConverged(RuntimeError):
+    """A Krylov solve of a full model that stopped at ``max_iter`` products above its residual
+    target: the solvers report it as a status ("not_converged" for an equilibrium, "failed"
+    for a speed), not as an exception out of the API (``statics.solve_equilibrium``)."""
+
+
 @dataclass
 class KrylovResult:
     """Solution ``x``, matrix-vector products ``iterations``, relative residual ``residual``
@@ -209,4 +215,4 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
     return [KrylovResult(x[i], count, float(res[i]), bool(res[i] <= 10.0 * rtol)) for i in range(k)]
 
 
-__all__ = ["KrylovResult", "gmres", "gmres_batch", "single_blas_thread"]
+__all__ = ["KrylovNotConverged", "KrylovResult", "gmres", "gmres_batch", "single_blas_thread"]

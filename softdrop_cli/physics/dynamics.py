@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..numerics.krylov import KrylovNotConverged
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
 from .state import Grid, Rheology
@@ -230,13 +231,13 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
     kwargs = dict(relaxation_time_s=relaxation_time_s, exponent=exponent,
                   threshold_deg=threshold_deg, dissipation=dissipation, tolerance=tolerance,
                   fft_options=fft_options)
-    res = _velocity_model(scene, used=used, rest=rest, static=static, **kwargs)
+    res = _velocity_or_failure(scene, used=used, rest=rest, static=static, **kwargs)
     res.gradient_model_used = used
     rel = relative_variation(scene)
     reference = None
     if (used == "first_order" and gradient_model == "first_order" and model_error
             and res.status in ("moving", "pinned")):
-        reference = _velocity_model(scene, used="full", rest=None, static=None, **kwargs)
+        reference = _velocity_or_failure(scene, used="full", rest=None, static=None, **kwargs)
         res.wall_time_s = time.perf_counter() - t0
         res.n_evaluations += reference.n_evaluations
     model = {}
@@ -289,6 +290,19 @@ def _resting_model_errors(res: VelocityResult, reference: VelocityResult | None)
         else:
             out[key] = bound
     return out
+
+
+def _velocity_or_failure(scene: StaticScene, **kwargs) -> VelocityResult:
+    """``_velocity_model``, with a Krylov solve that stops short of its residual (static or
+    moving, ``krylov.KrylovNotConverged``) as status "failed" and its message."""
+    t0 = time.perf_counter()
+    try:
+        return _velocity_model(scene, **kwargs)
+    except KrylovNotConverged as exc:
+        return VelocityResult("failed", f"{exc}: the full model's Krylov solve stalls on this "
+                              "scene, no speed at this tolerance", math.nan, 0, math.nan,
+                              math.nan, math.nan, kwargs["dissipation"], {},
+                              wall_time_s=time.perf_counter() - t0)
 
 
 def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, exponent: float,

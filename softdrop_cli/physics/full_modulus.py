@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.krylov import gmres_batch
+from ..numerics.krylov import KrylovNotConverged, gmres_batch
 from ..numerics.starts import (carried_modes, coarser_family, domain_ratio, remember,
                                start_across_grids)
 from .loads import ContactLoads
@@ -229,8 +229,9 @@ def full_modulus_corrections(x, dx, s, loads_list, sigma: float, k2: float, prof
     sols = gmres_batch(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
     if not all(r.converged for r in sols):
         worst = max(r.residual for r in sols)
-        raise RuntimeError(f"GMRES for the graded modulus did not converge "
-                           f"({sols[0].iterations} iterations, residual {worst:.2e})")
+        raise KrylovNotConverged(f"GMRES for the graded modulus did not converge "
+                                 f"({sols[0].iterations} iterations, residual {worst:.2e} "
+                                 f"against {tol:.1e})")
     block = np.stack([r.x for r in sols])
     if warm is not None:
         warm.update(nodes=(nzn, nodes.delta), nl=nl, kk=kk, d=block, ds=ds)

@@ -40,7 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..numerics.krylov import gmres_batch
+from ..numerics.krylov import KrylovNotConverged, gmres_batch
 from ..numerics.starts import (carried_modes, coarser_family, domain_ratio, remember,
                                start_across_grids)
 from . import layer
@@ -395,8 +395,9 @@ def solve_full_tension_many(x, dx, s, loads_list, sigma: float, k2: float, g, g_
     out = []
     for res, (parts, pt, pn), warm, loads in zip(results, setups, warms, loads_list):
         if not res.converged:
-            raise RuntimeError(f"GMRES for the graded surface tension did not converge "
-                               f"({res.iterations} iterations, residual {res.residual:.2e})")
+            raise KrylovNotConverged(f"GMRES for the graded surface tension did not converge "
+                                     f"({res.iterations} iterations, residual "
+                                     f"{res.residual:.2e} against {tol:.1e})")
         sol = res.x
         if warm is not None:
             warm.update(size=pack.size, rem=sol, nk=nk, ds=ds)

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..numerics.fft import real_fft
-from ..numerics.krylov import single_blas_thread
+from ..numerics.krylov import KrylovNotConverged, single_blas_thread
 from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
 from ..numerics.resolution import choose_resolution, richardson_error, smallest_scale_name
@@ -1326,7 +1326,33 @@ def _with_model_error(state: StaticState, reference: StaticState | None, rel: fl
     return state
 
 
+def _krylov_failure_as_status(func):
+    """``func`` (an entry point returning a ``StaticState``) with a Krylov solve that stops
+    short of its residual (``krylov.KrylovNotConverged``) returned as status "not_converged"
+    and the solver's message, not raised out of the API.  Found by a random audit: -94.4 %
+    linear ramp of 6.1 kPa, h = 261 um, L = 262 um (G down to 0.056 of the mean over the
+    whole half of the domain beyond L), where the modulus' GMRES stalls near a residual of
+    1e-6 (7e-7 after 400 products, unrestarted too) against the 1e-7 … 1e-8 the tolerance
+    asks; the arctan profile of the same scene converges."""
+    import functools
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return func(*args, **kwargs)
+        except KrylovNotConverged as exc:
+            out = _failed(f"{exc}: the full model's Krylov solve stalls on this scene, no "
+                          "result at this tolerance")
+            out.status = "not_converged"
+            out.wall_time_s = time.perf_counter() - t0
+            return out
+
+    return wrapper
+
+
 @single_blas_thread
+@_krylov_failure_as_status
 def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
                       angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
                       fft_options: dict | None = None, max_iterations: int = 30,
@@ -1452,6 +1478,7 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
 
 
 @single_blas_thread
+@_krylov_failure_as_status
 def evaluate_state(scene: StaticScene, theta_left_rad: float, theta_right_rad: float, *,
                    tolerance: float = 1e-8, fft_options: dict | None = None,
                    gradient_model: str = "auto", model_error: bool = True) -> StaticState:

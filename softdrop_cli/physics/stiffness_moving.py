@@ -237,7 +237,7 @@ def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_fa
     right-hand side's product on the solution grid (its modes above kc are not kept).  GMRES on
     the real-packed node transforms (the map is real-linear), warm-started from ``warm``.
     """
-    from ..numerics.krylov import gmres
+    from ..numerics.krylov import KrylovNotConverged, gmres
     from .full_modulus import _Packing
     from .stiffness import SweepOperator
 
@@ -298,8 +298,9 @@ def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_fa
     x0 = warm.get("d2") if warm is not None and warm.get("d2_size") == pack.size else None
     sol = gmres(apply, rhs, x0, rtol=tol, max_iter=max_iter, restart=40)
     if not sol.converged:
-        raise RuntimeError(f"GMRES for the moving graded modulus did not converge "
-                           f"({sol.iterations} iterations, residual {sol.residual:.2e})")
+        raise KrylovNotConverged(f"GMRES for the moving graded modulus did not converge "
+                                 f"({sol.iterations} iterations, residual {sol.residual:.2e} "
+                                 f"against {tol:.1e})")
     if warm is not None:
         warm.update(d2=sol.x, d2_size=pack.size)
     dzz, dxz = pack.unpack(sol.x)
