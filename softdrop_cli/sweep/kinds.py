@@ -66,7 +66,8 @@ STATUSES: tuple[Status, ...] = (
     Status(0, "pending", "not computed (only in a file of an unfinished sweep)", False),
     Status(1, "ok", "computed", False),
     Status(2, "failed", "the point raised, its worker died twice, or the solver failed", True),
-    Status(3, "not_converged", "the solver did not converge (values of its last iterate)", True),
+    Status(3, "not_converged", "the solver did not converge (values of its last iterate, none "
+           "where a Krylov solve stalled)", True),
     Status(4, "pinned", "the droplet stays pinned (asymmetry below the motion threshold)", False),
     Status(5, "no_threshold_in_range", "no threshold gradient in the searched range", False),
     Status(6, "no_root", "release and dissipation do not balance in the speed range", False),
