@@ -159,3 +159,20 @@ def test_a_stalling_modulus_solve_ends_with_a_clear_status():
     st = solve_equilibrium(sc, tolerance=1e-3)
     assert st.status == "not_converged"
     assert "GMRES for the graded modulus did not converge" in st.message
+
+
+def test_a_graded_search_without_a_minimum_on_a_saddle_layer_is_unstable():
+    """Found by a random audit (seed 3141): -36.7 % of 63.7 mN/m (arctan, L = 10.9 um) on
+    22.9 kPa, h = 13.3 um, k^2 = 2.54.  Its uniform layer is a saddle (d2E/dDelta_theta2 =
+    -1.5e-10 J/m per rad^2 at tolerances 1e-3 ... 1e-6); the graded search in R ran out of
+    load bases and said only "no convergence with 20 load bases".  Now the symmetric state's
+    curvature is checked there too, as after a runaway of the asymmetry."""
+    sc = StaticScene(13.3e-6, 22942.0, 0.0637, 2.54, 4010e-12, 0.0632,
+                     Gradient("surface_energy", -0.367 * 0.0637, 10.9e-6, "arctan"))
+    uniform = solve_equilibrium(StaticScene(13.3e-6, 22942.0, 0.0637, 2.54, 4010e-12, 0.0632),
+                                tolerance=1e-6)
+    assert uniform.status == "unstable"
+    st = solve_equilibrium(sc, tolerance=1e-6)
+    assert st.status == "unstable", st.message
+    assert "curves down along the asymmetry" in st.message
+    assert "search in R found no minimum" in st.message

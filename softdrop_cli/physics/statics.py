@@ -1016,8 +1016,19 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             out.n_evaluations = problem.n_evaluations
             return out
         if status != "ok":
+            # a search that found no minimum in R on a layer whose symmetric state is a saddle
+            # is "unstable", as a runaway of the asymmetry is above (a random audit: -36.7 % of
+            # 63.7 mN/m, arctan L = 10.9 um, on 22.9 kPa, h = 13.3 um, k^2 = 2.54, whose
+            # uniform layer is unstable, said "no convergence with 20 load bases")
             out = _failed(message)
             out.status = status
+            if not symmetric:
+                curv, floor = _antisymmetric_curvature(problem, problem.basis(start[0], grid),
+                                                       0.0)
+                if curv < floor:
+                    out = _failed(_unstable_message(problem, curv, start[0]) + "; and the "
+                                  f"search in R found no minimum ({message})")
+                    out.status = "unstable"
             out.n_evaluations = problem.n_evaluations
             return out
         levels.append((grid, r, t, samples, r_step, t_step, model))
