@@ -303,3 +303,23 @@ def test_the_driving_force_estimate_carries_the_angles_error_on_a_hard_ramp():
     fm, _ = driving_force(sc, mixed, problem=tight["problem"])
     assert abs(fm - f6) > e6                   # the angles' share is real ...
     assert abs(fm - f6) <= e3                  # ... and inside the loose estimate
+
+
+def test_the_note_names_the_corners_only_where_they_are_sampled():
+    """A large Delta theta estimate on a linear ramp is put down to its slope jumps only where
+    they are within five coarsest-grid spacings of a contact line (or in the modulus'
+    expansion).  A random audit: -63.2 % of 54.2 mN/m, L = 70.3 um on 432 Pa, h = 210 um,
+    R = 14.7 um, so the corners are 55 um (15 coarse spacings) from the lines; its estimate
+    is 2.4e4 x the tolerance for another reason (docs/method.md 17), and the note said the
+    corners.  On a ramp whose corner sits next to a line it still names them
+    (``test_linear_ramp_estimate_far_above_the_tolerance_is_solved_again_or_named``)."""
+    from softdrop_cli.physics.statics import solve_equilibrium
+
+    scene = StaticScene(209.7e-6, 432.0, 0.0542, 0.37, 701e-12, 0.0484,
+                        Gradient("surface_energy", -0.632 * 0.0542, 70.3e-6, "linear"))
+    st = solve_equilibrium(scene, tolerance=1e-6)
+    assert st.status == "ok"
+    assert "note: the Delta theta error estimate" in st.message
+    assert "slope jumps" not in st.message
+    gap = abs(70.3e-6 - st.contact_half_width_m)
+    assert gap > 5 * 4.0 * st.domain_width_m / st.grid_points      # the premise

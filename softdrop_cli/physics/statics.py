@@ -1476,12 +1476,23 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     est_deg = math.degrees(_discretisation_estimate(state, "delta_theta_rad"))
     if not est_deg > COARSE_ESTIMATE_FACTOR * tolerance:
         return state
+    # the ramp's corners are sampled, not corrected, within five spacings of a contact line
+    # on the coarsest grid (a quarter of the points) and in the modulus' expansion; elsewhere
+    # they are not the reason (a random audit: -63 % of 54.2 mN/m, L = 70 um = 4.8 R, on
+    # 432 Pa, h = 210 um, named them with the corners 15 coarse spacings from the lines)
+    from .profile_kinks import _CLEAR
+
+    dx_coarse = 4.0 * state.domain_width_m / max(state.grid_points, 1)
+    corners_sampled = scene.gradient.profile == "linear" and (
+        (scene.gradient.property == "shear_modulus"
+         and state.gradient_model_used == "first_order")
+        or not abs(scene.gradient.length_m - state.contact_half_width_m) > _CLEAR * dx_coarse)
     why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
            "contact line on the coarser grids, or in the modulus' first-order expansion, they "
            "are sampled, not corrected (erratic O(dx^2) convergence there; a tighter "
            "tolerance, the full model or a smooth profile, arctan or tanh, converges to the "
            "tolerance)"
-           if scene.gradient.profile == "linear"
+           if corners_sampled
            else "the grid rule's order of convergence does not hold on this scene's grids")
     state.message += (f"; note: the Delta theta error estimate {est_deg:.2g} deg is "
                       f"{est_deg / tolerance:.2g} x the tolerance: {why}")
