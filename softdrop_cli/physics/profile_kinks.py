@@ -25,7 +25,7 @@ slope and curvature from the eight nearest nodes) and two corrections:
 
 The sampled F are smooth at x_j (band-limited remainders, closed-form kink functions away
 from the contact lines), so plain polynomial interpolation is used.  Kinks inside the seam
-taper, or within ``_CLEAR`` nodes of a contact line, are left alone.
+taper, or within ``CLEAR_NODES`` nodes of a contact line, are left alone.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 _NODES = 8          # interpolation stencil (nodes nearest x_j)
-_CLEAR = 5          # nodes between a kink and a contact line for its corrections (the
+CLEAR_NODES = 5     # nodes between a kink and a contact line for its corrections (the
                     # stencil of 8 stays on one side of the line)
 _DECAY = 40.0       # p (X/2 - |x_j|) >= 40: the shapes e^{-p|xi|} vanish at the seam
 
@@ -70,7 +70,7 @@ class ProfileKinks:
         keep = []
         for xj, jump in kinks:
             wv = float(window(np.array([float(xj)]))[0])
-            near_line = any(abs(xj - xl) < _CLEAR * dx for xl in line_positions)
+            near_line = any(abs(xj - xl) < CLEAR_NODES * dx for xl in line_positions)
             if abs(xj) < half - 2.0 * _NODES * dx and wv == 1.0 and not near_line:
                 keep.append((float(xj), float(jump) * wv))
         if not keep:
@@ -169,4 +169,4 @@ class ProfileKinks:
                             + h**4 * b4 * 3.0 * aj * curv / 24.0))
 
 
-__all__ = ["ProfileKinks"]
+__all__ = ["ProfileKinks", "CLEAR_NODES"]

@@ -1480,13 +1480,13 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     # on the coarsest grid (a quarter of the points) and in the modulus' expansion; elsewhere
     # they are not the reason (a random audit: -63 % of 54.2 mN/m, L = 70 um = 4.8 R, on
     # 432 Pa, h = 210 um, named them with the corners 15 coarse spacings from the lines)
-    from .profile_kinks import _CLEAR
+    from .profile_kinks import CLEAR_NODES
 
     dx_coarse = 4.0 * state.domain_width_m / max(state.grid_points, 1)
     corners_sampled = scene.gradient.profile == "linear" and (
         (scene.gradient.property == "shear_modulus"
          and state.gradient_model_used == "first_order")
-        or not abs(scene.gradient.length_m - state.contact_half_width_m) > _CLEAR * dx_coarse)
+        or not abs(scene.gradient.length_m - state.contact_half_width_m) > CLEAR_NODES * dx_coarse)
     why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
            "contact line on the coarser grids, or in the modulus' first-order expansion, they "
            "are sampled, not corrected (erratic O(dx^2) convergence there; a tighter "
