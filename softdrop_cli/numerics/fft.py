@@ -148,12 +148,6 @@ def _import_pyfftw_core():
         for name in blocked:
             del sys.modules[name]
     return pyfftw
-    sys.modules["dask.array.fft"] = None          # import of it raises ImportError
-    try:
-        import pyfftw  # noqa: PLC0415
-    finally:
-        del sys.modules["dask.array.fft"]
-    return pyfftw
 
 
 def _resolve_backend(backend: str) -> str:
