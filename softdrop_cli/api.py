@@ -356,7 +356,6 @@ def _cached_resting_state(cache: Any, static: Any, n: Numerics) -> Any:
     directory or a StaticCache), computed and stored when missing; (None, False) when the
     model cannot be resolved (the velocity then reports why)."""
     from softdrop_cli.io.static_cache import StaticCache
-    from softdrop_cli.numerics.krylov import KrylovNotConverged
     from softdrop_cli.physics.dynamics import resting_state
     from softdrop_cli.physics.statics import resolve_gradient_model
 
@@ -369,11 +368,7 @@ def _cached_resting_state(cache: Any, static: Any, n: Numerics) -> Any:
     rest = store.load(key)
     if rest is not None and getattr(rest, "model", None) == model:
         return rest, True
-    try:
-        rest = resting_state(static, model=model, tolerance=n.tolerance,
-                             fft_options=n.fft_options())
-    except KrylovNotConverged:       # the velocity solves it again and reports the status
-        return None, False
+    rest = resting_state(static, model=model, tolerance=n.tolerance, fft_options=n.fft_options())
     if rest.state.status in ("ok", "unstable"):   # a failure is retried, never stored
         store.save(key, rest)
     return rest, False

@@ -101,19 +101,29 @@ def test_a_failed_resting_state_is_not_stored(tmp_path, scene, monkeypatch):
 
 def test_a_stalled_krylov_solve_of_the_resting_state_is_a_status(tmp_path, scene,
                                                                    monkeypatch):
-    """A resting state whose Krylov solve stalls (``krylov.KrylovNotConverged``, here from the
-    shifted solves of its driving force) is not stored, and the velocity reports "failed" with
-    the solver's message instead of raising."""
+    """A resting state whose driving force's Krylov solve stalls (``krylov.
+    KrylovNotConverged``) is status "not_converged", not an exception: it is not stored, and
+    the velocity reports "failed" with the solver's message without solving the equilibrium
+    again."""
     from softdrop_cli.numerics.krylov import KrylovNotConverged
     from softdrop_cli.physics import dynamics
 
     def stalled(*args, **kwargs):
         raise KrylovNotConverged("GMRES for the graded surface tension did not converge")
 
-    monkeypatch.setattr(dynamics, "resting_state", stalled)
-    monkeypatch.setattr(dynamics, "_velocity_model", stalled)
+    solves = []
+    real_solve = dynamics.solve_equilibrium
+
+    def counted(*args, **kwargs):
+        solves.append(1)
+        return real_solve(*args, **kwargs)
+
+    monkeypatch.setattr(dynamics, "driving_force", stalled)
+    monkeypatch.setattr(dynamics, "solve_equilibrium", counted)
     rec = api.velocity(scene, static_cache=tmp_path)
     assert rec.raw.status == "failed" and "did not converge" in rec.raw.message
+    assert rec.raw.static.status == "not_converged"
+    assert len(solves) == 1
     assert not list(tmp_path.glob("*.resting.pkl"))
 
 

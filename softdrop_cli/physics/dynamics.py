@@ -30,6 +30,7 @@ beyond the droplet: F and D at the speed found are extrapolated from the coarses
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import time
@@ -114,8 +115,12 @@ def resting_state(scene: StaticScene, *, model: str, tolerance: float = 1e-8,
                            model_error=False, keep=kept)
     force = (math.nan, math.nan)
     if st.status == "ok":
-        force = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options,
-                              problem=kept.pop("problem", None))
+        try:
+            force = driving_force(scene, st, tolerance=tolerance, fft_options=fft_options,
+                                  problem=kept.pop("problem", None))
+        except KrylovNotConverged as exc:     # a status, as the equilibrium's own stall is
+            st = copy.copy(st)
+            st.status, st.message = "not_converged", f"{st.message}; the driving force: {exc}"
     return RestingState(model, st, float(force[0]), float(force[1]))
 
 
