@@ -178,6 +178,26 @@ def test_z_discretisation_converges_exponentially():
     assert abs(c.energy_volume[3] - ref.energy_volume[3]) < 1e-12 * e00
 
 
+def test_z_node_floor_is_converged_on_coarse_grids():
+    """Where 9 ell < ``NZ_MIN`` (the coarse correction grids of loose tolerances; here 512
+    points, ell = 1.59) the floor's 16 nodes against nz = 96: u1^, w1^ within 1.5e-12 of max|w1^|
+    and E1, E2 within 1.4e-13 of E00 (measured); 12 nodes are 4000x further off (6e-9), so the
+    floor is what converges these grids (docs/method.md 8)."""
+    c, (_, _, s, _) = correction(512, 8)
+    assert 9.0 * np.log1p(s[-1] / st.DEFAULT_DELTA_SCALE) < st.NZ_MIN == c.nz
+    ref, _ = correction(512, 8, nz=96)
+    scale, e00 = np.max(np.abs(ref.w_hat)), ref.energy_volume[0]
+
+    def errors(cc):
+        return (np.max(np.abs(cc.u_hat - ref.u_hat) + np.abs(cc.w_hat - ref.w_hat)) / scale,
+                max(abs(cc.energy_volume[i] - ref.energy_volume[i]) for i in (1, 2)) / e00)
+
+    field, energy = errors(c)
+    assert field < 1e-11 and energy < 1e-12
+    field_12, _ = errors(correction(512, 8, nz=12)[0])
+    assert field_12 > 100.0 * field
+
+
 def test_x_grid_convergence_is_fourth_order_in_e1():
     """Oracle 9 for dx (same domain): E1 changes by 1.2e-10, 7.6e-12, 4.8e-13 of E00 per halving
     of dx: fourth order (ratios 15.6, 15.9; the analytic tail carries the local g~' terms,

@@ -57,7 +57,7 @@ errors against nz = 112: max|du1^| + max|dw1^| relative to max|w1^|, E2 relative
     sharp, L = 1 um (0.8, 1944, 5.3)       9e-7    4e-11   3e-14   48: 6e-14      (3e-10)
 ell = ln((1 + delta)/delta).  Exponential convergence at about 2.6/ell decades per node
 (``test_z_discretisation_converges_exponentially`` asserts the rate and the bound); the
-default nz = 9 ell (``default_nz``, >= 24) is at round-off for u1^, w1^ and E1 (<= 1e-16 of
+default nz = 9 ell (``default_nz``, >= 16) is at round-off for u1^, w1^ and E1 (<= 1e-16 of
 E00) in every case.  The interior (E2, E3) converges at half that rate (interpolation rather
 than quadrature) and only algebraically (~nz^-4) when tau* has O(1) high-wavenumber content
 at the base -- the base boundary layers e^{-s z} are not graded -- as with L << h on a thin
@@ -708,7 +708,14 @@ def _tails(loads, g_lines, dg_lines, sigma, kappa, s_last, ds, kinds="ABCD"):
 # the O(a) correction of one droplet state
 # --------------------------------------------------------------------------------------------
 
-NODES_PER_LOG = 9.0             # default nz = NODES_PER_LOG ln((1 + delta)/delta), at least 24
+NODES_PER_LOG = 9.0             # default nz = NODES_PER_LOG ln((1 + delta)/delta), at least NZ_MIN
+#: the fewest z nodes (``default_nz``); the rule's 9 per unit of ell binds above ell = 1.78.
+#: Was 24, which bound on the coarse grids of loose tolerances (ell 0.9-2.7): every product of
+#: the full modulus model scales with nz.  Measured at tolerance 1e-3 against nz = 40, Delta
+#: theta moved by 1.3e-9 deg with 16 nodes (8.7e-11 with 24; 50 % of 5 kPa, ell = 1.79:
+#: 1.5 s -> 0.9 s), 5e-9 (95 % of 5 kPa), 1e-10 (-40 % tanh of 2 kPa, ell = 0.86), 7e-11
+#: (100 Pa); with 12 nodes 1.2e-5 deg at 50 % and 8.4e-5 at 90 % of 10 kPa (docs/method.md 8)
+NZ_MIN = 16
 DEFAULT_DELTA_SCALE = 10.0      # delta = DEFAULT_DELTA_SCALE / s_max
 _CHUNK = 512                    # wavenumbers per interior sweep (bounds the work arrays)
 
@@ -718,7 +725,7 @@ def default_nz(s_max: float, delta_scale: float = DEFAULT_DELTA_SCALE) -> int:
     ln((1 + delta)/delta), delta = delta_scale/s_max, and the rule converges at a fixed rate per
     node per unit length of it (module docstring)."""
     delta = delta_scale / s_max
-    return max(24, int(np.ceil(NODES_PER_LOG * np.log1p(1.0 / delta))))
+    return max(NZ_MIN, int(np.ceil(NODES_PER_LOG * np.log1p(1.0 / delta))))
 
 
 @dataclass
