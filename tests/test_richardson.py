@@ -37,18 +37,44 @@ def test_orders_above_the_cap_are_credited_with_the_cap_only():
     assert SAFETY * d1 / (2.0**4 - 1.0) < c          # the uncapped order falls short
 
 
-def test_a_coarsest_grid_far_off_gives_the_last_step_a_low_order():
-    """A last step of order 2.5 after a coarsest grid 1700 times further off (k^2 = 10 at 50 %
-    of 40 mN/m, tolerance 1e-6): the pair's ratio is beyond any order, and the estimate bounds
-    the truth by crediting order 2 only."""
+@pytest.mark.parametrize("p_last", [0.85, 1.0, 2.5, 3.0])
+def test_a_coarsest_grid_far_off_gives_the_last_step_order_one(p_last):
+    """A coarsest grid 1700 times further off than the last step (k^2 = 10 at 50 % of
+    40 mN/m, tolerance 1e-6, last step of order 2.5), 61 times (20 % of 40 mN/m with
+    L = 1 um, tolerance 1e-3) or 32.9 times (the paper scene's solid energy at 1e-8, last step
+    3.0): the pair's ratio is beyond any order and says nothing of the last step, which is
+    credited with p = 1: SAFETY |d1|, a bound down to a last-step order of 0.85, within 10x of
+    the truth up to order 3.2.  Crediting order 2 (the rule of before) fell short below 1.6."""
     c = 1e-6
     fine = c
-    coarse = c * 2.0**2.5
-    coarser = coarse + 1700.0 * (coarse - fine)
-    assert (coarser - coarse) / (coarse - fine) > PRE_ASYMPTOTIC_RATIO
+    coarse = c * 2.0**p_last
+    for ratio in (32.9, 61.0, 1700.0):
+        coarser = coarse + ratio * (coarse - fine)
+        err, order = richardson_error(fine, coarse, coarser)
+        assert order == 1.0
+        assert err == pytest.approx(SAFETY * (coarse - fine), rel=1e-12)
+        assert c <= err <= 10.0 * c
+    if p_last < 1.6:
+        assert SAFETY * (coarse - fine) / (2.0**2 - 1.0) < c       # order 2 would fall short
+
+
+def test_a_sign_change_far_off_gives_order_one_too():
+    """A sign change with the coarsest grid ~100 times further off (a 40 % linear ramp of
+    surface energy at tolerance 1e-4: -95): the coarser difference says nothing of the last
+    step either, and |d1| + |d2|/8 was 33x the true error; now SAFETY |d1| (with a sign change
+    the truth lies within |d1| whenever the last step at least halves the error)."""
+    fine, coarse = 1.0 + 1e-7, 1.0 - 2e-7
+    coarser = coarse - 100.0 * (fine - coarse)
     err, order = richardson_error(fine, coarse, coarser)
-    assert order == 2.0
-    assert c <= err <= 3.0 * c
+    assert order == 1.0
+    assert err == pytest.approx(SAFETY * 3e-7, rel=1e-9)
+
+
+def test_equal_fine_and_coarse_values_keep_the_coarser_difference():
+    """d1 = 0 exactly with d2 != 0 (ratio infinite) is no evidence of convergence: the
+    estimate keeps |d2|/8, never 0."""
+    err, _ = richardson_error(1.0, 1.0, 1.0 + 8e-6)
+    assert err == pytest.approx(1e-6, rel=1e-9)
 
 
 def test_a_sign_change_is_bounded_by_both_differences():

@@ -48,7 +48,8 @@ from ..numerics.fft import real_fft
 from ..numerics.krylov import KrylovNotConverged, single_blas_thread
 from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
-from ..numerics.resolution import choose_resolution, richardson_error, smallest_scale_name
+from ..numerics.resolution import (GRADED_ORDER_CAP, ORDER_CAP, choose_resolution,
+                                   richardson_error, smallest_scale_name)
 from ..numerics.roots import bracketed_root
 
 from .geometry import droplet_arc
@@ -341,6 +342,13 @@ class _Problem:
     def grid(self) -> Grid:
         return Grid(self.resolution.n, self.resolution.m)
 
+    @property
+    def order_bounds(self) -> tuple:
+        """The orders the three-grid estimates may credit (``richardson_error``): a graded
+        full model's at most ``GRADED_ORDER_CAP``."""
+        graded_full = self.uses_bases and self.substrate.amplitude != 0.0
+        return (1.0, GRADED_ORDER_CAP if graded_full else ORDER_CAP)
+
     def modulus_nodes(self):
         """z nodes of the full modulus model's correction, the same on every grid of this
         problem (so that each grid warm-starts the next): those of the finest grid's
@@ -442,7 +450,8 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
 
     def err(name):
         values = [getattr(f, name) for f in (fine, coarse, coarser)]
-        return float(richardson_error(*values)[0] + domain_error(values[0], name)) * e_scale
+        return float(richardson_error(*values, problem.order_bounds)[0]
+                     + domain_error(values[0], name)) * e_scale
 
     arc = droplet_arc(theta_l, theta_r, scene.area_m2, scene.surface_tension_N_m)
     jl, jr = fine.line_nodes
@@ -461,7 +470,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
                                  else dtheta_error)
     for side, idx in (("left", 0), ("right", 1)):
         heights = [f.w[f.line_nodes[idx]] for f in (fine, coarse, coarser)]
-        errors[f"ridge_height_{side}_m"] = float(richardson_error(*heights)[0]
+        errors[f"ridge_height_{side}_m"] = float(richardson_error(*heights, problem.order_bounds)[0]
                                                  + domain_error(heights[0], None, idx)) * h
     # R and Pi depend on the angles only: propagate the angle errors (first order)
     d = 1e-7
@@ -1050,9 +1059,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
-    rich = richardson_error(angles[0], angles[1], angles[2])[0]
+    rich = richardson_error(angles[0], angles[1], angles[2], problem.order_bounds)[0]
     dts = [st.theta_right - st.theta_left for st in states]
-    dt_rich = float(richardson_error(dts[0], dts[1], dts[2])[0])
+    dt_rich = float(richardson_error(dts[0], dts[1], dts[2], problem.order_bounds)[0])
     # periodic images: the coarsest grid's curve at its minimum on a domain twice as wide, at
     # a quarter of the fine grid's cost (was grid1's, half of it).  Its difference also holds
     # the change of the wavenumber quadrature (ds halves), so it bounds the images' share from
@@ -1453,8 +1462,12 @@ def _solve_at(scene: StaticScene, tolerance: float, *, initial, hessian, keep, u
 # tolerance (in degrees) is named in the message: on smooth profiles it is 1-20 tol (measured
 # from 1e-3 to 1e-8, docs/method.md 17), on the linear ramp up to 3e4 tol before its slope
 # jumps were treated (``profile_kinks``), now 36 tol at 1e-6 and up to 5e3 tol at the loose
-# tolerances whose coarsest grid cannot treat them
-COARSE_ESTIMATE_FACTOR = 100.0
+# tolerances whose coarsest grid cannot treat them.  Was 100: a 40 % ramp of surface energy at
+# tolerance 1e-5 has 37 tol since a far-off coarsest grid's sign change gives 1.25 |d1|
+# (``richardson_error``; 340 tol before, which refined it to 1.0e-5 deg off the converged
+# value instead of 1.0e-4); the 12 other graded scenes of that audit stay below 16 tol at
+# 1e-3 ... 1e-5 (docs/method.md 6)
+COARSE_ESTIMATE_FACTOR = 30.0
 # ... and is then solved again at REFINE_FACTOR x the tolerance, at most REFINEMENTS times and
 # not below MIN_REFINED_TOLERANCE (the message says what is left beyond that)
 REFINE_FACTOR = 0.1
@@ -1623,7 +1636,8 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     step_err = abs(wide_step - values[2]) / 3.0
     angles_err = _force_angles_error(problem, coarsest, state, values[2])
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
-    err = (float(richardson_error(*values)[0]) + problem.edge_amplitude * abs(values[0])
+    err = (float(richardson_error(*values, problem.order_bounds)[0])
+           + problem.edge_amplitude * abs(values[0])
            + step_err + angles_err)
     return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
 
