@@ -102,10 +102,10 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
     above the one of the last step; measured on the paper's uniform scene at tolerance 1e-3,
     p = 3.82 from the grids against 3.67 on the last step, and |d1|/(2^p - 1) fell 11 % short
     of the true error of theta; ``ORDER_CAP``).  A ratio |d2/d1| above ``PRE_ASYMPTOTIC_RATIO``
-    (a coarsest grid not yet asymptotic, either sign) gives p = 1.  Otherwise, outside the asymptotic regime (round-off level, or a sign change) the
-    estimate is
-    |d1| + |d2|/8: the first-order bound (p = 1) plus what a third-order tail of the coarser
-    difference may still hold (with a sign change |d1| alone fell short: 4e-8 against a true
+    (a coarsest grid not yet asymptotic, either sign) gives p = 1.  Otherwise, outside the
+    asymptotic regime (round-off level, or a sign change) the estimate is |d1| + |d2|/8: the
+    first-order bound (p = 1) plus what a third-order tail of the coarser difference may still
+    hold (with a sign change |d1| alone fell short: 4e-8 against a true
     6.8e-8 rad on a graded surface energy).  Returns (error, observed_order or nan).
     """
     fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
