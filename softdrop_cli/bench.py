@@ -499,11 +499,10 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
     same problem (tests/fe_reference.py, a test dependency) at the mesh level that reaches
     ~1e-4 deg: 'time x' is the FE's time over ours (target >= 5; ours the best of three
     calls, that FE level the best of two).  Errors against the
-    converged FE value.  Without ``quick`` a last row solves at tolerance 1e-4, the loosest
-    whose own Delta theta *estimate* is below 1e-4 deg (2.4e-5; 5.6e-4 at 1e-3; it was
-    1e-5 until the far-off coarsest grid's estimate, docs/method.md 6, when 1e-4 said 2.5e-4):
-    its 'time x' is the time of the FE level whose error is below 1e-4 (level -1) over its
-    own, the comparison at equal certified accuracy."""
+    converged FE value.  Without ``quick`` a last row solves at tolerance 1e-5, the loosest
+    whose own Delta theta *estimate* is below 1e-4 deg (2.5e-4 at 1e-4, 3.1e-4 at 1e-3,
+    measured at a0c0c87): its 'time x' is the finer FE level's time over its own, the
+    comparison at equal certified accuracy."""
     import math
     import sys
     from pathlib import Path
@@ -544,15 +543,13 @@ def _stiffness_against_fe(quick: bool) -> list[Row]:
                      "evaluations": fe.n_fe_solves,
                      "err_deg": abs(math.degrees(fe.delta_theta_rad) - FE_STIFFNESS_50),
                      "est_deg": "", "time x": t_fe / t_ours})
-        if level == -1:
-            t_fe_1e4 = t_fe
     if not quick:
-        fine, t_fine = _cold_equilibrium(scene, tolerance=1e-4, gradient_model="full")
-        rows.append({"what": "stiffness 50 % full 1e-4", "time_s": t_fine,
+        fine, t_fine = _cold_equilibrium(scene, tolerance=1e-5, gradient_model="full")
+        rows.append({"what": "stiffness 50 % full 1e-5", "time_s": t_fine,
                      "evaluations": fine.n_evaluations,
                      "err_deg": abs(math.degrees(fine.delta_theta_rad) - FE_STIFFNESS_50),
                      "est_deg": math.degrees(fine.error_estimate["delta_theta_rad"]),
-                     "time x": t_fe_1e4 / t_fine})
+                     "time x": t_fe / t_fine})
     return rows
 
 

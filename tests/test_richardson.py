@@ -58,23 +58,17 @@ def test_a_coarsest_grid_far_off_gives_the_last_step_order_one(p_last):
         assert SAFETY * (coarse - fine) / (2.0**2 - 1.0) < c       # order 2 would fall short
 
 
-def test_a_sign_change_far_off_gives_order_one_too():
-    """A sign change with the coarsest grid ~100 times further off (a 40 % linear ramp of
-    surface energy at tolerance 1e-4: -95): the coarser difference says nothing of the last
-    step either, and |d1| + |d2|/8 was 33x the true error; now SAFETY |d1| (with a sign change
-    the truth lies within |d1| whenever the last step at least halves the error)."""
-    fine, coarse = 1.0 + 1e-7, 1.0 - 2e-7
-    coarser = coarse - 100.0 * (fine - coarse)
+def test_a_sign_change_far_off_keeps_the_coarser_difference():
+    """A sign change with the coarsest grid 492 times further off than the last step
+    (-10.6 % of 51 mN/m, tanh, on 1.8 kPa, h = 134 um, tolerance 1e-4: grids 9.6e-3, 1.5e-4
+    and 1.3e-4 deg off, an error that stalls): the first-order bound SAFETY |d1| would be
+    2.7e-5 for a true 1.27e-4, so a sign change keeps |d1| + |d2|/8 however far off."""
+    fine, coarse, coarser = -6.805096052, -6.805074517, -6.815663698      # deg
+    truth = abs(fine + 6.8052231)
     err, order = richardson_error(fine, coarse, coarser)
-    assert order == 1.0
-    assert err == pytest.approx(SAFETY * 3e-7, rel=1e-9)
-
-
-def test_equal_fine_and_coarse_values_keep_the_coarser_difference():
-    """d1 = 0 exactly with d2 != 0 (ratio infinite) is no evidence of convergence: the
-    estimate keeps |d2|/8, never 0."""
-    err, _ = richardson_error(1.0, 1.0, 1.0 + 8e-6)
-    assert err == pytest.approx(1e-6, rel=1e-9)
+    assert np.isnan(order)
+    assert err == pytest.approx(abs(fine - coarse) + abs(coarse - coarser) / 8.0, rel=1e-12)
+    assert err >= truth > SAFETY * abs(fine - coarse)
 
 
 def test_a_sign_change_is_bounded_by_both_differences():

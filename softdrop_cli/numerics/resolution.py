@@ -72,19 +72,21 @@ SAFETY = 1.25        # Roache's factor for a three-grid estimate (``richardson_e
 #: grids can be above it (30 % of 40 mN/m on 300 Pa, tolerance 1e-6: 3.98 from the grids, 3.5 on
 #: the last step, and the estimate at order 3.98 fell 14 % short of the true error)
 ORDER_CAP = 3.5
-#: a coarser pair differing by more than this many times the last step (beyond every order of
-#: the numerics, of either sign) means the coarsest grid is not yet asymptotic, and its
-#: difference says nothing of the last step: the estimate is then the first-order bound
-#: ``SAFETY`` |d1| (p = 1), which holds for last steps down to order log2(1.8) = 0.85.
-#: Measured last-step orders where the pair's ratio was beyond 32: 2.5-2.6 at 55 and 1700
-#: (50 % of 5 kPa at tolerance 2e-4, k^2 = 10 at 50 % of 40 mN/m at 1e-6), 3.0 at 32.9 (the
-#: uniform paper scene's solid energy at 1e-8), 0.66 at 61 (20 % of 40 mN/m with L = 1 um,
-#: tolerance 1e-3: the fine grid 1.7 |d1| off, where order 2, the rule of before, gave
-#: 0.42 |d1| and the whole Delta theta estimate fell 1.5x short; with p = 1 it is 1.15x the
-#: error).  With a sign change and ratios of -95 and -108 (a 40 % linear ramp of surface
-#: energy, 50 % of 5 kPa, tolerance 1e-4) the rule of before, |d1| + |d2|/8, was 20-33x the
-#: true error
+#: a coarser pair converging faster than this ratio (beyond every order of the numerics) means
+#: the coarsest grid is not yet asymptotic, and its difference says nothing of the last step:
+#: that is then credited with ``PRE_ASYMPTOTIC_ORDER`` only
 PRE_ASYMPTOTIC_RATIO = 2.0**5
+#: ... the first-order bound SAFETY |d1|, which holds for last steps down to order
+#: log2(1.8) = 0.85.  Measured last-step orders where the pair's ratio was beyond 32: 2.5-2.6 at
+#: 55 and 1700 (50 % of 5 kPa at tolerance 2e-4, k^2 = 10 at 50 % of 40 mN/m at 1e-6), 3.0
+#: at 32.9 (the uniform paper scene's solid energy at 1e-8), 0.66 at 61 (20 % of 40 mN/m with
+#: L = 1 um, tolerance 1e-3: the fine grid 1.7 |d1| off, where order 2, the value of before,
+#: gave 0.42 |d1| and the whole Delta theta estimate fell 1.5x short; with order 1 it is 1.15x
+#: the error).  A sign change keeps |d1| + |d2|/8 however far off the coarsest grid is: at
+#: ratios of -95 to -492 that was 33x, 21x and 10x the true error on three scenes, but the
+#: first-order bound fell 1.8x short on the third (-10.6 % of 51 mN/m, tanh, on 1.8 kPa,
+#: h = 134 um, tolerance 1e-4: grids 9.6e-3, 1.5e-4 and 1.3e-4 deg off, erratic there)
+PRE_ASYMPTOTIC_ORDER = 1.0
 #: the largest order credited to a graded full model's last step (``statics._Problem.
 #: order_bounds``): the observed orders of Delta theta on 13 audited graded scenes were
 #: 2.3-3.7, and at k^2 = 10, 50 % of 40 mN/m (tolerance 1e-4) the grids showed 3.6 where the
@@ -101,12 +103,13 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
     grid convergence index for three grids: the order seen between the coarser grids can be
     above the one of the last step; measured on the paper's uniform scene at tolerance 1e-3,
     p = 3.82 from the grids against 3.67 on the last step, and |d1|/(2^p - 1) fell 11 % short
-    of the true error of theta; ``ORDER_CAP``).  A ratio |d2/d1| above ``PRE_ASYMPTOTIC_RATIO``
-    (a coarsest grid not yet asymptotic, either sign) gives p = 1.  Otherwise, outside the
+    of the true error of theta; ``ORDER_CAP``).  A ratio d2/d1 above ``PRE_ASYMPTOTIC_RATIO``
+    (a coarsest grid not yet asymptotic) gives p = ``PRE_ASYMPTOTIC_ORDER`` = 1.  Outside the
     asymptotic regime (round-off level, or a sign change) the estimate is |d1| + |d2|/8: the
     first-order bound (p = 1) plus what a third-order tail of the coarser difference may still
-    hold (with a sign change |d1| alone fell short: 4e-8 against a true
-    6.8e-8 rad on a graded surface energy).  Returns (error, observed_order or nan).
+    hold (with a sign change |d1| alone fell short: 4e-8 against a true 6.8e-8 rad on a graded
+    surface energy, and 1.27e-4 against 2.15e-5 deg at a ratio of -492, above).  Returns
+    (error, observed_order or nan).
     """
     fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
     d1, d2 = fine - coarse, coarse - coarser
@@ -114,11 +117,10 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
         ratio = d2 / d1
         asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
-        far = (np.abs(ratio) > PRE_ASYMPTOTIC_RATIO) & np.isfinite(ratio)
-        p = np.where(far, 1.0, p)
-    err = np.where(asymptotic | far, SAFETY * np.abs(d1) / (2.0**p - 1.0),
+        p = np.where(asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO), PRE_ASYMPTOTIC_ORDER, p)
+    err = np.where(asymptotic, SAFETY * np.abs(d1) / (2.0**p - 1.0),
                    np.abs(d1) + np.abs(d2) / 8.0)
-    return err, np.where(asymptotic | far, p, np.nan)
+    return err, np.where(asymptotic, p, np.nan)
 
 
 ERROR_CONSTANT = 0.085

@@ -1462,12 +1462,8 @@ def _solve_at(scene: StaticScene, tolerance: float, *, initial, hessian, keep, u
 # tolerance (in degrees) is named in the message: on smooth profiles it is 1-20 tol (measured
 # from 1e-3 to 1e-8, docs/method.md 17), on the linear ramp up to 3e4 tol before its slope
 # jumps were treated (``profile_kinks``), now 36 tol at 1e-6 and up to 5e3 tol at the loose
-# tolerances whose coarsest grid cannot treat them.  Was 100: a 40 % ramp of surface energy at
-# tolerance 1e-5 has 37 tol since a far-off coarsest grid's sign change gives 1.25 |d1|
-# (``richardson_error``; 340 tol before, which refined it to 1.0e-5 deg off the converged
-# value instead of 1.0e-4); the 12 other graded scenes of that audit stay below 16 tol at
-# 1e-3 ... 1e-5 (docs/method.md 6)
-COARSE_ESTIMATE_FACTOR = 30.0
+# tolerances whose coarsest grid cannot treat them
+COARSE_ESTIMATE_FACTOR = 100.0
 # ... and is then solved again at REFINE_FACTOR x the tolerance, at most REFINEMENTS times and
 # not below MIN_REFINED_TOLERANCE (the message says what is left beyond that)
 REFINE_FACTOR = 0.1
