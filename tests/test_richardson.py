@@ -49,6 +49,7 @@ def test_a_coarsest_grid_far_off_gives_the_last_step_order_one(p_last):
     fine = c
     coarse = c * 2.0**p_last
     for ratio in (32.9, 61.0, 1700.0):
+        assert ratio > PRE_ASYMPTOTIC_RATIO
         coarser = coarse + ratio * (coarse - fine)
         err, order = richardson_error(fine, coarse, coarser)
         assert order == 1.0
