@@ -11,6 +11,9 @@ twelfth session's scans (15 chosen scenes and 16 random ones, tolerances 1e-3 ..
   sign change 492x further off, with an error that stalls between the two finer grids; the
   first-order bound 1.25 |d1| (tried for sign changes too) said 7.2e-5 for a true 1.27e-4,
   |d1| + |d2|/8 says 1.4e-3.
+
+Measured estimate / true error: 1.15, 1.26 and 11 (the rule that would have been 0.56 on the
+third); the upper bound 20 x holds each rule to within a factor of two of that.
 """
 
 import math

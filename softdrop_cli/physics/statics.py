@@ -470,8 +470,9 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
                                  else dtheta_error)
     for side, idx in (("left", 0), ("right", 1)):
         heights = [f.w[f.line_nodes[idx]] for f in (fine, coarse, coarser)]
-        errors[f"ridge_height_{side}_m"] = float(richardson_error(*heights, problem.order_bounds)[0]
-                                                 + domain_error(heights[0], None, idx)) * h
+        errors[f"ridge_height_{side}_m"] = float(
+            richardson_error(*heights, problem.order_bounds)[0]
+            + domain_error(heights[0], None, idx)) * h
     # R and Pi depend on the angles only: propagate the angle errors (first order)
     d = 1e-7
     for name, attr in (("contact_half_width_m", "half_width"), ("pressure_Pa", "pressure")):
@@ -575,6 +576,22 @@ def _antisymmetric_curvature(problem: _Problem, b: LoadBasis, t: float):
     e = [_state_on_basis(problem, b, t + k * h)[0] for k in (-1, 0, 1)]
     curv = (e[2] - 2.0 * e[1] + e[0]) / (h * h)
     return curv, _UNSTABLE_NOISE * np.finfo(float).eps * abs(e[1]) / (h * h)
+
+
+def _least_stable(problem: _Problem, grid: Grid, radii) -> tuple:
+    """(R, curvature, floor) of the symmetric state at the R of ``radii`` whose curvature along
+    the asymmetry lies lowest against its round-off floor (``_antisymmetric_curvature``)."""
+    checks = [(r, *_antisymmetric_curvature(problem, problem.basis(r, grid), 0.0))
+              for r in radii]
+    return min(checks, key=lambda c: c[1] - c[2])
+
+
+def _unstable_state(problem: _Problem, curvature: float, r: float, why: str) -> StaticState:
+    """Status "unstable": the symmetric state at R = ``r`` is a saddle, and ``why`` the search
+    stopped."""
+    out = _failed(_unstable_message(problem, curvature, r) + f"; and {why}")
+    out.status = "unstable"
+    return out
 
 
 def _unstable_message(problem: _Problem, curvature: float, r: float) -> str:
@@ -1012,13 +1029,10 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             # no minimum along the asymmetry on some curve: the functional's fault only if the
             # symmetric state there is a saddle; else the minimiser's (a clear failure)
             # (checked at the search's start, near the droplet's own R, and where it ran away)
-            checks = [(r_c, *_antisymmetric_curvature(problem, problem.basis(r_c, grid), 0.0))
-                      for r_c in (start[0], exc.half_width)]
-            r_c, curv, floor = min(checks, key=lambda c: c[1] - c[2])
+            r_c, curv, floor = _least_stable(problem, grid, (start[0], exc.half_width))
             if curv < floor:
-                out = _failed(_unstable_message(problem, curv, r_c) + "; and the minimiser "
-                              f"found no minimum along the asymmetry ({exc})")
-                out.status = "unstable"
+                out = _unstable_state(problem, curv, r_c, "the minimiser found no minimum "
+                                      f"along the asymmetry ({exc})")
             else:
                 out = _failed(f"{exc}; the symmetric state there is stable (curvature "
                               f"{curv:.3g} G h^2 per rad^2): the minimiser lost the minimum")
@@ -1032,12 +1046,10 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
             out = _failed(message)
             out.status = status
             if not symmetric:
-                curv, floor = _antisymmetric_curvature(problem, problem.basis(start[0], grid),
-                                                       0.0)
+                r_c, curv, floor = _least_stable(problem, grid, (start[0],))
                 if curv < floor:
-                    out = _failed(_unstable_message(problem, curv, start[0]) + "; and the "
-                                  f"search in R found no minimum ({message})")
-                    out.status = "unstable"
+                    out = _unstable_state(problem, curv, r_c,
+                                          f"the search in R found no minimum ({message})")
             out.n_evaluations = problem.n_evaluations
             return out
         levels.append((grid, r, t, samples, r_step, t_step, model))
