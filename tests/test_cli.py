@@ -18,6 +18,7 @@ import pytest
 from typer.testing import CliRunner
 
 from softdrop_cli import api, cli, schema
+from softdrop_cli.numerics import fft, krylov
 
 # the measured quantities of a state (the fields with an error estimate) and the profile
 RESULT_FIELDS = [f for f in schema.STATE if f.json and f.has_error]
@@ -119,8 +120,9 @@ def fake(monkeypatch):
 
 @pytest.mark.parametrize("call", ["equilibrium", "evaluate"])
 def test_wall_time_counts_the_solve_not_the_solvers_import(monkeypatch, call):
-    """``wall_time_s`` starts once the solver module is loaded (a fake clock: loading it takes
-    100 ticks, the solve 3), as threshold, asymmetry and velocity time themselves."""
+    """``wall_time_s`` starts once the solver module and the process-wide libraries are loaded
+    (a fake clock: loading them takes 100 + 2 x 10 ticks, the solve 3), as threshold,
+    asymmetry and velocity time themselves."""
     clock = {"t": 0.0}
     statics = FakeStatics()
 
@@ -132,8 +134,13 @@ def test_wall_time_counts_the_solve_not_the_solvers_import(monkeypatch, call):
         clock["t"] += 3.0
         return statics.state
 
+    def library(*args):
+        clock["t"] += 10.0           # pyFFTW's import, the BLAS controller's library scan
+
     statics.solve_equilibrium = statics.evaluate_state = solve
     monkeypatch.setattr(api, "_statics", load)
+    monkeypatch.setattr(fft, "load_library", library)
+    monkeypatch.setattr(krylov, "blas_controller", library)
     monkeypatch.setattr(api.time, "perf_counter", lambda: clock["t"])
     scene = api.load_scene(DEFAULT)
     rec = api.equilibrium(scene) if call == "equilibrium" else api.evaluate(scene, 80.0, 90.0)

@@ -82,6 +82,7 @@ def test_the_reported_residual_is_the_true_one(restart, rtol):
 def test_single_blas_thread_limits_blas_inside_and_restores_it():
     """The solvers run with one BLAS thread (``single_blas_thread``, one process-wide
     controller): inside, every BLAS reports one thread; after, the count of before."""
+    import scipy.special  # noqa: F401 - scipy's own BLAS, which the solvers load
     from threadpoolctl import threadpool_info
 
     from softdrop_cli.numerics.krylov import single_blas_thread
@@ -93,3 +94,20 @@ def test_single_blas_thread_limits_blas_inside_and_restores_it():
     inside = single_blas_thread(blas_threads)
     assert inside() == [1] * len(before) and inside() == [1] * len(before)   # twice: reused
     assert blas_threads() == before
+
+
+def test_blas_controller_made_first_still_limits_scipys_blas():
+    """The controller knows only the libraries loaded when it is made: made in a new process
+    before any solver module (as the api may, ahead of a call's clock), it must still hold
+    scipy's own OpenBLAS, which the solvers load with ``scipy.special``."""
+    import subprocess
+    import sys
+
+    code = ("from softdrop_cli.numerics.krylov import blas_controller\n"
+            "made = len(blas_controller().select(user_api='blas').lib_controllers)\n"
+            "import softdrop_cli.physics.statics\n"
+            "from threadpoolctl import threadpool_info\n"
+            "print(made, sum(l['user_api'] == 'blas' for l in threadpool_info()))\n")
+    made, loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                  check=True).stdout.split()
+    assert made == loaded and int(loaded) >= 1

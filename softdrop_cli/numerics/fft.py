@@ -81,7 +81,8 @@ from typing import Any
 import numpy as np
 import scipy        # scipy.fft itself only where the scipy backend runs (``_scipy_fft``)
 
-__all__ = ["RealFFT", "real_fft", "backend_info", "clear_cache", "BACKENDS", "EFFORTS"]
+__all__ = ["RealFFT", "real_fft", "backend_info", "clear_cache", "load_library", "BACKENDS",
+           "EFFORTS"]
 
 BACKENDS: tuple[str, ...] = ("pyfftw", "scipy")
 _FFTW_FLAGS: dict[str, str] = {
@@ -114,6 +115,15 @@ def _get_pyfftw():
                     _pyfftw_error = exc
                 _pyfftw_tried = True
     return _pyfftw_module
+
+
+def load_library(backend: str = "pyfftw") -> None:
+    """Import the FFT library of ``backend`` now, once per process (a plan's first build
+    would): pyFFTW's import is 7-22 ms, a third of a uniform equilibrium's first call.  The
+    api calls this before a call's clock starts, as it loads the solver's modules; a failed
+    import is recorded, and the fallback warns where a plan is built, as before."""
+    if backend == "pyfftw":
+        _get_pyfftw()
 
 
 #: modules pyfftw's package __init__ imports for interfaces softdrop never uses, each guarded

@@ -114,7 +114,7 @@ def single_blas_thread(func):
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
-        with _blas_controller().limit(limits=1, user_api="blas"):
+        with blas_controller().limit(limits=1, user_api="blas"):
             return func(*args, **kwargs)
 
     return wrapper
@@ -123,13 +123,15 @@ def single_blas_thread(func):
 _CONTROLLER = None
 
 
-def _blas_controller():
-    """One ``threadpoolctl.ThreadpoolController`` per process, made at the first call (numpy's
-    and scipy's BLAS are loaded by then): ``threadpool_limits`` builds a new one at every call,
-    scanning the loaded libraries (0.9 ms a call, 1.5 % of a uniform equilibrium; the
-    controller's ``limit`` 0.02 ms)."""
+def blas_controller():
+    """One ``threadpoolctl.ThreadpoolController`` per process, made at the first call:
+    ``threadpool_limits`` builds a new one at every call, scanning the loaded libraries
+    (0.9 ms a call, 1.5 % of a uniform equilibrium; the controller's ``limit`` 0.02 ms).  It
+    knows only the libraries loaded when it is made, so scipy's own OpenBLAS (which
+    ``scipy.special`` loads; the solvers import it) is loaded first."""
     global _CONTROLLER
     if _CONTROLLER is None:
+        import scipy.special  # noqa: F401, PLC0415 - loads scipy's BLAS before the scan
         from threadpoolctl import ThreadpoolController
 
         _CONTROLLER = ThreadpoolController()
@@ -215,4 +217,5 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
     return [KrylovResult(x[i], count, float(res[i]), bool(res[i] <= 10.0 * rtol)) for i in range(k)]
 
 
-__all__ = ["KrylovNotConverged", "KrylovResult", "gmres", "gmres_batch", "single_blas_thread"]
+__all__ = ["KrylovNotConverged", "KrylovResult", "blas_controller", "gmres", "gmres_batch",
+           "single_blas_thread"]
