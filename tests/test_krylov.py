@@ -111,3 +111,19 @@ def test_blas_controller_made_first_still_limits_scipys_blas():
     made, loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                   check=True).stdout.split()
     assert made == loaded and int(loaded) >= 1
+
+
+def test_an_operator_far_from_the_identity_takes_the_second_gram_schmidt_pass():
+    """Arnoldi orthogonalises K v = v - A v and repeats the pass where the first cancelled
+    most of it.  On 3 I + K (non-normal) K v is mostly -2 v, which the basis holds, so the
+    first pass cancels most of it: the answer and the reported residual must still be those
+    of the direct solve and of ||b - A x||."""
+    a = 2.0 * np.eye(120) + operator(spread=0.9, seed=7)
+    b = np.random.default_rng(8).standard_normal((2, 120))
+    exact = np.linalg.solve(a, b.T).T
+    for restart in (60, 7):
+        out = gmres_batch(lambda blk: blk @ a.T, b, rtol=1e-12, restart=restart, max_iter=2000)
+        for res, bi, xi in zip(out, b, exact):
+            true = np.linalg.norm(bi - a @ res.x) / np.linalg.norm(bi)
+            assert res.converged and true <= 1e-11 and abs(res.residual - true) <= 1e-13
+            np.testing.assert_allclose(res.x, xi, atol=1e-10 * np.abs(xi).max())

@@ -2,12 +2,14 @@
 
 scipy.sparse.linalg.gmres spends most of its time in its own bookkeeping for the short solves
 here (ten-odd iterations on vectors of 10^4-10^5 entries, hundreds of solves per equilibrium);
-this one does classical Gram-Schmidt with one reorthogonalisation (CGS2, as matrix-vector
-products on the stored basis) and Givens rotations, nothing else.
+this one does classical Gram-Schmidt of K v = v - A v (the operators are I - K) with a second
+pass where the first cancelled most of it (as matrix-vector products on the stored basis) and
+Givens rotations, nothing else.
 
 The residual at the end of a cycle is the Arnoldi one, r = V_{s+1} (beta e_1 - H y), not
 b - A x recomputed: one product with A fewer per cycle (a load basis' solve takes 4-6
-products after its warm start's residual, so that one was 15 % of them).  With CGS2 the two
+products after its warm start's residual, so that one was 15 % of them).  With the basis
+orthogonal to round-off the two
 agree to round-off: ``tests/test_krylov.py`` asserts 1e-13 on I - K systems with restarts
 and a system that converges first, and the modulus and surface-energy equilibria did not
 move by more than 1e-9 deg.
@@ -15,6 +17,7 @@ move by more than 1e-9 deg.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,67 +45,13 @@ def gmres(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1
           max_iter: int = 300, restart: int = 60) -> KrylovResult:
     """Solve A x = b for a real linear operator ``apply(v) -> A v`` to ||b - A x|| <= rtol ||b||.
 
-    ``x0`` is the initial guess (a warm start); ``max_iter`` bounds the products with A.
+    ``x0`` is the initial guess (a warm start); ``max_iter`` bounds the products with A.  One
+    system of ``gmres_batch``.
     """
     b = np.asarray(b, dtype=float)
-    bnorm = float(np.linalg.norm(b))
-    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
-    if bnorm == 0.0:
-        return KrylovResult(np.zeros_like(b), 0, 0.0, True)
-    target = rtol * bnorm
-    count = 0
-    r = b - apply(x) if x0 is not None else b.copy()
-    count += x0 is not None
-    while True:
-        beta = float(np.linalg.norm(r))
-        if beta <= target or count >= max_iter or not np.isfinite(beta):
-            break
-        m = min(restart, max_iter - count)
-        basis = np.empty((m + 1, b.size))
-        basis[0] = r / beta
-        hess = np.zeros((m + 1, m))
-        hbar = np.zeros((m + 1, m))                  # the Hessenberg matrix before rotation
-        cs, sn = np.zeros(m), np.zeros(m)
-        g = np.zeros(m + 1)
-        g[0] = beta
-        k = 0
-        for j in range(m):
-            w = apply(basis[j])
-            count += 1
-            v = basis[: j + 1]
-            h = v @ w
-            w -= h @ v
-            h2 = v @ w
-            w -= h2 @ v
-            h += h2
-            hn = float(np.linalg.norm(w))
-            col = np.concatenate([h, [hn]])
-            hbar[: j + 2, j] = col
-            basis[j + 1] = w / hn if hn > 0.0 else 0.0
-            for i in range(j):                       # previous rotations
-                t = cs[i] * col[i] + sn[i] * col[i + 1]
-                col[i + 1] = -sn[i] * col[i] + cs[i] * col[i + 1]
-                col[i] = t
-            rho = np.hypot(col[j], col[j + 1])
-            cs[j], sn[j] = (1.0, 0.0) if rho == 0.0 else (col[j] / rho, col[j + 1] / rho)
-            col[j], col[j + 1] = rho, 0.0
-            hess[: j + 2, j] = col
-            g[j + 1] = -sn[j] * g[j]
-            g[j] = cs[j] * g[j]
-            k = j + 1
-            if abs(g[j + 1]) <= target or hn == 0.0:
-                break
-        y = np.linalg.solve(np.triu(hess[:k, :k]), g[:k]) if k else np.zeros(0)
-        x = x + y @ basis[:k]
-        z = -(hbar[: k + 1, :k] @ y)                 # the Arnoldi residual (module docstring)
-        z[0] += beta
-        r = z @ basis[: k + 1]
-        if abs(g[k]) <= target:
-            break
-    res = float(np.linalg.norm(r)) / bnorm
-    return KrylovResult(x, count, res, bool(res <= 10.0 * rtol))
-
-
+    return gmres_batch(lambda block: apply(block[0])[None], b[None],
+                       None if x0 is None else np.asarray(x0, dtype=float)[None], rtol=rtol,
+                       max_iter=max_iter, restart=restart)[0]
 
 
 def single_blas_thread(func):
@@ -138,12 +87,25 @@ def blas_controller():
     return _CONTROLLER
 
 
+#: the second Gram-Schmidt pass runs where the first left less than this fraction of K v's
+#: norm (Daniel, Gragg, Kaufman, Stewart 1976: 1/sqrt 2)
+REORTHOGONALISE_BELOW = 2.0 ** -0.5
+
+
 def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1e-12,
                 max_iter: int = 300, restart: int = 60) -> list[KrylovResult]:
     """k independent systems A x_i = b_i (rows of ``b``, shape (k, N)) with one operator,
     solved in lockstep: ``apply`` maps a (k, N) block to A applied row by row, so the k
     products share one call (batched transforms).  Each system has its own Krylov basis and
     stopping test; a converged system stops being updated.  Returns one ``KrylovResult`` each.
+
+    Arnoldi orthogonalises K v = v - A v, not A v: the full models' operators are I - K
+    with ||K|| < 1, and A v's component along v (already in the basis) made the first
+    Gram-Schmidt pass cancel 75-97 % of its norm at every step, so the second pass always
+    ran; K v keeps 37-49 % at worst (measured: 60 % surface energy and 50 % stiffness), and
+    the second pass runs only below ``REORTHOGONALISE_BELOW`` (19 % and 42 % of the steps).
+    The Krylov space and the Hessenberg matrix of A (e_j - the coefficients of K v) are the
+    same.
     """
     b = np.asarray(b, dtype=float)
     k, size = b.shape
@@ -171,44 +133,57 @@ def gmres_batch(apply, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: flo
         basis[:, 0] = r / safe[:, None]
         hess = np.zeros((k, m + 1, m))
         hbar = np.zeros((k, m + 1, m))                           # before rotation
-        cs, sn = np.zeros((k, m)), np.zeros((k, m))
-        g = np.zeros((k, m + 1))
-        g[:, 0] = beta
+        # the rotations and the rotated right-hand side as Python floats: the rotation loop
+        # of every system and step is scalar work, which numpy scalars made 3x slower
+        cs = [[] for _ in range(k)]
+        sn = [[] for _ in range(k)]
+        g = [[float(bi)] for bi in beta]
         steps = np.zeros(k, dtype=int)
         running = active.copy()
         for j in range(m):
-            w = apply(basis[:, j])
+            kv = basis[:, j] - apply(basis[:, j])                # K v = v - A v
             count += 1
             v = basis[:, : j + 1]                                # (k, j+1, N)
-            h = np.matmul(v, w[:, :, None])[:, :, 0]             # (k, j+1)
-            w = w - np.matmul(h[:, None, :], v)[:, 0]
-            h2 = np.matmul(v, w[:, :, None])[:, :, 0]
-            w = w - np.matmul(h2[:, None, :], v)[:, 0]
-            h += h2
-            hn = np.linalg.norm(w, axis=1)
-            basis[:, j + 1] = w / np.where(hn > 0, hn, 1.0)[:, None]
+            knorm = np.linalg.norm(kv, axis=1)
+            h = np.matmul(v, kv[:, :, None])[:, :, 0]            # (k, j+1)
+            kv -= np.matmul(h[:, None, :], v)[:, 0]
+            hn = np.linalg.norm(kv, axis=1)
+            for i in np.flatnonzero(running & (hn < REORTHOGONALISE_BELOW * knorm)):
+                vi = basis[i, : j + 1]
+                h2 = vi @ kv[i]
+                kv[i] -= h2 @ vi
+                h[i] += h2
+                hn[i] = np.linalg.norm(kv[i])
+            basis[:, j + 1] = kv / np.where(hn > 0, -hn, 1.0)[:, None]   # A v = v - V h + hn (-q)
+            h = -h
+            h[:, j] += 1.0
             for i in np.flatnonzero(running):
-                col = np.concatenate([h[i], [hn[i]]])
+                col = h[i].tolist()
+                col.append(float(hn[i]))
                 hbar[i, : j + 2, j] = col
+                ci, si = cs[i], sn[i]
                 for p in range(j):
-                    t = cs[i, p] * col[p] + sn[i, p] * col[p + 1]
-                    col[p + 1] = -sn[i, p] * col[p] + cs[i, p] * col[p + 1]
-                    col[p] = t
-                rho = np.hypot(col[j], col[j + 1])
-                cs[i, j], sn[i, j] = (1.0, 0.0) if rho == 0.0 else (col[j] / rho, col[j + 1] / rho)
+                    a0, a1 = col[p], col[p + 1]
+                    col[p] = ci[p] * a0 + si[p] * a1
+                    col[p + 1] = ci[p] * a1 - si[p] * a0
+                rho = math.hypot(col[j], col[j + 1])
+                c_j, s_j = (1.0, 0.0) if rho == 0.0 else (col[j] / rho, col[j + 1] / rho)
+                ci.append(c_j)
+                si.append(s_j)
                 col[j], col[j + 1] = rho, 0.0
                 hess[i, : j + 2, j] = col
-                g[i, j + 1] = -sn[i, j] * g[i, j]
-                g[i, j] = cs[i, j] * g[i, j]
+                gi = g[i]
+                gi.append(-s_j * gi[j])
+                gi[j] = c_j * gi[j]
                 steps[i] = j + 1
-                if abs(g[i, j + 1]) <= target[i] or hn[i] == 0.0:
+                if abs(gi[j + 1]) <= target[i] or hn[i] == 0.0:
                     running[i] = False
             if not running.any():
                 break
         for i in np.flatnonzero(active):
             s_i = steps[i]
             if s_i:
-                y = np.linalg.solve(np.triu(hess[i, :s_i, :s_i]), g[i, :s_i])
+                y = np.linalg.solve(np.triu(hess[i, :s_i, :s_i]), g[i][:s_i])
                 x[i] = x[i] + y @ basis[i, :s_i]
                 z = -(hbar[i, : s_i + 1, :s_i] @ y)     # the Arnoldi residual (module docstring)
                 z[0] += beta[i]
