@@ -66,3 +66,27 @@ def test_speeds_at_two_tolerances_agree_within_their_estimates():
     # the extrapolation is a real correction here (+0.17 %): several times the tight estimate
     shift = float(re.search(r"infinite domain [^:]*: ([+-][0-9.e+-]+) %", tight.message)[1])
     assert abs(shift) / 100 > 3 * tight.error_estimate["velocity_m_s"] / tight.velocity_m_s
+
+
+#: a second random audit scene (twelfth session's velocity audit, seed 2027, scene 12): 51 % of
+#: 58.4 mN/m, tanh L = 220 um, on 2.34 kPa, h = 165 um, k^2 = 0.58, t_v = 6.96 s, n = 0.588
+AUDIT = StaticScene(165.05e-6, 2344.0, 0.05835, 0.5761, 600 * math.pi * 1e-12, 0.064,
+                    Gradient("surface_energy", 0.5112 * 0.05835, 219.99e-6, profile="tanh"))
+AUDIT_N, AUDIT_T_V = 0.588, 6.962
+
+
+def test_a_domain_change_the_coarsest_grid_does_not_resolve_is_error_not_a_shift():
+    """At tolerance 1e-3 the coarsest grid has 4 nodes per R, and its change of F per doubling
+    of the domain (2.8e-7 G h) was 16x the middle grid's (1.8e-8) and 140x the fine grid's
+    (2.1e-9): its own discretisation error, not the images'.  Extrapolated, it moved v by
+    +0.11 %, to 2.52236e-4 +- 2.66e-7 um/s against 2.519229e-4 at tolerance 1e-7: 1.18x its
+    estimate.  Now the middle grid's first doubling checks it (``DOMAIN_AGREEMENT``): no shift,
+    the change is error, and v = 2.51961e-4 +- 5.6e-7 (3.8e-8 off).  Asserted against the
+    tolerance-1e-6 speed (2.519243e-4 +- 3.7e-9): the estimate bounds the error, and the
+    message names the reason."""
+    loose, tight = (droplet_velocity(AUDIT, relaxation_time_s=AUDIT_T_V, exponent=AUDIT_N,
+                                     tolerance=tol) for tol in (1e-3, 1e-6))
+    assert loose.status == tight.status == "moving"
+    gap = abs(loose.velocity_m_s - tight.velocity_m_s)
+    assert gap + tight.error_estimate["velocity_m_s"] <= loose.error_estimate["velocity_m_s"]
+    assert "does not resolve" in loose.message and "infinite domain" not in loose.message

@@ -25,7 +25,8 @@ The bracket: the slow-speed guess tau0 (F / D)^(1/n) +- ``BRACKET`` in log tau w
 brackets the root (the fast end of the range is then never solved), else the whole range;
 about 6-8 balances per speed (docs/method.md 14).  The moving fields decay algebraically
 beyond the droplet: F and D at the speed found are extrapolated from the coarsest grid with 1,
-2 and 4 times its domain to an infinite one, and the speed moved accordingly.
+2 and 4 times its domain to an infinite one, and the speed moved accordingly, where the middle
+grid's first doubling agrees that the coarsest grid resolves the change.
 """
 
 from __future__ import annotations
@@ -60,6 +61,13 @@ BRACKET = 0.2                            # half-width in log tau of the bracket 
 DOMAIN_TAIL_FACTOR = 2.0
 DOMAIN_RATIO_MAX = 0.8
 DOMAIN_SHIFT_MAX = 0.2
+# the coarsest grid's change per doubling is the domain's only where that grid resolves it: on
+# a grid of 4 nodes per R the change was 16x the fine grid's (its own discretisation error,
+# which moves with the wavenumber spacing), and the extrapolation moved v the wrong way, past
+# its estimate.  The middle grid's first doubling checks it: where the two first changes of F
+# or D differ by more than DOMAIN_AGREEMENT of the middle grid's, no extrapolation is made
+# and the whole change is error (docs/method.md 14)
+DOMAIN_AGREEMENT = 0.25
 
 
 @dataclass
@@ -449,6 +457,9 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     coarsest = grid2.coarsened()
     base = coarse[1]
     wide = [drop.balance(tau, Grid(k * coarsest.n, coarsest.m)) for k in (2, 4)]
+    middle = drop.balance(tau, Grid(2 * grid2.n, grid2.m))      # the check of DOMAIN_AGREEMENT
+    resolved = all(abs((wide[0][i] - base[i]) - (middle[i] - coarse[0][i]))
+                   <= DOMAIN_AGREEMENT * abs(middle[i] - coarse[0][i]) for i in (0, 1))
     shift, err_dom, extrapolated = [], [], True
     for i in (0, 1):                                 # F, D
         d1, d2 = wide[0][i] - base[i], wide[1][i] - wide[0][i]
@@ -462,7 +473,8 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
             shift.append(d1 + d2)
             err_dom.append(DOMAIN_TAIL_FACTOR * abs(d2))
     d_log_tau = -(shift[0] - shift[1]) / dh
-    if abs(d_log_tau) > DOMAIN_SHIFT_MAX:            # too far to move the root linearly
+    if abs(d_log_tau) > DOMAIN_SHIFT_MAX or not resolved:   # too far to move the root
+        # linearly, or a change the coarsest grid does not resolve
         err_dom = [abs(shift[0]) + err_dom[0], abs(shift[1]) + err_dom[1]]
         shift, d_log_tau, extrapolated = [0.0, 0.0], 0.0, False
     dd = df - dh
@@ -492,7 +504,8 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
                     f"algebraically beyond the droplet): {100 * math.expm1(d_log_tau):+.2g} %")
     if err_dom[0] + err_dom[1] > 0.5 * (err_f + err_d):
         message += ("; its error is mostly the periodic domain's"
-                    + ("" if extrapolated else " (no geometric decay to extrapolate)"))
+                    + ("" if extrapolated else " (the coarsest grid does not resolve its "
+                       "change)" if not resolved else " (no geometric decay to extrapolate)"))
     return out("moving", message,
                v, direction, v * scale * force, v * scale * drag, dth, errors, st,
                problem.n_evaluations, v * scale * work)
