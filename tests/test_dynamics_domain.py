@@ -90,3 +90,62 @@ def test_a_domain_change_the_coarsest_grid_does_not_resolve_is_error_not_a_shift
     gap = abs(loose.velocity_m_s - tight.velocity_m_s)
     assert gap + tight.error_estimate["velocity_m_s"] <= loose.error_estimate["velocity_m_s"]
     assert "does not resolve" in loose.message and "infinite domain" not in loose.message
+
+
+#: a third audit scene (seed 2027, scene 8): 15.8 % of 23.7 mN/m, tanh L = 2.49 um, on
+#: 1.27 kPa, h = 10.3 um, k^2 = 1.52, t_v = 6.47e-4 s, n = 0.4015
+#: (the parameters as the audit drew them: where the root-finder's last points fall, and so
+#: whether the old slope failed, depends on the last digits)
+SMALL = StaticScene(1.0257461912845313e-05, 1266.7373289176685, 0.023670747405451796,
+                    1.523444928648337, 1.884955592153876e-09, 0.064,
+                    Gradient("surface_energy", 0.0037422952077466663, 2.4904321069139953e-06,
+                             profile="tanh"))
+SMALL_N, SMALL_T_V = 0.40153242960059643, 0.0006470974209417185
+
+
+def test_the_slope_at_the_root_ignores_the_root_finders_last_close_steps():
+    """The slope d(F - D)/d log tau divides the domain's shift of the root and the error of v.
+    It was the secant of the root-finder's two last points, 1e-7 apart or less in log tau,
+    where the release rate's Krylov noise (F is a difference quotient in X) dominates: at
+    tolerance 1e-8 it came out -0.0565 instead of -0.0218, the shift of v 2.6x too small, and
+    v = 0.1456824766 +- 3.6e-9 um/s against 0.1456824238 +- 2.5e-8 at 1e-7: 1.8x the sum of
+    the two estimates apart.  Now 0.1456824287 +- 9.5e-9 (and 0.1456824297 at 1e-9).
+    Asserted: the two tolerances agree within their estimates."""
+    loose, tight = (droplet_velocity(SMALL, relaxation_time_s=SMALL_T_V, exponent=SMALL_N,
+                                     tolerance=tol) for tol in (1e-7, 1e-8))
+    assert loose.status == tight.status == "moving"
+    gap = abs(loose.velocity_m_s - tight.velocity_m_s)
+    assert gap <= loose.error_estimate["velocity_m_s"] + tight.error_estimate["velocity_m_s"]
+
+
+def test_slopes_at_the_root_from_balances_far_enough_apart():
+    """``_slopes_at_root`` on a smooth balance with noise of 1e-9 (the release rate's) at every
+    point: from the bracket's ends and the root-finder's points 1e-7 apart it takes three at
+    least ``SLOPE_SPACING`` apart, and the slopes are those of the exact function to 1e-3
+    (the last secant would be 100 % off); with no two such points it adds two."""
+    import numpy as np
+
+    from softdrop_cli.physics.dynamics import SLOPE_SPACING, _slopes_at_root
+
+    rng = np.random.default_rng(0)
+    root = -2.3
+
+    def balance(x):
+        f = 0.05 + 0.003 * (x - root)
+        d = 0.05 * math.exp(0.4 * (x - root))
+        return f + 1e-9 * rng.standard_normal(), d + 1e-9 * rng.standard_normal(), 0.0
+
+    exact = (0.003 - 0.02, 0.003)
+    xs = [root - 0.2, root + 0.2, root - 0.05, root + 1e-7, root]
+    balances = {x: balance(x) for x in xs}
+    dh, df = _slopes_at_root(balances, root, None)
+    assert abs(dh / exact[0] - 1) < 1e-3 and abs(df / exact[1] - 1) < 1e-3
+    near = {x: balance(x) for x in (root, root + 1e-7, root - 2e-7)}
+
+    def h_of(x):
+        near[x] = balance(x)
+        return near[x][0] - near[x][1]
+
+    dh, df = _slopes_at_root(near, root, h_of)
+    assert root + SLOPE_SPACING in near and root - SLOPE_SPACING in near
+    assert abs(dh / exact[0] - 1) < 1e-3 and abs(df / exact[1] - 1) < 1e-2

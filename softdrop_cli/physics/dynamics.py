@@ -435,20 +435,9 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
     err_f = float(richardson_error(force, coarse[0][0], coarse[1][0])[0])
     err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1])[0])
-    # d(F - D)/d log tau from the two balances nearest the root on either side, when close
-    near_below = max(x for x, hx in known.items() if hx > 0 and x <= root)
-    near_above = min(x for x, hx in known.items() if hx < 0 and x >= root)
-    if near_above - near_below <= 2.0 * BRACKET + 1e-12:   # their secant: good enough
-        dh = (known[near_above] - known[near_below]) / (near_above - near_below)
-        pair = (balances.get(near_below), balances.get(near_above))
-    else:
-        eps = 1e-3
-        dh = (h_of(root + eps) - h_of(root - eps)) / (2 * eps)
-        near_below, near_above = root - eps, root + eps
-        pair = (balances[near_below], balances[near_above])
-    # dF/d log tau (the rest of dh is -dD/d log tau), for the domain's shift of the root
-    df = ((pair[1][0] - pair[0][0]) / (near_above - near_below)
-          if pair[0] is not None and pair[1] is not None else 0.0)
+    # d(F - D)/d log tau and dF/d log tau at the root (the rest of dh is -dD/d log tau, for
+    # the domain's shift of the root), from balances already solved
+    dh, df = _slopes_at_root(balances, root, h_of)
     # the periodic domain: the moving fields decay algebraically beyond the droplet (the
     # power-law modulus is |s|^n at s -> 0), not exponentially as the domain rule assumes.
     # F and D on the coarsest grid with 2 and 4 times its domain (same spacing) give the
@@ -463,15 +452,22 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     shift, err_dom, extrapolated = [], [], True
     for i in (0, 1):                                 # F, D
         d1, d2 = wide[0][i] - base[i], wide[1][i] - wide[0][i]
+        # the first doubling's change from the middle grid (nearer the fine grid's), the rest
+        # of the series from the coarsest one; the change's own dependence on the grid (the
+        # two grids' first changes apart) is error, for the first step and, in proportion,
+        # for the rest
+        first = middle[i] - coarse[0][i]
+        spread = abs(d1 - first)
         ratio = d2 / d1 if d1 != 0.0 else math.nan
         if 0.0 < ratio < DOMAIN_RATIO_MAX:
-            tail = d2 * ratio / (1.0 - ratio)
-            shift.append(d1 + d2 + tail)
-            err_dom.append(abs(tail))
+            rest = d2 / (1.0 - ratio)                # d2 (1 + r + r^2 + ...)
+            tail_err = abs(rest) * ratio
         else:                                        # no geometric decay seen: 4X's value
             extrapolated = extrapolated and abs(d1) + abs(d2) < 1e-12 * abs(base[i])
-            shift.append(d1 + d2)
-            err_dom.append(DOMAIN_TAIL_FACTOR * abs(d2))
+            rest = d2
+            tail_err = DOMAIN_TAIL_FACTOR * abs(d2)
+        shift.append(first + rest)
+        err_dom.append(tail_err + spread * (1.0 + (abs(rest / d1) if d1 != 0.0 else 0.0)))
     d_log_tau = -(shift[0] - shift[1]) / dh
     if abs(d_log_tau) > DOMAIN_SHIFT_MAX or not resolved:   # too far to move the root
         # linearly, or a change the coarsest grid does not resolve
@@ -509,6 +505,37 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     return out("moving", message,
                v, direction, v * scale * force, v * scale * drag, dth, errors, st,
                problem.n_evaluations, v * scale * work)
+
+
+#: the balances a slope at the root is taken from lie at least this far apart in log tau: the
+#: release rate is a difference quotient in X, whose Krylov noise (~1e-9 of F at tolerance
+#: 1e-8) made the secant of the root-finder's last two points (1e-7 apart or less) 2.6x off
+#: the slope, and the domain's shift of the root with it (docs/method.md 14)
+SLOPE_SPACING = 1e-3
+
+
+def _slopes_at_root(balances: dict, root: float, h_of) -> tuple[float, float]:
+    """d(F - D)/d log tau and dF/d log tau at ``root``: a quadratic through three balances
+    within 2 ``BRACKET`` of it and ``SLOPE_SPACING`` apart (the secant of two where only two
+    are), else central differences at +-``SLOPE_SPACING`` (two balances more, ``h_of``)."""
+    chosen: list[float] = []
+    for x in sorted(balances, key=lambda x: abs(x - root)):
+        if abs(x - root) > 2.0 * BRACKET:
+            break
+        if all(abs(x - c) >= SLOPE_SPACING for c in chosen):
+            chosen.append(x)
+        if len(chosen) == 3:
+            break
+    if len(chosen) < 2:
+        for x in (root - SLOPE_SPACING, root + SLOPE_SPACING):
+            h_of(x)
+        chosen = [root - SLOPE_SPACING, root + SLOPE_SPACING]
+    offsets = np.array(chosen) - root
+    deg = len(chosen) - 1
+    slope = [float(np.polyfit(offsets, [balances[c][0] - balances[c][1] if k == 0 else
+                                         balances[c][0] for c in chosen], deg)[-2])
+             for k in (0, 1)]
+    return slope[0], slope[1]
 
 
 def secant_root(fun, a: float, b: float, *, xtol: float, max_evaluations: int = 60) -> float:
