@@ -530,12 +530,9 @@ def _slopes_at_root(balances: dict, root: float, h_of) -> tuple[float, float]:
         for x in (root - SLOPE_SPACING, root + SLOPE_SPACING):
             h_of(x)
         chosen = [root - SLOPE_SPACING, root + SLOPE_SPACING]
-    offsets = np.array(chosen) - root
-    deg = len(chosen) - 1
-    slope = [float(np.polyfit(offsets, [balances[c][0] - balances[c][1] if k == 0 else
-                                         balances[c][0] for c in chosen], deg)[-2])
-             for k in (0, 1)]
-    return slope[0], slope[1]
+    f, d = np.array([balances[c][:2] for c in chosen]).T
+    fit = np.polyfit(np.array(chosen) - root, np.column_stack([f - d, f]), len(chosen) - 1)
+    return float(fit[-2, 0]), float(fit[-2, 1])            # the linear coefficients
 
 
 def secant_root(fun, a: float, b: float, *, xtol: float, max_evaluations: int = 60) -> float:
