@@ -322,3 +322,32 @@ def test_dynamic_tails_match_adaptive_quadrature(local):
             f = weight(x, g) * full
             ref += ds * ds / 24.0 * (f[1] - f[0]) / (2.0 * eps)
             assert got[k] == pytest.approx(ref, rel=1e-10)
+
+
+def test_a_speed_estimated_far_above_its_tolerance_is_solved_again_tighter():
+    """As an equilibrium's Delta theta (``statics.COARSE_ESTIMATE_FACTOR``): a speed whose
+    relative estimate is over 100x the tolerance is solved again at a tenth of it, once.  The
+    scene is the velocity audit's (seed 2027, scene 0): a linear ramp of L = 7.7 um inside
+    a droplet of R = 29 um, 21 % of 38 mN/m on 310 Pa.  At tolerance 1e-3 the speed claimed
+    29 % of itself (290x) for an error of 0.3 %; solved again at 1e-4: 0.0298994 +- 1.7e-4
+    um/s, 5e-6 from the tolerance-1e-5 speed 0.0299045 +- 2.6e-5.  Asserted: the message says
+    so, the refined estimate is below 100x the tolerance, and it bounds the distance to the
+    tolerance-1e-5 speed; the paper's 10 % scene is left alone."""
+    scene = StaticScene(3.1772016067452314e-05, 310.25763946926526, 0.037949825338256984,
+                        0.9441105277868703, 1.884955592153876e-09, 0.064,
+                        Gradient("surface_energy", 0.008113052859264254, 7.68414205162944e-06,
+                                 profile="linear"))
+    kw = dict(relaxation_time_s=0.39028531893086155, exponent=0.5487218744131581)
+    loose = droplet_velocity(scene, tolerance=1e-3, **kw)
+    ref = droplet_velocity(scene, tolerance=1e-5, **kw)
+    assert loose.status == ref.status == "moving"
+    assert "solved again at tolerance 0.0001" in loose.message
+    est = loose.error_estimate["velocity_m_s"]
+    assert est < 100 * 1e-3 * loose.velocity_m_s
+    assert abs(loose.velocity_m_s - ref.velocity_m_s) + ref.error_estimate["velocity_m_s"] <= est
+    paper = droplet_velocity(dataclasses.replace(scene, thickness_m=50e-6, shear_modulus_Pa=1e3,
+                                                 surface_energy_N_m=0.04, surface_stiffness_k2=1.0,
+                                                 gradient=Gradient("surface_energy", 0.004,
+                                                                   50e-6)),
+                             relaxation_time_s=0.03, exponent=2 / 3, tolerance=1e-3)
+    assert paper.status == "moving" and "solved again" not in paper.message

@@ -43,7 +43,8 @@ from ..numerics.krylov import KrylovNotConverged
 from ..numerics.resolution import richardson_error
 from .params import StaticScene
 from .state import Grid, Rheology
-from .statics import (MODEL_BOUND, StaticState, _discretisation_estimate, _Problem,
+from .statics import (COARSE_ESTIMATE_FACTOR, MIN_REFINED_TOLERANCE, MODEL_BOUND,
+                      REFINE_FACTOR, StaticState, _discretisation_estimate, _Problem,
                       angles_error, driving_force, relative_variation, resolve_gradient_model,
                       solve_equilibrium, state_model_force_error)
 
@@ -245,6 +246,7 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
                   threshold_deg=threshold_deg, dissipation=dissipation, tolerance=tolerance,
                   fft_options=fft_options)
     res = _velocity_or_failure(scene, used=used, rest=rest, static=static, **kwargs)
+    res = _refined_if_coarse(scene, res, used, kwargs)
     res.gradient_model_used = used
     rel = relative_variation(scene)
     reference = None
@@ -276,6 +278,35 @@ def droplet_velocity(scene: StaticScene, *, relaxation_time_s: float, exponent: 
         model.update(_resting_model_errors(res, reference))
     res.model_error_estimate = model
     return res
+
+
+def _refined_if_coarse(scene: StaticScene, res: VelocityResult, used: str,
+                       kwargs: dict) -> VelocityResult:
+    """A speed whose relative estimate is more than ``statics.COARSE_ESTIMATE_FACTOR`` times the
+    tolerance is solved again at ``REFINE_FACTOR`` times it (its resting state too), once and
+    not below ``MIN_REFINED_TOLERANCE``, as ``statics.solve_equilibrium`` does for Delta theta;
+    the message says so.  ``kwargs`` (``_velocity_model``'s) then holds the finer tolerance,
+    for a modelling-error reference solved after it.  Measured (velocity audit, seed 2027):
+    a linear ramp of L = 7.7 um inside R = 29 um claimed 29 % of v at tolerance 1e-3 (290x),
+    for an error of 0.3 % (docs/method.md 14)."""
+    tolerance = kwargs["tolerance"]
+    if res.status != "moving" or not (res.velocity_m_s > 0.0):
+        return res
+    est = res.error_estimate.get("velocity_m_s", 0.0) / res.velocity_m_s
+    finer_tolerance = tolerance * REFINE_FACTOR
+    if not (est > COARSE_ESTIMATE_FACTOR * tolerance and finer_tolerance >= MIN_REFINED_TOLERANCE):
+        return res
+    finer = _velocity_or_failure(scene, used=used, rest=None, static=None,
+                                 **dict(kwargs, tolerance=finer_tolerance))
+    if finer.status != "moving":
+        return res
+    kwargs["tolerance"] = finer_tolerance
+    finer.wall_time_s += res.wall_time_s
+    finer.n_evaluations += res.n_evaluations
+    finer.message += (f"; solved again at tolerance {finer_tolerance:g}: the speed's estimate "
+                      f"at {tolerance:g} was {est:.2g} of it, {est / tolerance:.2g} x the "
+                      "tolerance")
+    return finer
 
 
 def _resting_model_errors(res: VelocityResult, reference: VelocityResult | None) -> dict:
