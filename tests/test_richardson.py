@@ -76,3 +76,19 @@ def test_a_sign_change_is_bounded_by_both_differences():
     err, order = richardson_error(1.0 + 1e-7, 1.0 - 2e-7, 1.0 + 5e-6)
     assert np.isnan(order)
     assert err == pytest.approx(3e-7 + 5.2e-6 / 8.0, rel=1e-9)
+
+
+def test_differences_that_grow_with_refinement_are_bounded_by_twice_the_last():
+    """The driving force of a velocity audit's resting state (-84 % linear ramp of the modulus
+    on 1.5 kPa, L = h = 26 um, tolerance 1e-3), in units G h, on 16, 8, 4 nodes per R, and its
+    value at tolerance 1e-5 (-0.069866, +- 1e-6): the differences grow as the grid refines
+    (4.7e-4, then 1.12e-3), so the grids are before their asymptotic range, and the fine grid
+    is 1.38 |d1| off, where |d1| + |d2|/8 said 1.05 |d1|.  The bound is 2 |d1|."""
+    from softdrop_cli.numerics.resolution import GROWING_DIFFERENCE_FACTOR
+
+    fine, coarse, coarser = -0.07140663988458584, -0.0725240881815914, -0.07299305697294756
+    truth = abs(fine + 0.069866)
+    err, order = richardson_error(fine, coarse, coarser)
+    assert np.isnan(order)
+    assert err == pytest.approx(GROWING_DIFFERENCE_FACTOR * abs(fine - coarse), rel=1e-12)
+    assert err >= truth > abs(fine - coarse) + abs(coarse - coarser) / 8.0

@@ -92,6 +92,13 @@ PRE_ASYMPTOTIC_ORDER = 1.0
 #: 2.3-3.7, and at k^2 = 10, 50 % of 40 mN/m (tolerance 1e-4) the grids showed 3.6 where the
 #: last step had 2.9: the cap 3.5 fell 1.14x short (docs/method.md 6)
 GRADED_ORDER_CAP = 3.0
+#: differences that grow as the grid refines (0 < d2/d1 < 1: the grids are before their
+#: asymptotic range) are bounded by this many |d1|: the next difference as large as the last,
+#: then first order.  Measured on a velocity audit's resting state (-84 % linear ramp of the
+#: modulus on 1.5 kPa, L = 26 um, h = 26 um, tolerance 1e-3: the driving force on 4, 8, 16
+#: nodes per R with differences 4.7e-4 and 1.12e-3 G h): the fine grid 1.38 |d1| off, where
+#: |d1| + |d2|/8 said 1.05 |d1|; the next differences were 1.11e-3 and 4.6e-4
+GROWING_DIFFERENCE_FACTOR = 2.0
 
 
 def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
@@ -108,8 +115,9 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
     asymptotic regime (round-off level, or a sign change) the estimate is |d1| + |d2|/8: the
     first-order bound (p = 1) plus what a third-order tail of the coarser difference may still
     hold (with a sign change |d1| alone fell short: 4e-8 against a true 6.8e-8 rad on a graded
-    surface energy, and 1.27e-4 against 2.15e-5 deg at a ratio of -492, above).  Returns
-    (error, observed_order or nan).
+    surface energy, and 1.27e-4 against 2.15e-5 deg at a ratio of -492, above); differences
+    that grow as the grid refines (0 < d2/d1 < 1) give ``GROWING_DIFFERENCE_FACTOR`` |d1|.
+    Returns (error, observed_order or nan).
     """
     fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
     d1, d2 = fine - coarse, coarse - coarser
@@ -118,8 +126,10 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
         asymptotic = (ratio > 2.0**order_bounds[0]) & np.isfinite(ratio)
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
         p = np.where(asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO), PRE_ASYMPTOTIC_ORDER, p)
+        growing = (ratio > 0.0) & (ratio < 1.0)
     err = np.where(asymptotic, SAFETY * np.abs(d1) / (2.0**p - 1.0),
-                   np.abs(d1) + np.abs(d2) / 8.0)
+                   np.where(growing, GROWING_DIFFERENCE_FACTOR * np.abs(d1),
+                            np.abs(d1) + np.abs(d2) / 8.0))
     return err, np.where(asymptotic, p, np.nan)
 
 
