@@ -478,17 +478,16 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     base = coarse[1]
     wide = [drop.balance(tau, Grid(k * coarsest.n, coarsest.m)) for k in (2, 4)]
     middle = drop.balance(tau, Grid(2 * grid2.n, grid2.m))      # the check of DOMAIN_AGREEMENT
-    resolved = all(abs((wide[0][i] - base[i]) - (middle[i] - coarse[0][i]))
-                   <= DOMAIN_AGREEMENT * abs(middle[i] - coarse[0][i]) for i in (0, 1))
+    # the first doubling's change of F and D from the middle grid (nearer the fine grid's), the
+    # rest of the series from the coarsest one; the change's own dependence on the grid (the
+    # two grids' first changes apart) is error, for the first step and, in proportion, for
+    # the rest
+    firsts = [middle[i] - coarse[0][i] for i in (0, 1)]
+    spreads = [abs(wide[0][i] - base[i] - firsts[i]) for i in (0, 1)]
+    resolved = all(sp <= DOMAIN_AGREEMENT * abs(f) for sp, f in zip(spreads, firsts))
     shift, err_dom, extrapolated = [], [], True
-    for i in (0, 1):                                 # F, D
+    for i, (first, spread) in enumerate(zip(firsts, spreads)):      # F, D
         d1, d2 = wide[0][i] - base[i], wide[1][i] - wide[0][i]
-        # the first doubling's change from the middle grid (nearer the fine grid's), the rest
-        # of the series from the coarsest one; the change's own dependence on the grid (the
-        # two grids' first changes apart) is error, for the first step and, in proportion,
-        # for the rest
-        first = middle[i] - coarse[0][i]
-        spread = abs(d1 - first)
         ratio = d2 / d1 if d1 != 0.0 else math.nan
         if 0.0 < ratio < DOMAIN_RATIO_MAX:
             rest = d2 / (1.0 - ratio)                # d2 (1 + r + r^2 + ...)
