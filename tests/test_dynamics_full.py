@@ -8,7 +8,8 @@ Oracles, each independent of the code path under test:
 * the full static model through load bases (``basis``, ``statics._energy_shifted``): as v -> 0
   the travelling energy and release rate tend to the static ones;
 * mirror symmetry: the mirrored gradient moves the droplet the other way at the same speed;
-* the rate of work of the tractions equals the full dissipation (to the Krylov residual);
+* the rate of work of the tractions equals the full dissipation (to the Krylov residual); for
+  a graded modulus, the discrete full model's power balance on its solved modes (to round-off);
 * the velocity: auto picks the full model, a first-order request carries its measured
   modelling error, and a hard case at 95 % of the mean gives a speed with an error or a status.
 """
@@ -21,9 +22,14 @@ import pytest
 
 from softdrop_cli.numerics.fft import real_fft
 from softdrop_cli.physics.dynamics import TravellingDroplet, droplet_velocity
+from softdrop_cli.physics.geometry import droplet_arc
+from softdrop_cli.physics.loads import ContactLoads
 from softdrop_cli.physics.params import Gradient, StaticScene
 from softdrop_cli.physics.profiles import profile_values
-from softdrop_cli.physics.state import GradedModulus, GradedTension, Grid, Nondim, Rheology, evaluate
+from softdrop_cli.physics.state import (GradedModulus, GradedTension, Grid, GridSetup, Nondim, Rheology,
+                                        evaluate, kink_widths)
+from softdrop_cli.physics.stiffness import default_nz
+from softdrop_cli.physics.stiffness_moving import moving_stiffness_first_order
 from softdrop_cli.physics.statics import _energy_shifted, _Problem
 
 H, G, UPS, GAMMA, AREA = 50e-6, 1000.0, 0.04, 0.064, 600 * math.pi * 1e-12
@@ -267,6 +273,60 @@ def test_full_moving_modulus_work_rate():
     miss_full = abs(full.drag_work / (2 * full.drag_paper) - 1)
     miss_first = abs(first.drag_work / (2 * first.drag_paper) - 1)
     assert miss_full < 5e-4 and miss_full < 0.1 * miss_first
+
+
+def power_balance(rel, model, tau, profile=arctan, grid=Grid(2**10, 19), extra_nz=0):
+    """(work, power): the graded part of the loads' work rate per unit v, over the solved
+    modes, from the surface displacement; and 2 P(a) from the solved strains in the bulk, both
+    in the Galerkin verification mode (``stiffness_moving``, ``galerkin``); ``extra_nz`` z
+    nodes beyond the default."""
+    arc = droplet_arc(*THETA_STIFF, ND_STIFF.area, ND_STIFF.gamma)
+    dx = arc.half_width / grid.m
+    loads = ContactLoads.from_angles(*THETA_STIFF, ND_STIFF.gamma, arc.pressure, grid.m * dx)
+    setup = GridSetup(grid.n, grid.m, dx, *kink_widths(ND_STIFF, 0.5 * grid.n * dx, grid.m * dx),
+                      real_fft)
+    corr = moving_stiffness_first_order(
+        setup.x, dx, setup.s, loads, ND_STIFF, profile, Rheology(tau, N), fft_factory=real_fft,
+        check=True, full_amplitude=rel if model == "full" else None, tol=1e-13, warm={},
+        galerkin=True, nz=default_nz(setup.s[-1]) + extra_nz)
+    s = setup.s
+    t_hat, n_hat = loads.transforms(s)
+    rate = -np.imag(t_hat * np.conj(corr.u_hat) + n_hat * np.conj(corr.w_hat)) * s / np.pi
+    p1, p2, p3 = corr.frozen_power_terms
+    return rel * s[1] * np.sum(rate[1:-1]), 2.0 * rel * (p1 + rel * (p2 + rel * p3))
+
+
+def ramp(x):
+    return profile_values("linear", x, 1.0)[0]
+
+
+@pytest.mark.parametrize("rel, tau, profile, extra_nz",
+                         [(0.2, 1e-3, arctan, 0), (0.95, 1e-6, arctan, 0),
+                          (0.95, 10.0, arctan, 0), (-0.9, 1e-3, ramp, 48)])
+def test_full_moving_modulus_discrete_power_balance_to_round_off(rel, tau, profile, extra_nz):
+    """Power balance of the discrete full model: on the solved modes (no tails) the loads'
+    work rate, from the surface displacement, equals 2 P(a), from the strains in the bulk with
+    G(x) kept whole, to round-off at every amplitude (measured 1e-14 relative, GMRES to 1e-13):
+    the full model solves its equations at all orders.  The first-order field misses it at
+    O(a^2) (next test); the production forms' tails and dense products leave a discretisation
+    mismatch that converges with the grid (``test_full_moving_modulus_work_rate``).
+
+    A linear ramp's corners put high modes into the eigenstress whose z structure is that of
+    the low ones: there the default z rule leaves 3.0e-9 (16 more nodes: 1.5e-12, 48: 5e-15),
+    a z-quadrature error of the forms far below any tolerance; the ramp case adds 48 nodes."""
+    work, power = power_balance(rel, "full", tau, profile, extra_nz=extra_nz)
+    assert work == pytest.approx(power, rel=1e-11, abs=0.0)
+
+
+def test_first_order_moving_modulus_power_balance_misses_at_second_order():
+    """The same balance with the first-order field: the miss is O(a^2) (measured slope 1.98
+    over 5-20 %; 3.2e-5 at 20 %), not round-off."""
+    rels = np.array([0.05, 0.1, 0.2])
+    miss = np.array([abs(np.subtract(*power_balance(r, "first_order", 1e-3))) for r in rels])
+    slope = np.polyfit(np.log(rels), np.log(miss), 1)[0]
+    assert slope == pytest.approx(2.0, abs=0.1)
+    full = abs(np.subtract(*power_balance(0.2, "full", 1e-3)))
+    assert full < 1e-6 * miss[-1]
 
 
 def stiff_scene(rel):

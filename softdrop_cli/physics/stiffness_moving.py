@@ -219,8 +219,8 @@ class _Remainder:
     residual: float
 
 
-def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_factory, fft_n,
-                    tol, warm, max_iter) -> _Remainder:
+def _full_remainder(x, dx, s, mod, e1zz, e1xz, g_of, a, sigma, kappa, nodes, fft_factory,
+                    tol, warm, max_iter, coarsening=MOVING_COARSENING) -> _Remainder:
     """Solve the full moving modulus problem beyond first order (docs/method.md 14.2).
 
     With tau = 2 (1 + a g~) L[eps] - p I, L the travelling-wave operator (symbol g(s)/G), the
@@ -231,11 +231,13 @@ def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_fa
 
         d2 - E_g[2 a g~ L[d2]] = E_g[2 a g~ L[a eps1]].
 
-    The rest of the series is smooth: it is solved on the first kc = (modes)/MODULUS_COARSENING
-    modes (the grid with 1/MODULUS_COARSENING of the points, same domain), with the products
-    g~ L[.] formed in physical space on a grid twice as dense as that one (no aliasing) and the
-    right-hand side's product on the solution grid (its modes above kc are not kept).  GMRES on
-    the real-packed node transforms (the map is real-linear), warm-started from ``warm``.
+    The rest of the series is smooth: it is solved on the first kc = (modes)/``coarsening``
+    modes (the grid with 1/``coarsening`` of the points, same domain), with the products
+    g~ L[.] formed in physical space on a grid twice as dense as that one (no aliasing), the
+    right-hand side's too (for ``coarsening`` = 2 that is the solution grid: the modes of
+    eps1 above kc alias into it at the level of g~'s high modes).  ``g_of``: the seam-windowed
+    profile g~(x).  GMRES on the real-packed node transforms (the map is real-linear),
+    warm-started from ``warm``.
     """
     from ..numerics.krylov import KrylovNotConverged, gmres
     from .full_modulus import _Packing
@@ -244,15 +246,25 @@ def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_fa
     n = x.size
     nk = s.size
     kk = nk - 1
-    kc = max(2, kk // MOVING_COARSENING)
+    kc = max(2, kk // coarsening)
     nz = nodes.nz
     ds = s[1]
-    # right-hand side: 2 a^2 g~ L[eps1] on the solution grid, its first kc modes, then E_g
-    spec = np.zeros((2 * nz, nk), dtype=complex)
-    spec[:nz, :kk] = (mod[:kk, None] * e1zz[:kk]).T
-    spec[nz:, :kk] = (mod[:kk, None] * e1xz[:kk]).T
-    prod = _to_x(spec, fft_n.inverse, dx) * g
-    tau1 = fft_n.forward(prod)[:, :kc] * ((-1.0) ** np.arange(kc) * (2.0 * a * a * dx))
+    # the products g~ L[.] on the grid twice as dense as the coarse one
+    n_c = n // coarsening
+    n_p = 2 * n_c
+    dx_p = dx * n / n_p
+    x_p = dx_p * (np.arange(n_p) - n_p // 2)
+    fft_p = fft_factory(n_p)
+    g_p = g_of(x_p)
+    nk_p = n_p // 2 + 1
+    sign_p = (-1.0) ** np.arange(kc)
+    # right-hand side: 2 a^2 g~ L[eps1] there, its first kc modes, then E_g
+    spec = np.zeros((2 * nz, nk_p), dtype=complex)
+    kp = min(kk, nk_p - 1)
+    spec[:nz, :kp] = (mod[:kp, None] * e1zz[:kp]).T
+    spec[nz:, :kp] = (mod[:kp, None] * e1xz[:kp]).T
+    prod = _to_x(spec, fft_p.inverse, dx_p) * g_p
+    tau1 = fft_p.forward(prod)[:, :kc] * (sign_p * (2.0 * a * a * dx_p))
     gm = mod[:kc]
     key = ("sweeps", kc, nz, nodes.delta, ds)
     if warm is not None and warm.get("sweep_key") == key:
@@ -266,18 +278,8 @@ def _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_fa
         return eigenstress_response(s[:kc], t_xz / gm[:, None], t_zz / gm[:, None], nodes,
                                     sigma / gm, kappa / gm, interior, sweeps)
 
-    # the operator's products: d2 (kc modes) -> L -> x on the grid twice as dense as the
-    # coarse one -> times g~ there -> back, 2 a times its first kc modes
-    n_c = n // MOVING_COARSENING
-    n_p = 2 * n_c
-    dx_p = dx * n / n_p
-    x_p = dx_p * (np.arange(n_p) - n_p // 2)
-    fft_p = fft_factory(n_p)
-    # g~ on the product grid: the solution grid's samples are a subset (n / n_p is a power of 2)
-    g_p = g[:: n // n_p] if (n % n_p == 0) else np.interp(x_p, x, g)
-    nk_p = n_p // 2 + 1
-    sign_p = (-1.0) ** np.arange(kc)
-
+    # the operator's products: d2 (kc modes) -> L -> x on the product grid -> times g~
+    # there -> back, 2 a times its first kc modes
     def forcing(dzz, dxz):
         spec = np.zeros((2 * nz, nk_p), dtype=complex)
         spec[:nz, :kc] = (gm[:, None] * dzz).T
@@ -315,8 +317,8 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
                                  delta_scale: float = DEFAULT_DELTA_SCALE,
                                  pad: int = 2, check: bool = False,
                                  full_amplitude: float | None = None, tol: float = 1e-10,
-                                 warm: dict | None = None,
-                                 max_iter: int = 400) -> MovingStiffnessCorrection:
+                                 warm: dict | None = None, max_iter: int = 400,
+                                 galerkin: bool = False) -> MovingStiffnessCorrection:
     """O(a) correction for G = 1 + a g~(x) under the load travelling at tau = v t_v / h.
 
     Arguments as ``stiffness.stiffness_first_order`` (``profile`` must be a callable g~(x),
@@ -331,6 +333,13 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     that eps0 + a eps1_eff is the whole field, eps1_eff = eps1 + d2/a, and its cubic forms are
     exact at that a; the tails beyond the last mode are those of the local half-spaces with
     the modulus (1 + a g~(x_l)) g(s), to all orders.
+
+    ``galerkin``: the discrete power balance (docs/method.md 14.2), a verification mode. The
+    field is kept to the solved modes everywhere (eps0 included), every product is formed on
+    the dense grid with the same samples of g~, the rest of the series is solved on all the
+    modes, and no tails are added: the forms are then the exact quadratic forms of the
+    Galerkin system on the solved modes, so the loads' work rate on the same modes equals
+    2 P(a) to the Krylov residual for the full model (and to O(a^2) for first order).
     """
     x = np.asarray(x, dtype=float)
     s = np.asarray(s, dtype=float)
@@ -341,7 +350,10 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     tau, expo = rheology.tau, rheology.exponent
     half = 0.5 * n * dx
     taper = min(2.0, 0.1 * half, 0.5 * (half - loads0.half_width))
-    g = np.asarray(profile(x), dtype=float) * seam_window(x, half, taper)
+    def g_of(xx):
+        return np.asarray(profile(xx), dtype=float) * seam_window(xx, half, taper)
+
+    g = g_of(x)
     ds = s[1]
     kk = nk - 1                                   # modes 0..kk-1 solved
     r = loads0.half_width
@@ -360,11 +372,13 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     s_f = ds * np.arange(nk_f)
     fft_f = fft_factory(n_f)
     x_f = dx_f * (np.arange(n_f) - n_f // 2)
-    g_f = np.asarray(profile(x_f), dtype=float) * seam_window(x_f, half, taper)
+    g_f = g_of(x_f)
     mod_f = layer.complex_modulus(s_f, tau, expo)
     t_hat_f, n_hat_f = loads0.transforms(s_f)
     e0_f = layer_strain_at_nodes(s_f, t_hat_f / mod_f, n_hat_f / mod_f, sigma / mod_f,
                                  kappa / mod_f, nodes)
+    if galerkin:                                   # the field on the solved modes only
+        e0_f = tuple(np.concatenate([e[:kk], np.zeros_like(e[kk:])]) for e in e0_f)
     symbols_f = _symbols(s_f, mod_f, check)
     phase = (-1.0) ** np.arange(nk_f) * dx_f
 
@@ -407,8 +421,9 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
         a = float(full_amplitude)
         if 1.0 - abs(a) * np.max(np.abs(g)) <= 0.0:
             raise RuntimeError("the shear modulus must stay positive: |a| max|g~| < mean")
-        rem = _full_remainder(x, dx, s, mod, e1zz, e1xz, g, a, sigma, kappa, nodes, fft_factory,
-                              fft_n, tol, warm, max_iter)
+        rem = _full_remainder(x, dx, s, mod, e1zz, e1xz, g_of, a, sigma, kappa, nodes,
+                              fft_factory, tol, warm, max_iter,
+                              coarsening=1 if galerkin else MOVING_COARSENING)
         kc = rem.kc
         u1[:kc] += rem.u / a
         w1[:kc] += rem.w / a
@@ -421,11 +436,15 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
     p0 = {key: (sym * e0[0], sym * e0[1]) for key, sym in symbols.items()}
     p1 = {key: (sym * e1[0], sym * e1[1]) for key, sym in symbols.items()}
 
+    # the a^3 products on the solution grid (aliased at the level of g~'s high modes), or
+    # for ``galerkin`` on the dense one
+    fft_3, dx_3, nk_3, g_3 = (fft_f, dx_f, nk_f, g_f) if galerkin else (fft_n, dx, nk, g)
+
     def physical1(key):
         """M[eps1] in x from its solved modes (``p1``); the Nyquist entry stays 0."""
-        spec = np.zeros((2 * nodes.nz, nk), dtype=complex)
+        spec = np.zeros((2 * nodes.nz, nk_3), dtype=complex)
         spec[:nodes.nz, :kk], spec[nodes.nz:, :kk] = p1[key][0].T, p1[key][1].T
-        return _to_x(spec, fft_n.inverse, dx)
+        return _to_x(spec, fft_3.inverse, dx_3)
 
     s_cut = s[kk - 1] + 0.5 * ds                   # after the last solved mode
     mus = None if full_amplitude is None else tuple(1.0 + full_amplitude * gl for gl in g_lines)
@@ -450,6 +469,9 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
         work_tail = 2.0 * sum(gl * (c["direct"][1] + c["cross"][1])
                               for gl, c in zip(g_lines, coarse))
     tail["frozen_power"] = tail["dissipation"]      # the same leading tails (module docstring)
+    if galerkin:
+        tail = {key: (0.0, 0.0, 0.0) for key in tail}
+        work_tail = 0.0
     coef1 = {}
     phys1 = {}
     for key, (p, q) in _FORMS.items():
@@ -462,7 +484,7 @@ def moving_stiffness_first_order(x, dx, s, loads0: ContactLoads, nd, profile, rh
         for k in (p, q):
             if k not in phys1:
                 phys1[k] = physical1(k)
-        c3 = _graded_product(phys1[p], phys1[q], g, wz, dx) + tail[key][2]
+        c3 = _graded_product(phys1[p], phys1[q], g_3, wz, dx_3) + tail[key][2]
         coef1[key] = (c1, c2, c3)
     nan3 = (np.nan,) * 3
     log_u, log_w = _log_increments(loads0, *g_lines, sigma, kappa)
