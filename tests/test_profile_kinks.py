@@ -323,3 +323,30 @@ def test_the_note_names_the_corners_only_where_they_are_sampled():
     assert "slope jumps" not in st.message
     gap = abs(70.3e-6 - st.contact_half_width_m)
     assert gap > 5 * 4.0 * st.domain_width_m / st.grid_points      # the premise
+
+
+def test_sampled_corners_with_an_estimate_ten_tolerances_high_are_solved_again(monkeypatch):
+    """The threshold audit's ramp (docs/method.md 17): 0.84 % of 46.6 mN/m on 697 Pa,
+    h = 35.7 um, k^2 = 1.66, L = 21.8 um with the contact lines at 32.2 um, 1.3 coarse
+    spacings from the corners at tolerance 1e-5.  There the corners are sampled, not
+    corrected, and the grid differences are erratic: measured 1.7999813 +- 9.3e-4 deg
+    (93 x the tolerance, below COARSE_ESTIMATE_FACTOR) for a true error of 3.1e-6 deg.  Above
+    CORNER_ESTIMATE_FACTOR x the tolerance such a state is solved again at a tenth of it:
+    1.7999841 +- 1.6e-5 deg, within the two estimates of the tolerance-1e-7 solve."""
+    from softdrop_cli.physics import statics
+
+    ups = 0.0466321
+    scene = StaticScene(35.6993e-6, 696.868, ups, 1.66297, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("surface_energy", 0.0083787 * ups, 21.7959e-6, "linear"))
+    refined = solve_equilibrium(scene, tolerance=1e-5)
+    reference = solve_equilibrium(scene, tolerance=1e-7)
+    assert refined.status == reference.status == "ok"
+    assert "solved again at tolerance 1e-06" in refined.message
+    est = refined.error_estimate["delta_theta_rad"]
+    assert math.degrees(est) <= statics.CORNER_ESTIMATE_FACTOR * 1e-5
+    assert abs(refined.delta_theta_rad - reference.delta_theta_rad) <= (
+        est + reference.error_estimate["delta_theta_rad"])
+    monkeypatch.setattr(statics, "CORNER_ESTIMATE_FACTOR", statics.COARSE_ESTIMATE_FACTOR)
+    once = solve_equilibrium(scene, tolerance=1e-5)
+    assert "solved again" not in once.message
+    assert math.degrees(once.error_estimate["delta_theta_rad"]) > 30 * 1e-5

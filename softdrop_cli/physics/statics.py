@@ -1419,8 +1419,10 @@ def solve_equilibrium(scene: StaticScene, *, tolerance: float = 1e-8,
     solved_at = tolerance
     for _ in range(REFINEMENTS):
         est = math.degrees(_discretisation_estimate(state, "delta_theta_rad"))
+        factor = (CORNER_ESTIMATE_FACTOR if _corners_sampled(state, scene)
+                  else COARSE_ESTIMATE_FACTOR)
         if not (state.status == "ok" and used != "uniform"
-                and est > COARSE_ESTIMATE_FACTOR * tolerance
+                and est > factor * tolerance
                 and solved_at * REFINE_FACTOR >= MIN_REFINED_TOLERANCE):
             break
         finer_keep = {} if keep is not None else None
@@ -1481,6 +1483,27 @@ COARSE_ESTIMATE_FACTOR = 100.0
 REFINE_FACTOR = 0.1
 REFINEMENTS = 1
 MIN_REFINED_TOLERANCE = 1e-9
+# ... or already above CORNER_ESTIMATE_FACTOR x the tolerance where a linear ramp's corners are
+# sampled, not corrected (``_corners_sampled``): their grid differences are erratic, so the
+# estimate says little about the error and the next grid is cheap to ask.  A threshold audit
+# (docs/method.md 17): 4.9 % of 46.6 mN/m on 697 Pa, L = 21.8 um within 1.3 coarse spacings of
+# R = 32.2 um, tolerance 1e-5: 9.3e-4 deg (93 x the tolerance) for a true 3.1e-6 deg
+CORNER_ESTIMATE_FACTOR = 10.0
+
+
+def _corners_sampled(state: StaticState, scene: StaticScene) -> bool:
+    """Whether a linear ramp's slope jumps at x = +-L are sampled rather than corrected on this
+    state's grids: within ``profile_kinks.CLEAR_NODES`` spacings of a contact line on the
+    coarsest grid (a quarter of the points), or in the modulus' first-order expansion."""
+    from .profile_kinks import CLEAR_NODES
+
+    grad = scene.gradient
+    if grad is None or grad.profile != "linear" or grad.amplitude == 0.0:
+        return False
+    if grad.property == "shear_modulus" and state.gradient_model_used == "first_order":
+        return True
+    dx_coarse = 4.0 * state.domain_width_m / max(state.grid_points, 1)
+    return not abs(grad.length_m - state.contact_half_width_m) > CLEAR_NODES * dx_coarse
 
 
 def _note_coarse_estimate(state: StaticState, scene: StaticScene,
@@ -1497,17 +1520,10 @@ def _note_coarse_estimate(state: StaticState, scene: StaticScene,
     est_deg = math.degrees(_discretisation_estimate(state, "delta_theta_rad"))
     if not est_deg > COARSE_ESTIMATE_FACTOR * tolerance:
         return state
-    # the ramp's corners are sampled, not corrected, within five spacings of a contact line
-    # on the coarsest grid (a quarter of the points) and in the modulus' expansion; elsewhere
-    # they are not the reason (a random audit: -63 % of 54.2 mN/m, L = 70 um = 4.8 R, on
-    # 432 Pa, h = 210 um, named them with the corners 15 coarse spacings from the lines)
-    from .profile_kinks import CLEAR_NODES
-
-    dx_coarse = 4.0 * state.domain_width_m / max(state.grid_points, 1)
-    corners_sampled = scene.gradient.profile == "linear" and (
-        (scene.gradient.property == "shear_modulus"
-         and state.gradient_model_used == "first_order")
-        or not abs(scene.gradient.length_m - state.contact_half_width_m) > CLEAR_NODES * dx_coarse)
+    # elsewhere the ramp's corners are not the reason (a random audit: -63 % of 54.2 mN/m,
+    # L = 70 um = 4.8 R, on 432 Pa, h = 210 um, named them with the corners 15 coarse spacings
+    # from the lines)
+    corners_sampled = _corners_sampled(state, scene)
     why = ("the linear profile's slope jumps at x = +-L: within five grid spacings of a "
            "contact line on the coarser grids, or in the modulus' first-order expansion, they "
            "are sampled, not corrected (erratic O(dx^2) convergence there; a tighter "
