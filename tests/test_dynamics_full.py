@@ -263,6 +263,31 @@ def test_full_moving_modulus_tends_to_full_static():
     assert d_coarse / d_fine > 4.0            # measured 6.1: converging, not a model offset
 
 
+def moving_modulus_force_limit(tolerance):
+    """(release rate at v t_v / h = 1e-14, static driving force -dE/dX) of the full model at
+    60 % of 5 kPa, both per unit G h on the tolerance's grid."""
+    scene = StaticScene(H, G_STIFF, UPS, 1.0, AREA, GAMMA,
+                        Gradient("shear_modulus", 0.6 * G_STIFF, 50e-6))
+    problem = _Problem(scene, tolerance, None, "full")
+    moving = TravellingDroplet(problem, *THETA_STIFF, N, 2.0).balance(1e-14)[0]
+    e_p, e_m = (_energy_shifted(problem, problem.grid, *THETA_STIFF, sgn * SHIFT)
+                for sgn in (1, -1))
+    return moving, -(e_p - e_m) / (2 * SHIFT)
+
+
+def test_full_moving_modulus_release_rate_tends_to_the_static_driving_force():
+    """v -> 0 at 60 % stiffness: the travelling release rate (``stiffness_moving``, its
+    shifted profile) tends to the static full model's driving force through the load bases
+    (``full_modulus``, another code path): measured 2.5e-4 relative on the tolerance-1e-3
+    grid (2048 points), 2.9e-5 on the tolerance-1e-4 one (6144): the difference falls 8.5x
+    (order 2.7 in dx), so it is the two paths' discretisation, not a model difference."""
+    coarse_moving, coarse_static = moving_modulus_force_limit(1e-3)
+    moving, static = moving_modulus_force_limit(1e-4)
+    assert coarse_moving == pytest.approx(coarse_static, rel=5e-4)
+    assert moving == pytest.approx(static, rel=6e-5)
+    assert abs(coarse_moving - coarse_static) > 4.0 * abs(moving - static)
+
+
 def test_full_moving_modulus_work_rate():
     """The loads' work rate against the full dissipation plus the frozen state's
     non-dissipative rate (docs/model.md 9, choice 3) at 60 %: the first-order model misses it
