@@ -332,7 +332,7 @@ def test_sampled_corners_with_an_estimate_ten_tolerances_high_are_solved_again(m
     corrected, and the grid differences are erratic: measured 1.7999813 +- 9.3e-4 deg
     (93 x the tolerance, below COARSE_ESTIMATE_FACTOR) for a true error of 3.1e-6 deg.  Above
     CORNER_ESTIMATE_FACTOR x the tolerance such a state is solved again at a tenth of it:
-    1.7999841 +- 1.6e-5 deg, within the two estimates of the tolerance-1e-7 solve."""
+    1.7999841 +- 1.6e-5 deg, 3.4e-7 from the tolerance-1e-7 solve."""
     from softdrop_cli.physics import statics
 
     ups = 0.0466321
@@ -343,10 +343,26 @@ def test_sampled_corners_with_an_estimate_ten_tolerances_high_are_solved_again(m
     assert refined.status == reference.status == "ok"
     assert "solved again at tolerance 1e-06" in refined.message
     est = refined.error_estimate["delta_theta_rad"]
-    assert math.degrees(est) <= statics.CORNER_ESTIMATE_FACTOR * 1e-5
+    assert math.degrees(abs(refined.delta_theta_rad - reference.delta_theta_rad)) < 2e-6
     assert abs(refined.delta_theta_rad - reference.delta_theta_rad) <= (
         est + reference.error_estimate["delta_theta_rad"])
     monkeypatch.setattr(statics, "CORNER_ESTIMATE_FACTOR", statics.COARSE_ESTIMATE_FACTOR)
     once = solve_equilibrium(scene, tolerance=1e-5)
     assert "solved again" not in once.message
     assert math.degrees(once.error_estimate["delta_theta_rad"]) > 30 * 1e-5
+
+
+def test_a_coarsest_grid_that_samples_the_corners_does_not_set_the_order():
+    """5 % of 5 kPa, linear ramp L = 25 um (R = 34.4 um), tolerance 1e-3: the coarsest grid
+    samples the corners (three spacings from the lines) and the other two agree by accident:
+    Delta theta 0.9585238, 0.9536707, 0.9536680 deg (ratio 1787, read as pre-asymptotic:
+    3.4e-6 deg, plus the domain's 1.8e-5), against 0.9537286 at tolerance 1e-5, 6.1e-5 off.
+    With ``coarsest_sampled`` the estimate is at least |d1| + |d2|/8 and bounds it."""
+    scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
+                        Gradient("shear_modulus", 0.05 * 5000.0, 25e-6, "linear"))
+    loose = solve_equilibrium(scene, tolerance=1e-3)
+    reference = solve_equilibrium(scene, tolerance=1e-5)
+    assert loose.status == reference.status == "ok"
+    gap = abs(loose.delta_theta_rad - reference.delta_theta_rad)
+    assert math.degrees(gap) > 3e-5                    # the accident the rule is for
+    assert gap <= loose.error_estimate["delta_theta_rad"] - reference.error_estimate["delta_theta_rad"]

@@ -92,3 +92,18 @@ def test_differences_that_grow_with_refinement_are_bounded_by_twice_the_last():
     assert np.isnan(order)
     assert err == pytest.approx(GROWING_DIFFERENCE_FACTOR * abs(fine - coarse), rel=1e-12)
     assert err >= truth > abs(fine - coarse) + abs(coarse - coarser) / 8.0
+
+
+def test_a_coarsest_grid_that_samples_the_corners_keeps_its_difference_when_pre_asymptotic():
+    """The measured Delta theta sequence [deg] of 5 % of 5 kPa, linear ramp L = 25 um,
+    tolerance 1e-3 (tests/test_profile_kinks.py), whose coarsest grid samples the corners:
+    read as pre-asymptotic it gives 1.25 |d1| = 3.4e-6 for a true error of 6.1e-5 (against
+    0.9537286 at tolerance 1e-5); flagged, |d1| + |d2|/8 = 6.1e-4 bounds it.  An asymptotic
+    ratio is left alone."""
+    fine, coarse, coarser, truth = 0.9536679746, 0.9536706902, 0.9585237884, 0.9537286
+    plain = float(richardson_error(fine, coarse, coarser)[0])
+    flagged = float(richardson_error(fine, coarse, coarser, coarsest_sampled=True)[0])
+    assert plain < abs(fine - truth) < flagged
+    assert flagged == pytest.approx(abs(fine - coarse) + abs(coarse - coarser) / 8, rel=1e-12)
+    asym = (1.0 + 1e-4, 1.0 + 9e-4, 1.0 + 1e-2)      # ratio 10.5: the order rule applies
+    assert float(richardson_error(*asym, coarsest_sampled=True)[0]) == float(richardson_error(*asym)[0])

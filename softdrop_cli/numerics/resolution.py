@@ -101,7 +101,8 @@ GRADED_ORDER_CAP = 3.0
 GROWING_DIFFERENCE_FACTOR = 2.0
 
 
-def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
+def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP),
+                     coarsest_sampled: bool = False):
     """Error estimate of ``fine`` from three grids with spacing ratio 2 (elementwise).
 
     With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
@@ -117,6 +118,14 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
     hold (with a sign change |d1| alone fell short: 4e-8 against a true 6.8e-8 rad on a graded
     surface energy, and 1.27e-4 against 2.15e-5 deg at a ratio of -492, above); differences
     that grow as the grid refines (0 < d2/d1 < 1) give ``GROWING_DIFFERENCE_FACTOR`` |d1|.
+    ``coarsest_sampled``: the coarsest grid is known not to be consistent with the other two
+    (a linear ramp's corners sampled there, next to a contact line, docs/method.md 6).  A
+    pre-asymptotic ratio is then no sign that the finer pair converges monotonically (near
+    the corners it need not), so there the estimate is at least |d1| + |d2|/8: on 5 % of
+    5 kPa, L = 25 um, tolerance 1e-3, the Delta theta sequence 0.9585238, 0.9536707,
+    0.9536680 deg (ratio 1787) gave 1.25 |d1| = 3.4e-6 deg for a true error of 6.1e-5.  Below
+    that ratio the rule is unchanged (30 % of 40 mN/m, L = 20 um: ratio 30.5, the standard
+    5.1e-5 deg is already 14x the true error, |d1| + |d2|/8 would be 370x).
     Returns (error, observed_order or nan).
     """
     fine, coarse, coarser = (np.asarray(a, dtype=float) for a in (fine, coarse, coarser))
@@ -130,6 +139,9 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP)):
     err = np.where(asymptotic, SAFETY * np.abs(d1) / (2.0**p - 1.0),
                    np.where(growing, GROWING_DIFFERENCE_FACTOR * np.abs(d1),
                             np.abs(d1) + np.abs(d2) / 8.0))
+    if coarsest_sampled:
+        err = np.where(asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO),
+                       np.maximum(err, np.abs(d1) + np.abs(d2) / 8.0), err)
     return err, np.where(asymptotic, p, np.nan)
 
 

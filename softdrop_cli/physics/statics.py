@@ -349,6 +349,19 @@ class _Problem:
         graded_full = self.uses_bases and self.substrate.amplitude != 0.0
         return (1.0, GRADED_ORDER_CAP if graded_full else ORDER_CAP)
 
+    def corners_sampled(self, half_width: float, dx_coarsest: float) -> bool:
+        """Whether the profile's slope jumps lie within ``profile_kinks.CLEAR_NODES`` spacings
+        of a contact line (at +-``half_width``, in h) on the coarsest grid (spacing
+        ``dx_coarsest``, in h), where they are sampled, not corrected: that grid is then not
+        consistent with the other two (``richardson_error``'s ``coarsest_sampled``)."""
+        from .profile_kinks import CLEAR_NODES
+
+        kinks = getattr(self.substrate, "kinks", ())
+        if not kinks or self.substrate.amplitude == 0.0:
+            return False
+        return any(abs(xj - xl) < CLEAR_NODES * dx_coarsest
+                   for xj, _ in kinks for xl in (-half_width, half_width))
+
     def modulus_nodes(self):
         """z nodes of the full modulus model's correction, the same on every grid of this
         problem (so that each grid warm-starts the next): those of the finest grid's
@@ -1071,9 +1084,10 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     states = [_basis_fields(problem, problem.basis(r, g), t) for g, r, t, *_ in levels[::-1]]
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
-    rich = richardson_error(angles[0], angles[1], angles[2], problem.order_bounds)[0]
+    sampled = problem.corners_sampled(levels[0][1], levels[0][1] / levels[0][0].m)
+    rich = richardson_error(angles[0], angles[1], angles[2], problem.order_bounds, sampled)[0]
     dts = [st.theta_right - st.theta_left for st in states]
-    dt_rich = float(richardson_error(dts[0], dts[1], dts[2], problem.order_bounds)[0])
+    dt_rich = float(richardson_error(dts[0], dts[1], dts[2], problem.order_bounds, sampled)[0])
     # periodic images: the coarsest grid's curve at its minimum on a domain twice as wide, at
     # a quarter of the fine grid's cost (was grid1's, half of it).  Its difference also holds
     # the change of the wavenumber quadrature (ds halves), so it bounds the images' share from
@@ -1660,7 +1674,9 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     step_err = abs(wide_step - values[2]) / 3.0
     angles_err = _force_angles_error(problem, coarsest, state, values[2])
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
-    err = (float(richardson_error(*values, problem.order_bounds)[0])
+    r = state.contact_half_width_m / scene.thickness_m
+    sampled = problem.corners_sampled(r, r / coarsest.m)
+    err = (float(richardson_error(*values, problem.order_bounds, sampled)[0])
            + problem.edge_amplitude * abs(values[0])
            + step_err + angles_err)
     return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
