@@ -1500,7 +1500,7 @@ MIN_REFINED_TOLERANCE = 1e-9
 # ... or already above CORNER_ESTIMATE_FACTOR x the tolerance where a linear ramp's corners are
 # sampled, not corrected (``_corners_sampled``): their grid differences are erratic, so the
 # estimate says little about the error and the next grid is cheap to ask.  A threshold audit
-# (docs/method.md 17): 4.9 % of 46.6 mN/m on 697 Pa, L = 21.8 um within 1.3 coarse spacings of
+# (docs/method.md 17): 0.84 % of 46.6 mN/m on 697 Pa, L = 21.8 um within 1.3 coarse spacings of
 # R = 32.2 um, tolerance 1e-5: 9.3e-4 deg (93 x the tolerance) for a true 3.1e-6 deg
 CORNER_ESTIMATE_FACTOR = 10.0
 
