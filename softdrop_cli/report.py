@@ -22,7 +22,7 @@ import numpy as np
 import softdrop_cli
 from softdrop_cli import figdata as fd
 from softdrop_cli.io.atomic import atomic_write
-from softdrop_cli.schema import ASYMMETRY_POINT, GRADED_PROPERTIES, THRESHOLD
+from softdrop_cli.schema import ASYMMETRY_POINT, GRADED_PROPERTIES, THRESHOLD, VELOCITY
 
 __all__ = ["Claim", "Choice", "HOLDS", "FAILS", "NA", "claims", "modelling_choices",
            "render_markdown", "write_report"]
@@ -418,7 +418,22 @@ FO_QUANTITY = {
                   "Δθ (deg)"),
     "threshold": ("threshold_relative_variation",
                   THRESHOLD.field("threshold_relative_variation").model_error,
-                  "threshold |a|/mean")}
+                  "threshold |a|/mean"),
+    "velocity": ("velocity_um_s", VELOCITY.field("velocity_um_s").model_error, "v (µm/s)")}
+
+
+def _same_motion(a: fd.SweepData, b: fd.SweepData) -> bool:
+    """Whether two sweeps share the moving droplet's settings (layer rheology, dissipation
+    convention, threshold; a key left out is its default): a first-order speed is compared with
+    the full model's under the same ones only (the velplots grids come in both dissipation
+    conventions)."""
+    from softdrop_cli.config import PARAMETERS
+
+    def settings(s):
+        return {(p.section, p.key): s.scene.get(p.section, {}).get(p.key, p.default)
+                for p in PARAMETERS if p.section in ("viscoelastic", "motion")}
+
+    return settings(a) == settings(b)
 _SE_AMPLITUDE = THRESHOLD.field("threshold_amplitude").dataset("surface_energy")
 _SE_SLOPE = THRESHOLD.field("threshold_max_slope_per_um").dataset("surface_energy")
 
@@ -426,12 +441,13 @@ _SE_SLOPE = THRESHOLD.field("threshold_max_slope_per_um").dataset("surface_energ
 def first_order_vs_full(inv: fd.Inventory) -> list[dict]:
     """Rows pairing each point of a first-order sweep (gradient_model = "first_order") with the
     same point of a full-model sweep (same kind, property, axes and coordinates): the two
-    values, their difference and the first-order result's own modelling-error estimate."""
+    values, their difference and the first-order result's own modelling-error estimate.  Speeds
+    pair only under the same motion settings (``_same_motion``)."""
     rows = []
     for kind, (name, model_name, label) in FO_QUANTITY.items():
         for fo in inv.of(kind, model="first_order"):
             for full in inv.of(kind, fo.prop):
-                if full.axes != fo.axes:
+                if full.axes != fo.axes or (kind == "velocity" and not _same_motion(fo, full)):
                     continue
                 index = {}
                 for ax in fo.axes:

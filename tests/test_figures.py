@@ -397,3 +397,28 @@ def test_report_speed_claims_fail_when_every_point_is_pinned(real_files, tmp_pat
         assert "every computed point is pinned" in by_key[key].ours
     # a surface-energy claim with moving points is judged as before
     assert by_key["b_surface_energy"].verdict != report.NA
+
+
+def test_first_order_speeds_pair_with_the_full_model_under_the_same_dissipation(real_files, tmp_path):
+    """The report's "first order vs full" table pairs a first-order velocity sweep with the
+    full model's points of the same scene, axes and coordinates, and only under the same motion
+    settings: the paper-dissipation twin of a velocity grid (same axes, speeds 2^(1/n) higher)
+    is not its counterpart even when it comes first."""
+    def first_order(point):
+        amp = float(point["scene"]["gradient"]["amplitude"])
+        return ({"velocity_um_s": 0.01 * amp, "velocity_model_error_um_s": 1e-4 * amp,
+                 "delta_theta_deg": 2.0, "energy_release_rate_W_m": 0.0,
+                 "dissipation_W_m": 0.0}, "ok", "")
+
+    text = grid_text("velocity", gs="[40.0]", gradient=SE_AMP).replace(
+        "tolerance = 1e-4", 'tolerance = 1e-4\ngradient_model = "first_order"')
+    fo = write_fake(tmp_path / "fo_vel.h5", text, first_order)
+    inv = inventory([real_files["vel_paper"], real_files["vel"], fo])
+    rows = [r for r in report.first_order_vs_full(inv) if r["kind"] == "velocity"]
+    full = next(s for s in inv.of("velocity", "surface_energy")
+                if s.scene["motion"]["dissipation"] == "full")
+    at40 = int(np.flatnonzero(np.isclose(full.coords["surface_energy_mN_m"], 40.0))[0])
+    assert [r["full"] for r in rows] == pytest.approx(list(full.data["velocity_um_s"][at40]))
+    assert [r["first_order"] for r in rows] == pytest.approx([0.01, 0.02, 0.04])
+    assert [r["model_error"] for r in rows] == pytest.approx([1e-4, 2e-4, 4e-4])
+    assert "v (µm/s)" in report.render_markdown(inv)
