@@ -357,11 +357,13 @@ def test_a_coarsest_grid_that_samples_the_corners_does_not_set_the_order():
     samples the corners (three spacings from the lines) and the other two agree by accident:
     Delta theta 0.9585238, 0.9536707, 0.9536680 deg (ratio 1787, read as pre-asymptotic:
     3.4e-6 deg, plus the domain's 1.8e-5), against 0.9537286 at tolerance 1e-5, 6.1e-5 off.
-    With ``coarsest_sampled`` the estimate is at least |d1| + |d2|/8 and bounds it."""
+    With ``coarsest_sampled`` the estimate is at least |d1| + |d2|/8 and bounds it.  The
+    reference here is the tolerance-1e-4 solve (0.9537253 +- 5.5e-5, 3.3e-6 from the 1e-5
+    one; 4 s instead of 9 s), its estimate subtracted from the bound."""
     scene = StaticScene(50e-6, 5000.0, 0.04, 1.0, 600 * math.pi * 1e-12, 0.064,
                         Gradient("shear_modulus", 0.05 * 5000.0, 25e-6, "linear"))
     loose = solve_equilibrium(scene, tolerance=1e-3)
-    reference = solve_equilibrium(scene, tolerance=1e-5)
+    reference = solve_equilibrium(scene, tolerance=1e-4)
     assert loose.status == reference.status == "ok"
     gap = abs(loose.delta_theta_rad - reference.delta_theta_rad)
     assert math.degrees(gap) > 3e-5                    # the accident the rule is for
