@@ -470,6 +470,30 @@ def test_a_warm_start_from_a_neighbouring_amplitude_finds_the_cold_minimum(prop,
             warm.error_estimate[key] + cold.error_estimate[key])
 
 
+def test_a_widened_domain_adds_the_images_geometric_tail(monkeypatch):
+    """A random audit's scene (docs/method.md 17): 72 % of 51 mN/m, arctan L = 9.2 um on
+    2.55 kPa, h = 24.6 um, k^2 = 1.43 (Delta theta 159 deg, R = 6.3 um).  At tolerance 1e-3
+    the domain check asks for one widening (0.096 deg), after which it is 0.038 deg: cut by
+    2.5, not 4, so the images decay slowly and the check alone (0.0385 deg in all) fell 1 %
+    short of the true 0.0389 deg (the tolerance-1e-4 solve, on 4x the rule's domain).  The
+    geometric tail of the two checks (q = 0.40: 0.026 deg) is added and the estimate bounds
+    it."""
+    from softdrop_cli.physics import statics
+
+    ups = 0.0509599
+    scene = StaticScene(24.5794e-6, 2553.55, ups, 1.42568, AREA, GAMMA,
+                        Gradient("surface_energy", 0.719627 * ups, 9.22532e-6))
+    loose = solve_equilibrium(scene, tolerance=1e-3)
+    reference = solve_equilibrium(scene, tolerance=1e-4)
+    assert loose.status == reference.status == "ok"
+    assert "2 x the domain rule's width" in loose.message and "tail" in loose.message
+    gap = abs(loose.delta_theta_rad - reference.delta_theta_rad)
+    assert gap <= loose.error_estimate["delta_theta_rad"] - reference.error_estimate["delta_theta_rad"]
+    monkeypatch.setattr(statics, "_add_domain_tail", lambda state, previous: None)
+    without = solve_equilibrium(scene, tolerance=1e-3)
+    assert gap > without.error_estimate["delta_theta_rad"]
+
+
 def test_a_widening_beyond_the_memory_limit_keeps_the_solved_grid(monkeypatch):
     """When the wider domain cannot be held, the state of the narrower one stands, with its
     large estimate, and the problem keeps the grid it was solved on (the driving force of the

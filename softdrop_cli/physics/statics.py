@@ -1195,6 +1195,33 @@ def _evaluate_state_model(scene: StaticScene, theta_left_rad: float, theta_right
     return state
 
 
+#: the largest ratio of two successive domain checks the geometric tail is extrapolated with
+#: (``_add_domain_tail``): at or above it the tail is taken as DOMAIN_TAIL_RATIO_MAX's, 9 x the check
+DOMAIN_TAIL_RATIO_MAX = 0.9
+
+
+def _add_domain_tail(state: StaticState, previous: float) -> None:
+    """Add the periodic images' geometric tail to a widened state's angle estimates (in place).
+
+    The domain check of a state is the change of its minimum from its domain D to 2 D; the
+    error of D against an infinite domain is that change plus all the later ones.  With the
+    check before the widening (``previous``, D/2 to D) and the one after (D to 2 D), the
+    ratio q of the two gives the rest as a geometric series, check x q / (1 - q).  Measured
+    (a random audit, docs/method.md 17): 72 % of 51 mN/m, arctan L = 9.2 um on 2.55 kPa,
+    h = 24.6 um (Delta theta 159 deg), tolerance 1e-3: checks 0.096 then 0.038 deg (q = 0.40),
+    the estimate 0.0385 deg against a true 0.0389 deg (1 % short); with the tail 0.064 deg."""
+    dom = state._domain_dtheta_rad
+    if not (dom > 0.0 and previous > 0.0):
+        return
+    q = min(dom / previous, DOMAIN_TAIL_RATIO_MAX)
+    tail = dom * q / (1.0 - q)
+    for key in ("theta_left_rad", "theta_right_rad", "delta_theta_rad"):
+        if key in state.error_estimate:
+            state.error_estimate[key] += tail
+    state.message += (f"; the periodic images' tail beyond the checks ({math.degrees(tail):.2g} "
+                      f"deg, ratio {dom / previous:.2g} per doubling) is in the estimate")
+
+
 def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                              angle_tolerance_rad: float = DEFAULT_ANGLE_TOLERANCE,
                              fft_options: dict | None = None, max_iterations: int = 30,
@@ -1250,6 +1277,8 @@ def _solve_equilibrium_model(scene: StaticScene, *, tolerance: float = 1e-8,
                                           angle_tolerance_rad, warm_start=True)
             state.message += (f"; on {problem.domain_factor:g} x the domain rule's width (the "
                               f"domain check measured {math.degrees(dom):.2g} deg)")
+        if math.isfinite(previous) and state.status == "ok":
+            _add_domain_tail(state, previous)
         state.wall_time_s = time.perf_counter() - t0
         return state
     x = np.array(initial if initial is not None else (math.pi / 2, math.pi / 2), dtype=float)
