@@ -494,6 +494,28 @@ def test_a_widened_domain_adds_the_images_geometric_tail(monkeypatch):
     assert gap > without.error_estimate["delta_theta_rad"]
 
 
+def test_a_pre_asymptotic_ratio_of_a_graded_model_is_bounded_by_two_differences(monkeypatch):
+    """A random audit's scene (docs/method.md 17): 85 % of 38.1 mN/m, arctan L = 134 um on
+    555 Pa, h = 183 um, k^2 = 0.39 (Delta theta 36.5 deg).  At tolerance 1e-3 the grids give
+    37.0924, 36.4948, 36.4810 deg (ratio 43, the coarsest not yet asymptotic) against
+    36.49992 +- 1e-4 at tolerance 1e-6: the fine grid is 1.37 |d1| off, and the first-order
+    bound 1.25 |d1| (0.0175 deg in all) fell 8 % short.  A graded full model's pre-asymptotic
+    ratio is bounded by 2 |d1| (0.028 deg)."""
+    from softdrop_cli.numerics.resolution import SAFETY
+    from softdrop_cli.physics import statics
+
+    scene = StaticScene(182.9638e-6, 554.70929, 0.0381000685, 0.389066993, AREA, GAMMA,
+                        Gradient("surface_energy", 0.032359815255867, 133.85647e-6))
+    loose = solve_equilibrium(scene, tolerance=1e-3)
+    reference = solve_equilibrium(scene, tolerance=1e-6)
+    assert loose.status == reference.status == "ok"
+    gap = abs(loose.delta_theta_rad - reference.delta_theta_rad)
+    assert gap <= loose.error_estimate["delta_theta_rad"] - reference.error_estimate["delta_theta_rad"]
+    monkeypatch.setattr(statics, "GROWING_DIFFERENCE_FACTOR", SAFETY)
+    before = solve_equilibrium(scene, tolerance=1e-3)
+    assert gap - reference.error_estimate["delta_theta_rad"] > before.error_estimate["delta_theta_rad"]
+
+
 def test_a_widening_beyond_the_memory_limit_keeps_the_solved_grid(monkeypatch):
     """When the wider domain cannot be held, the state of the narrower one stands, with its
     large estimate, and the problem keeps the grid it was solved on (the driving force of the

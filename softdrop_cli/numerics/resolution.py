@@ -102,7 +102,7 @@ GROWING_DIFFERENCE_FACTOR = 2.0
 
 
 def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP),
-                     coarsest_sampled: bool = False):
+                     coarsest_sampled: bool = False, pre_asymptotic_factor: float = SAFETY):
     """Error estimate of ``fine`` from three grids with spacing ratio 2 (elementwise).
 
     With d1 = fine - coarse and d2 = coarse - coarser, the observed order is p = log2(d2/d1); in
@@ -118,6 +118,12 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP),
     hold (with a sign change |d1| alone fell short: 4e-8 against a true 6.8e-8 rad on a graded
     surface energy, and 1.27e-4 against 2.15e-5 deg at a ratio of -492, above); differences
     that grow as the grid refines (0 < d2/d1 < 1) give ``GROWING_DIFFERENCE_FACTOR`` |d1|.
+    ``pre_asymptotic_factor``: a pre-asymptotic ratio's estimate, that many |d1| (SAFETY: the
+    first-order bound; the graded full models pass GROWING_DIFFERENCE_FACTOR, the next
+    difference as large as the last, then first order: on a random audit's scene, 85 % of
+    51 mN/m on 555 Pa, k^2 = 0.39, tolerance 1e-3, the fine grid was 1.37 |d1| off at a ratio
+    of 43, and SAFETY |d1| fell 8 % short; on the uniform layer, whose orders hold, 2 |d1|
+    would be 14x the error of the solid energy at 1e-8).
     ``coarsest_sampled``: the coarsest grid is known not to be consistent with the other two
     (a linear ramp's corners sampled there, next to a contact line, docs/method.md 6).  A
     pre-asymptotic ratio is then no sign that the finer pair converges monotonically (near
@@ -136,12 +142,13 @@ def richardson_error(fine, coarse, coarser, order_bounds=(1.0, ORDER_CAP),
         p = np.clip(np.log2(np.where(asymptotic, ratio, 2.0)), *order_bounds)
         p = np.where(asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO), PRE_ASYMPTOTIC_ORDER, p)
         growing = (ratio > 0.0) & (ratio < 1.0)
+    pre = asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO)
     err = np.where(asymptotic, SAFETY * np.abs(d1) / (2.0**p - 1.0),
                    np.where(growing, GROWING_DIFFERENCE_FACTOR * np.abs(d1),
                             np.abs(d1) + np.abs(d2) / 8.0))
+    err = np.where(pre, np.maximum(err, pre_asymptotic_factor * np.abs(d1)), err)
     if coarsest_sampled:
-        err = np.where(asymptotic & (ratio > PRE_ASYMPTOTIC_RATIO),
-                       np.maximum(err, np.abs(d1) + np.abs(d2) / 8.0), err)
+        err = np.where(pre, np.maximum(err, np.abs(d1) + np.abs(d2) / 8.0), err)
     return err, np.where(asymptotic, p, np.nan)
 
 

@@ -40,7 +40,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..numerics.krylov import KrylovNotConverged
-from ..numerics.resolution import richardson_error
 from .params import StaticScene
 from .state import Grid, Rheology
 from .statics import (COARSE_ESTIMATE_FACTOR, MIN_REFINED_TOLERANCE, MODEL_BOUND,
@@ -464,8 +463,8 @@ def _velocity_model(scene: StaticScene, *, used: str, relaxation_time_s: float, 
     # error of tau: the balance on coarser grids, extrapolated, through d(F - D)/d log tau
     grid2 = problem.grid.coarsened()
     coarse = [drop.balance(tau, g) for g in (grid2, grid2.coarsened())]
-    err_f = float(richardson_error(force, coarse[0][0], coarse[1][0], problem.order_bounds)[0])
-    err_d = float(richardson_error(drag, coarse[0][1], coarse[1][1], problem.order_bounds)[0])
+    err_f = float(problem.three_grid_error(force, coarse[0][0], coarse[1][0]))
+    err_d = float(problem.three_grid_error(drag, coarse[0][1], coarse[1][1]))
     # d(F - D)/d log tau and dF/d log tau at the root (the rest of dh is -dD/d log tau, for
     # the domain's shift of the root), from balances already solved
     dh, df = _slopes_at_root(balances, root, h_of)

@@ -48,8 +48,9 @@ from ..numerics.fft import real_fft
 from ..numerics.krylov import KrylovNotConverged, single_blas_thread
 from ..numerics.starts import reflect_starts, snapshot
 from ..numerics.memory import memory_problem
-from ..numerics.resolution import (GRADED_ORDER_CAP, ORDER_CAP, choose_resolution,
-                                   richardson_error, smallest_scale_name)
+from ..numerics.resolution import (GRADED_ORDER_CAP, GROWING_DIFFERENCE_FACTOR, ORDER_CAP,
+                                   SAFETY, choose_resolution, richardson_error,
+                                   smallest_scale_name)
 from ..numerics.roots import bracketed_root
 
 from .geometry import droplet_arc
@@ -349,6 +350,15 @@ class _Problem:
         graded_full = self.uses_bases and self.substrate.amplitude != 0.0
         return (1.0, GRADED_ORDER_CAP if graded_full else ORDER_CAP)
 
+    def three_grid_error(self, fine, coarse, coarser, coarsest_sampled: bool = False):
+        """``richardson_error`` of values on this problem's three grids, with its order bounds
+        (``order_bounds``) and, for a graded full model, a pre-asymptotic ratio bounded by
+        GROWING_DIFFERENCE_FACTOR |d1| (the first-order bound fell 8 % short on one, the
+        uniform layer's orders hold: docs/method.md 6)."""
+        graded_full = self.uses_bases and self.substrate.amplitude != 0.0
+        return richardson_error(fine, coarse, coarser, self.order_bounds, coarsest_sampled,
+                                GROWING_DIFFERENCE_FACTOR if graded_full else SAFETY)[0]
+
     def corners_sampled(self, half_width: float, dx_coarsest: float) -> bool:
         """Whether the profile's slope jumps lie within ``profile_kinks.CLEAR_NODES`` spacings
         of a contact line (at +-``half_width``, in h) on the coarsest grid (spacing
@@ -463,7 +473,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
 
     def err(name):
         values = [getattr(f, name) for f in (fine, coarse, coarser)]
-        return float(richardson_error(*values, problem.order_bounds)[0]
+        return float(problem.three_grid_error(*values)
                      + domain_error(values[0], name)) * e_scale
 
     arc = droplet_arc(theta_l, theta_r, scene.area_m2, scene.surface_tension_N_m)
@@ -484,7 +494,7 @@ def _record(problem: _Problem, theta_l: float, theta_r: float, angle_errors=(0.0
     for side, idx in (("left", 0), ("right", 1)):
         heights = [f.w[f.line_nodes[idx]] for f in (fine, coarse, coarser)]
         errors[f"ridge_height_{side}_m"] = float(
-            richardson_error(*heights, problem.order_bounds)[0]
+            problem.three_grid_error(*heights)
             + domain_error(heights[0], None, idx)) * h
     # R and Pi depend on the angles only: propagate the angle errors (first order)
     d = 1e-7
@@ -1085,9 +1095,9 @@ def _equilibrium_on_bases(problem: _Problem, initial, angle_tolerance_rad: float
     fine_state, c1, c2 = states
     angles = [np.array([st.theta_left, st.theta_right]) for st in states]
     sampled = problem.corners_sampled(levels[0][1], levels[0][1] / levels[0][0].m)
-    rich = richardson_error(angles[0], angles[1], angles[2], problem.order_bounds, sampled)[0]
+    rich = problem.three_grid_error(angles[0], angles[1], angles[2], sampled)
     dts = [st.theta_right - st.theta_left for st in states]
-    dt_rich = float(richardson_error(dts[0], dts[1], dts[2], problem.order_bounds, sampled)[0])
+    dt_rich = float(problem.three_grid_error(dts[0], dts[1], dts[2], sampled))
     # periodic images: the coarsest grid's curve at its minimum on a domain twice as wide, at
     # a quarter of the fine grid's cost (was grid1's, half of it).  Its difference also holds
     # the change of the wavenumber quadrature (ds halves), so it bounds the images' share from
@@ -1705,7 +1715,7 @@ def driving_force(scene: StaticScene, state: StaticState, *, tolerance: float = 
     scale = scene.shear_modulus_Pa * scene.thickness_m       # force per length, units G h
     r = state.contact_half_width_m / scene.thickness_m
     sampled = problem.corners_sampled(r, r / coarsest.m)
-    err = (float(richardson_error(*values, problem.order_bounds, sampled)[0])
+    err = (float(problem.three_grid_error(*values, sampled))
            + problem.edge_amplitude * abs(values[0])
            + step_err + angles_err)
     return values[0] * scale, err * scale + abs(state_model_force_error(state, values[0] * scale))
