@@ -344,33 +344,33 @@ class _Problem:
         return Grid(self.resolution.n, self.resolution.m)
 
     @property
+    def graded_full(self) -> bool:
+        """A graded layer solved with the full model (through load bases)."""
+        return self.uses_bases and self.substrate.amplitude != 0.0
+
+    @property
     def order_bounds(self) -> tuple:
         """The orders the three-grid estimates may credit (``richardson_error``): a graded
         full model's at most ``GRADED_ORDER_CAP``."""
-        graded_full = self.uses_bases and self.substrate.amplitude != 0.0
-        return (1.0, GRADED_ORDER_CAP if graded_full else ORDER_CAP)
+        return (1.0, GRADED_ORDER_CAP if self.graded_full else ORDER_CAP)
 
     def three_grid_error(self, fine, coarse, coarser, coarsest_sampled: bool = False):
         """``richardson_error`` of values on this problem's three grids, with its order bounds
         (``order_bounds``) and, for a graded full model, a pre-asymptotic ratio bounded by
         GROWING_DIFFERENCE_FACTOR |d1| (the first-order bound fell 8 % short on one, the
         uniform layer's orders hold: docs/method.md 6)."""
-        graded_full = self.uses_bases and self.substrate.amplitude != 0.0
         return richardson_error(fine, coarse, coarser, self.order_bounds, coarsest_sampled,
-                                GROWING_DIFFERENCE_FACTOR if graded_full else SAFETY)[0]
+                                GROWING_DIFFERENCE_FACTOR if self.graded_full else SAFETY)[0]
 
     def corners_sampled(self, half_width: float, dx_coarsest: float) -> bool:
         """Whether the profile's slope jumps lie within ``profile_kinks.CLEAR_NODES`` spacings
         of a contact line (at +-``half_width``, in h) on the coarsest grid (spacing
         ``dx_coarsest``, in h), where they are sampled, not corrected: that grid is then not
         consistent with the other two (``richardson_error``'s ``coarsest_sampled``)."""
-        from .profile_kinks import CLEAR_NODES
-
         kinks = getattr(self.substrate, "kinks", ())
         if not kinks or self.substrate.amplitude == 0.0:
             return False
-        return any(abs(xj - xl) < CLEAR_NODES * dx_coarsest
-                   for xj, _ in kinks for xl in (-half_width, half_width))
+        return _kinks_near_a_line([xj for xj, _ in kinks], half_width, dx_coarsest)
 
     def modulus_nodes(self):
         """z nodes of the full modulus model's correction, the same on every grid of this
@@ -1544,19 +1544,28 @@ MIN_REFINED_TOLERANCE = 1e-9
 CORNER_ESTIMATE_FACTOR = 10.0
 
 
+def _kinks_near_a_line(positions, half_width: float, dx: float) -> bool:
+    """Whether a slope jump at one of ``positions`` lies within ``profile_kinks.CLEAR_NODES``
+    spacings ``dx`` of a contact line at +-``half_width`` (any one length unit), where the
+    corrections leave it sampled."""
+    from .profile_kinks import CLEAR_NODES
+
+    return any(abs(xj - xl) < CLEAR_NODES * dx for xj in positions
+               for xl in (-half_width, half_width))
+
+
 def _corners_sampled(state: StaticState, scene: StaticScene) -> bool:
     """Whether a linear ramp's slope jumps at x = +-L are sampled rather than corrected on this
     state's grids: within ``profile_kinks.CLEAR_NODES`` spacings of a contact line on the
     coarsest grid (a quarter of the points), or in the modulus' first-order expansion."""
-    from .profile_kinks import CLEAR_NODES
-
     grad = scene.gradient
     if grad is None or grad.profile != "linear" or grad.amplitude == 0.0:
         return False
     if grad.property == "shear_modulus" and state.gradient_model_used == "first_order":
         return True
     dx_coarse = 4.0 * state.domain_width_m / max(state.grid_points, 1)
-    return not abs(grad.length_m - state.contact_half_width_m) > CLEAR_NODES * dx_coarse
+    return _kinks_near_a_line((-grad.length_m, grad.length_m), state.contact_half_width_m,
+                              dx_coarse)
 
 
 def _note_coarse_estimate(state: StaticState, scene: StaticScene,
